@@ -1,0 +1,111 @@
+"""Program slots: last good program through good → broken → good, error pattern, mapping."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from sandbox.gl.programs import ProgramSlot, error_program
+
+pytestmark = pytest.mark.gl
+
+VERT = """#version 330
+in vec2 in_position;
+void main() { gl_Position = vec4(in_position, 0.0, 1.0); }
+"""
+FRAG = """#version 330
+#include "lib/colour.glsl"
+uniform float u_unused;
+out vec4 f_color;
+void main() { f_color = vec4(colour(), 1.0); }
+"""
+LIB_GOOD = "vec3 colour() { return vec3(0.0, 1.0, 0.0); }\n"
+LIB_RED = "vec3 colour() { return vec3(1.0, 0.0, 0.0); }\n"
+
+
+def project(tmp_path: Path) -> Path:
+    (tmp_path / "shaders" / "lib").mkdir(parents=True)
+    (tmp_path / "shaders" / "quad.vert").write_text(VERT)
+    (tmp_path / "shaders" / "quad.frag").write_text(FRAG)
+    (tmp_path / "shaders" / "lib" / "colour.glsl").write_text(LIB_GOOD)
+    return tmp_path
+
+
+def draw(ctx, program) -> np.ndarray:
+    fbo = ctx.simple_framebuffer((8, 8))
+    fbo.use()
+    vbo = ctx.buffer(np.array([-1, -1, 3, -1, -1, 3], dtype="f4"))
+    vao = ctx.vertex_array(program, [(vbo, "2f", "in_position")])
+    vao.render()
+    pixels = np.frombuffer(fbo.read(components=3), dtype=np.uint8).reshape(8, 8, 3)
+    for obj in (vao, vbo, fbo):
+        obj.release()
+    return pixels
+
+
+def slot_for(ctx, root: Path) -> ProgramSlot:
+    shaders = root / "shaders"
+    stages = {"vertex_shader": shaders / "quad.vert", "fragment_shader": shaders / "quad.frag"}
+    return ProgramSlot(ctx, "quad", stages, root)
+
+
+def test_good_broken_good_keeps_last_good_program(ctx, tmp_path):
+    root = project(tmp_path)
+    slot = slot_for(ctx, root)
+    assert slot.reload() and slot.error is None
+    first = slot.program
+    assert (draw(ctx, slot.program)[0, 0] == [0, 255, 0]).all()
+
+    lib = root / "shaders" / "lib" / "colour.glsl"
+    lib.write_text("vec3 colour() {\n    return vec3(1.0, 0.0, 0.0)\n}\n")  # missing ';'
+    assert not slot.reload()
+    assert slot.program is first, "a failed build must keep the last good program"
+    assert (draw(ctx, slot.program)[0, 0] == [0, 255, 0]).all()
+    problem = slot.problems[0]
+    assert Path(problem.path) == lib.resolve()
+    assert problem.line in (2, 3)  # Mesa reports the token after the missing ';'
+    assert problem.message
+
+    lib.write_text(LIB_RED)
+    assert slot.reload() and slot.error is None
+    assert slot.generation == 2
+    assert (draw(ctx, slot.program)[0, 0] == [255, 0, 0]).all()
+
+
+def test_dependencies_include_the_included_file(ctx, tmp_path):
+    root = project(tmp_path)
+    slot = slot_for(ctx, root)
+    slot.reload()
+    assert slot.uses(root / "shaders" / "lib" / "colour.glsl")
+    assert not slot.uses(root / "shaders" / "other.glsl")
+
+
+def test_unchanged_text_compiles_nothing(ctx, tmp_path):
+    slot = slot_for(ctx, project(tmp_path))
+    slot.reload()
+    assert not slot.reload()
+    assert slot.compiles == 1
+
+
+def test_missing_include_is_reported_and_watched(ctx, tmp_path):
+    root = project(tmp_path)
+    (root / "shaders" / "lib" / "colour.glsl").unlink()
+    slot = slot_for(ctx, root)
+    assert not slot.reload()
+    assert slot.program is None
+    assert Path(slot.error.path).name == "quad.frag" and slot.error.line == 2
+    assert slot.uses(root / "shaders" / "lib" / "colour.glsl"), "fixing the include must rebuild"
+
+
+def test_removed_uniforms_are_skipped(ctx, tmp_path):
+    slot = slot_for(ctx, project(tmp_path))
+    slot.reload()
+    slot.set_uniforms({"u_unused": 1.0, "u_never_declared": 2.0})
+
+
+def test_error_pattern_is_loud(ctx):
+    program = error_program(ctx, 2)
+    pixels = draw(ctx, program).reshape(-1, 3)
+    magenta = np.all(pixels == [255, 0, 255], axis=1)
+    assert 0.2 < magenta.mean() < 0.8
+    program.release()
