@@ -1,0 +1,1 @@
+"""GL plumbing over moderngl: shader sources, driver logs, programs, bake targets."""
