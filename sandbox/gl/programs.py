@@ -8,7 +8,6 @@ for the console. A slot that never compiled has no program; render code then dra
 
 from __future__ import annotations
 
-import re
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -20,7 +19,6 @@ from sandbox.gl.errors import parse_log
 from sandbox.gl.source import ExpandedSource, IncludeError, expand
 
 STAGES = ("vertex_shader", "geometry_shader", "fragment_shader")
-_STAGE_HEADER = re.compile(r"^(vertex_shader|fragment_shader|geometry_shader)\s*\n=+\s*$", re.M)
 
 
 class ProgramSlot:
@@ -94,6 +92,9 @@ class ProgramSlot:
             self.compiles += 1
             program = self.ctx.program(**{stage: src.text for stage, src in sources.items()})
         except moderngl.Error as exc:
+            # moderngl leaves GL_INVALID_OPERATION pending after a failed build; reading the
+            # flag clears it, so it is not blamed on whatever GL call comes next.
+            _ = self.ctx.error
             self.error = _compile_error(str(exc), sources)
             return False
         if self.program is not None:
@@ -129,17 +130,7 @@ class ProgramSlot:
 
 def _compile_error(log: str, sources: Mapping[str, ExpandedSource]) -> ShaderCompileError:
     """Map a moderngl compile/link log onto original files, stage by stage."""
-    headers = list(_STAGE_HEADER.finditer(log))
-    problems: list[Problem] = []
-    for index, header in enumerate(headers):
-        end = headers[index + 1].start() if index + 1 < len(headers) else len(log)
-        stage = header.group(1)
-        if stage in sources:
-            problems += parse_log(log[header.end() : end], sources[stage].files)
-    if not headers:
-        root = next(iter(sources.values())).files
-        problems = parse_log(log, root)
-    return ShaderCompileError(problems, log)
+    return ShaderCompileError(parse_log(log, {stage: s.files for stage, s in sources.items()}), log)
 
 
 _ERROR_VERTEX = {
