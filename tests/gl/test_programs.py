@@ -31,15 +31,20 @@ def project(tmp_path: Path) -> Path:
     return tmp_path
 
 
+_TARGETS = {}
+
+
 def draw(ctx, program) -> np.ndarray:
-    fbo = ctx.simple_framebuffer((8, 8))
+    # One target per context, never released: releasing the bound framebuffer makes moderngl's
+    # next framebuffer creation rebind a deleted object (GL_INVALID_OPERATION).
+    fbo = _TARGETS.setdefault(id(ctx), ctx.simple_framebuffer((8, 8)))
     fbo.use()
     vbo = ctx.buffer(np.array([-1, -1, 3, -1, -1, 3], dtype="f4"))
     vao = ctx.vertex_array(program, [(vbo, "2f", "in_position")])
     vao.render()
     pixels = np.frombuffer(fbo.read(components=3), dtype=np.uint8).reshape(8, 8, 3)
-    for obj in (vao, vbo, fbo):
-        obj.release()
+    vao.release()
+    vbo.release()
     return pixels
 
 
