@@ -61,7 +61,9 @@ class ParamError(SandboxError):
 
 
 class SceneError(SandboxError):
-    """A scene file that does not validate."""
+    """A scene file (or folder of them) that does not validate; `problems` lists every one."""
+
+    problems: list[Problem]
 
 
 class PresetError(SandboxError):

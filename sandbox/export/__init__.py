@@ -1,0 +1,211 @@
+"""What the release build consumes: parameter values, the event calendar and the ship seeds.
+
+`build_export()` snapshots a registry and a calendar into an `ExportData`, checking everything
+the writers rely on (finite numbers, C-identifier names without collisions, 32-bit seeds). The
+writers (`c_header`, `glsl_defines`, `json_export`) and the budget only read `ExportData`, so all
+of them describe exactly the same intro. The binary forms here (`pack_events`, `pack_params`)
+are the compact data a player would embed; the budget compresses them.
+
+Event records hold the first three params in `v[3]` (the thesis's vector of three floats);
+params beyond the third go to one shared pool, addressed by `extra_offset`/`extra_count`.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+import struct
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+from sandbox.errors import SandboxError
+from sandbox.params import VECTOR_SIZES, ParamSpec, Registry, Value
+
+EVENT_INLINE_PARAMS = 3
+INT32_MIN, INT32_MAX = -(2**31), 2**31 - 1
+# One event record as the C struct lays it out: start, end, target, action, easing, v[3],
+# extra_offset, extra_count — all 4-byte fields, little-endian, no padding.
+EVENT_STRUCT = struct.Struct("<2f3i3f2i")
+
+_NOT_IDENT = re.compile(r"[^A-Za-z0-9]+")
+
+
+@dataclass(frozen=True)
+class ExportEvent:
+    """One calendar record: `action` on `target` from `start` to `end` (absolute seconds)."""
+
+    start: float
+    end: float
+    target: str
+    action: str
+    params: tuple[float, ...] = ()
+    easing: str = "linear"
+
+
+@dataclass(frozen=True)
+class ExportParam:
+    """One parameter as exported: its declaration, its value and its C/GLSL name."""
+
+    spec: ParamSpec
+    value: Value
+    name: str
+
+
+@dataclass(frozen=True)
+class ExportData:
+    """Everything the writers emit, validated and in a fixed order.
+
+    Params are sorted by id; events by start time (stable, so equal starts keep calendar
+    order); targets, actions and easings are the sorted distinct names the events use, and an
+    event refers to them by index (the C enums).
+    """
+
+    params: tuple[ExportParam, ...]
+    events: tuple[ExportEvent, ...]
+    seeds: tuple[int, ...]
+    targets: tuple[str, ...]
+    actions: tuple[str, ...]
+    easings: tuple[str, ...]
+
+    def extra_params(self) -> tuple[tuple[float, ...], tuple[tuple[int, int], ...]]:
+        """The shared pool of params beyond the third, and (offset, count) into it per event."""
+        pool: list[float] = []
+        spans: list[tuple[int, int]] = []
+        for event in self.events:
+            extra = event.params[EVENT_INLINE_PARAMS:]
+            spans.append((len(pool) if extra else 0, len(extra)))
+            pool.extend(extra)
+        return tuple(pool), tuple(spans)
+
+
+def c_identifier(name: str) -> str:
+    """A dotted id as an upper-case C/GLSL identifier: `earth.sea-level` → `EARTH_SEA_LEVEL`.
+
+    Runs of other characters become one underscore (GLSL reserves names with `__`).
+    """
+    ident = _NOT_IDENT.sub("_", name).strip("_").upper()
+    if not ident:
+        raise SandboxError(f"{name!r} has no letters or digits to make a C name from")
+    return f"N_{ident}" if ident[0].isdigit() else ident
+
+
+def flat_components(spec: ParamSpec, value: Value) -> tuple[float | int | bool, ...]:
+    """A value as its scalar components (one for scalars, N for vectors)."""
+    return tuple(value) if spec.type in VECTOR_SIZES else (value,)  # type: ignore[arg-type]
+
+
+def _check_finite(values: Iterable[float], what: str) -> None:
+    for value in values:
+        if not math.isfinite(value):
+            raise SandboxError(f"{what}: {value!r} is not a finite number")
+
+
+def _unique_names(names: Iterable[tuple[str, str]], what: str) -> None:
+    """Raise when two different source names map to the same identifier."""
+    seen: dict[str, str] = {}
+    for source, ident in names:
+        if seen.setdefault(ident, source) != source:
+            raise SandboxError(
+                f"{what} {seen[ident]!r} and {source!r} both export as {ident}; rename one"
+            )
+
+
+def build_export(
+    registry: Registry, events: Sequence[ExportEvent], seeds: Sequence[int]
+) -> ExportData:
+    """Snapshot the registry's current values, the calendar and the seeds; SandboxError if any
+    of them cannot be written faithfully (non-finite numbers, name collisions, seeds > 32 bit)."""
+    params = []
+    for spec in registry:
+        value = spec.coerce(registry.values[spec.id])
+        name = c_identifier(spec.id)
+        if name.startswith("GL_"):
+            raise SandboxError(f"parameter {spec.id} would export as {name}: GLSL reserves GL_")
+        if spec.type == "int" and not INT32_MIN <= value <= INT32_MAX:  # type: ignore[operator]
+            raise SandboxError(f"parameter {spec.id}: {value} does not fit in a 32-bit int")
+        params.append(ExportParam(spec, value, name))
+    _unique_names(((p.spec.id, p.name) for p in params), "parameters")
+
+    ordered = tuple(sorted(events, key=lambda e: e.start))
+    for index, event in enumerate(ordered):
+        what = f"event {index} ({event.target} {event.action} at {event.start})"
+        _check_finite((event.start, event.end, *event.params), what)
+        if event.end < event.start:
+            raise SandboxError(f"{what}: ends at {event.end}, before it starts")
+    targets = tuple(sorted({e.target for e in ordered}))
+    actions = tuple(sorted({e.action for e in ordered}))
+    easings = tuple(sorted({e.easing for e in ordered}))
+    for what, names in (("targets", targets), ("actions", actions), ("easings", easings)):
+        _unique_names(((n, c_identifier(n)) for n in names), what)
+
+    seed_list = []
+    for seed in seeds:
+        if isinstance(seed, bool) or not isinstance(seed, int):
+            raise SandboxError(f"ship seed {seed!r} is not a whole number")
+        if not INT32_MIN <= seed <= INT32_MAX:
+            raise SandboxError(f"ship seed {seed} does not fit in a 32-bit int")
+        seed_list.append(seed)
+    return ExportData(tuple(params), ordered, tuple(seed_list), targets, actions, easings)
+
+
+def pack_events(data: ExportData) -> bytes:
+    """The calendar as the player would embed it: event records, then the extra-params pool
+    (float32), then the seeds (int32); little-endian, counts first."""
+    pool, spans = data.extra_params()
+    records = []
+    for event, (offset, count) in zip(data.events, spans, strict=True):
+        inline = (*event.params[:EVENT_INLINE_PARAMS], 0.0, 0.0, 0.0)[:EVENT_INLINE_PARAMS]
+        records.append(
+            EVENT_STRUCT.pack(
+                event.start,
+                event.end,
+                data.targets.index(event.target),
+                data.actions.index(event.action),
+                data.easings.index(event.easing),
+                *inline,
+                offset,
+                count,
+            )
+        )
+    head = struct.pack("<3I", len(data.events), len(pool), len(data.seeds))
+    tail = struct.pack(f"<{len(pool)}f{len(data.seeds)}i", *pool, *data.seeds)
+    return head + b"".join(records) + tail
+
+
+def pack_params(data: ExportData) -> bytes:
+    """Parameter values in id order: float32 per float component, int32 per int, one byte per
+    bool — what a player would read if it did not compile the values in."""
+    out = bytearray()
+    for param in data.params:
+        for item in flat_components(param.spec, param.value):
+            if param.spec.type == "bool":
+                out += struct.pack("<?", item)
+            elif param.spec.type == "int":
+                out += struct.pack("<i", item)
+            else:
+                out += struct.pack("<f", item)
+    return bytes(out)
+
+
+def events_from_timeline(timeline: Any) -> list[ExportEvent]:
+    """Every event of a `sandbox.timeline.Timeline`'s scenes (absolute times) as ExportEvents.
+
+    Event options (strings, e.g. a formation kind) have no place in the numeric record and
+    are not exported."""
+    return [
+        ExportEvent(e.start, e.end, e.target, e.action, tuple(e.params), e.easing)
+        for scene in timeline.scenes
+        for e in scene.events
+    ]
+
+
+def seeds_from_timeline(timeline: Any) -> list[int]:
+    """The ship seeds of every fleet in play order: each fleet's `seeds` list, scene by scene."""
+    return [
+        int(seed)
+        for scene in timeline.scenes
+        for decl in scene.objects
+        if decl.type == "fleet"
+        for seed in decl.props.get("seeds", ())
+    ]

@@ -1,0 +1,80 @@
+"""`intro_params.json`: everything the C and GLSL headers hold, for other engines and tools;
+and `write_export()`, which writes all three files of `sandbox export`.
+
+Numbers keep full float64 precision (JSON from Python's `repr`); events refer to targets,
+actions and easings by name, with the enum order alongside for engines that want indices.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+from sandbox.atomic import write_atomic
+from sandbox.export import ExportData
+from sandbox.export.c_header import c_header
+from sandbox.export.glsl_defines import glsl_defines
+
+FORMAT_NAME = "intro-sandbox-export"
+FORMAT_VERSION = 1
+FILE_NAMES = ("intro_params.h", "intro_params.glsl", "intro_params.json")
+
+
+def _plain(value: Any) -> Any:
+    return list(value) if isinstance(value, tuple) else value
+
+
+def export_dict(data: ExportData, source: str = "") -> dict[str, Any]:
+    """The JSON document for `data` as plain Python data."""
+    params = {}
+    for param in data.params:
+        spec = param.spec
+        params[spec.id] = {
+            "name": param.name,
+            "type": spec.type,
+            "kind": spec.kind,
+            "value": _plain(param.value),
+            "default": _plain(spec.default),
+            "min": spec.min,
+            "max": spec.max,
+            "uniform": spec.uniform,
+        }
+    events = [
+        {
+            "start": e.start,
+            "end": e.end,
+            "target": e.target,
+            "action": e.action,
+            "params": list(e.params),
+            "easing": e.easing,
+        }
+        for e in data.events
+    ]
+    return {
+        "format": FORMAT_NAME,
+        "version": FORMAT_VERSION,
+        "source": source,
+        "params": params,
+        "targets": list(data.targets),
+        "actions": list(data.actions),
+        "easings": list(data.easings),
+        "events": events,
+        "ship_seeds": list(data.seeds),
+    }
+
+
+def export_json(data: ExportData, source: str = "") -> str:
+    """The text of `intro_params.json`."""
+    return json.dumps(export_dict(data, source), indent=2, allow_nan=False) + "\n"
+
+
+def write_export(data: ExportData, out_dir: Path, source: str = "") -> list[Path]:
+    """Write `intro_params.h`, `.glsl` and `.json` into `out_dir` (created when missing), each
+    atomically; returns their paths. Everything is rendered before anything is written, so a
+    failure leaves the previous export untouched."""
+    texts = (c_header(data, source), glsl_defines(data, source), export_json(data, source))
+    paths = [out_dir / name for name in FILE_NAMES]
+    for path, text in zip(paths, texts, strict=True):
+        write_atomic(path, text)
+    return paths
