@@ -30,6 +30,7 @@ from PIL import Image
 
 from sandbox.audio.wav import write_wav
 from sandbox.errors import SandboxError
+from sandbox.gl.context import release_framebuffer
 from sandbox.progress import Progress
 
 CRF = 18
@@ -290,6 +291,4 @@ class EngineFrames:
         return np.ascontiguousarray(pixels.reshape(height, width, 3)[::-1])
 
     def release(self) -> None:
-        for attachment in (*self._fbo.color_attachments, self._fbo.depth_attachment):
-            attachment.release()
-        self._fbo.release()
+        release_framebuffer(self.engine.ctx, self._fbo)

@@ -26,3 +26,17 @@ def headless_context() -> moderngl.Context:
 
 def renderer_name(ctx: moderngl.Context) -> str:
     return f"{ctx.info.get('GL_RENDERER', '?')} ({ctx.info.get('GL_VERSION', '?')})"
+
+
+def release_framebuffer(ctx: moderngl.Context, fbo: moderngl.Framebuffer) -> None:
+    """Release a framebuffer and its attachments without leaving a deleted one bound.
+
+    moderngl rebinds the current framebuffer after creating a new one; if the current one was
+    released, that rebinding fails with GL_INVALID_OPERATION. Bind the default one (0) first.
+    """
+    if ctx.fbo is fbo:
+        ctx.detect_framebuffer(0).use()
+    for attachment in (*fbo.color_attachments, fbo.depth_attachment):
+        if attachment is not None:
+            attachment.release()
+    fbo.release()

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from sandbox.export.minify import minify, minify_program
-from sandbox.gl.context import headless_context
+from sandbox.gl.context import release_framebuffer
 from sandbox.gl.source import expand
 from sandbox.params import ParamSpec, Registry
 from sandbox.project import bundled_project_dir
@@ -66,13 +66,6 @@ void main() {
 """
 
 
-@pytest.fixture(scope="module")
-def ctx():
-    context = headless_context()
-    yield context
-    context.release()
-
-
 def _project(tmp_path: Path) -> Path:
     lib = tmp_path / "shaders" / "lib"
     lib.mkdir(parents=True)
@@ -94,8 +87,9 @@ def _draw(ctx, fragment: str, uniforms: dict) -> np.ndarray:
     vao = ctx.vertex_array(program, [(vbo, "2f", "in_position")])
     vao.render()
     pixels = np.frombuffer(fbo.read(components=3), np.uint8).reshape(SIZE[1], SIZE[0], 3)
-    for thing in (vao, vbo, fbo, program):
+    for thing in (vao, vbo, program):
         thing.release()
+    release_framebuffer(ctx, fbo)
     return pixels
 
 

@@ -5,6 +5,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from sandbox.gl.context import release_framebuffer
 from sandbox.gl.programs import ProgramSlot, error_program
 
 pytestmark = pytest.mark.gl
@@ -31,13 +32,8 @@ def project(tmp_path: Path) -> Path:
     return tmp_path
 
 
-_TARGETS = {}
-
-
 def draw(ctx, program) -> np.ndarray:
-    # One target per context, never released: releasing the bound framebuffer makes moderngl's
-    # next framebuffer creation rebind a deleted object (GL_INVALID_OPERATION).
-    fbo = _TARGETS.setdefault(id(ctx), ctx.simple_framebuffer((8, 8)))
+    fbo = ctx.simple_framebuffer((8, 8))
     fbo.use()
     vbo = ctx.buffer(np.array([-1, -1, 3, -1, -1, 3], dtype="f4"))
     vao = ctx.vertex_array(program, [(vbo, "2f", "in_position")])
@@ -45,6 +41,7 @@ def draw(ctx, program) -> np.ndarray:
     pixels = np.frombuffer(fbo.read(components=3), dtype=np.uint8).reshape(8, 8, 3)
     vao.release()
     vbo.release()
+    release_framebuffer(ctx, fbo)
     return pixels
 
 
