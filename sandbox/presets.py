@@ -11,11 +11,11 @@ and reported as warnings. Saving is atomic.
 
 from __future__ import annotations
 
+import json
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
-
-import tomli_w
 
 from sandbox.atomic import write_atomic
 from sandbox.errors import ParamError, PresetError, Problem
@@ -23,6 +23,8 @@ from sandbox.params import Registry, Value
 from sandbox.tomlfile import read_toml
 
 SCHEMA_VERSION = 1
+_BARE_KEY = re.compile(r"[A-Za-z0-9_-]+")  # ASCII only: str.isalnum() would pass "é"
+MAX_ID_PARTS = 16  # dotted keys can nest tables thousands deep; ids have two or three parts
 
 
 @dataclass
@@ -49,6 +51,18 @@ def flatten(table: dict[str, Any], prefix: str = "") -> dict[str, Any]:
     return out
 
 
+def _too_deep(table: dict[str, Any], depth: int = 1) -> list[str] | None:
+    """The key path of a table nested deeper than MAX_ID_PARTS (flatten would recurse that deep)."""
+    for key, value in table.items():
+        if isinstance(value, dict):
+            if depth >= MAX_ID_PARTS:
+                return [key]
+            found = _too_deep(value, depth + 1)
+            if found is not None:
+                return [key, *found]
+    return None
+
+
 def load_preset(path: Path, registry: Registry) -> Preset:
     """Read and validate a preset; raises PresetError naming the file, line and parameter."""
     data, lines = read_toml(path, PresetError)
@@ -61,6 +75,10 @@ def load_preset(path: Path, registry: Registry) -> Preset:
             path,
             lines.line("schema"),
         )
+    deep = _too_deep(data)
+    if deep is not None:
+        message = f"tables nested deeper than {MAX_ID_PARTS} levels"
+        raise PresetError(message, path, lines.line(*deep))
     preset = Preset()
     for param_id, value in flatten(data).items():
         line = lines.line(*param_id.split("."))
@@ -81,23 +99,72 @@ def apply_preset(preset: Preset, registry: Registry) -> None:
         registry.set(param_id, value)
 
 
+def preset_values(values: dict[str, Value], unknown: dict[str, Any] | None) -> dict[str, Any]:
+    """What a save writes: `values` plus the kept unknown ids that fit beside them in TOML.
+
+    An unknown id that is a table prefix of a known one, or has one as its prefix (`earth = 1`
+    next to `earth.fraction`), cannot be written with it; the declared parameter wins."""
+    tables = {prefix for param_id in values for prefix in _prefixes(param_id)}
+    kept = {
+        param_id: value
+        for param_id, value in (unknown or {}).items()
+        if param_id not in tables and not any(p in values for p in _prefixes(param_id))
+    }
+    return {**kept, **values}
+
+
+def _prefixes(param_id: str) -> list[str]:
+    """The table names an id sits in: `a.b.c` → `a`, `a.b`."""
+    parts = param_id.split(".")
+    return [".".join(parts[:i]) for i in range(1, len(parts))]
+
+
 def preset_text(values: dict[str, Any]) -> str:
-    """The TOML text of a preset holding `values` (dotted ids), tables sorted by id."""
-    nested: dict[str, Any] = {}
+    """The TOML text of a preset holding `values` (dotted ids): one table per group, sorted."""
+    groups: dict[str, dict[str, Any]] = {}
     for param_id in sorted(values):
-        *groups, name = param_id.split(".")
-        table = nested
-        for group in groups:
-            table = table.setdefault(group, {})
-        value = values[param_id]
-        table[name] = list(value) if isinstance(value, tuple) else value
-    header = "# Intro sandbox preset: parameter values by stable id.\n"
-    return header + tomli_w.dumps({"schema": SCHEMA_VERSION, **nested})
+        group, _, name = param_id.rpartition(".")
+        groups.setdefault(group, {})[name] = values[param_id]
+    lines = ["# Intro sandbox preset: parameter values by stable id.", f"schema = {SCHEMA_VERSION}"]
+    for group, members in groups.items():
+        lines += ["", f"[{_toml_key(group)}]" if group else ""]
+        lines += [f"{_toml_key(name)} = {_toml_value(value)}" for name, value in members.items()]
+    return "\n".join(lines) + "\n"
+
+
+def _toml_key(dotted: str) -> str:
+    return ".".join(_key_part(p) for p in dotted.split("."))
+
+
+def _key_part(key: str) -> str:
+    """One key, bare when TOML allows it, else quoted (dots and all)."""
+    return key if _BARE_KEY.fullmatch(key) else _toml_string(key)
+
+
+def _toml_string(text: str) -> str:
+    """A TOML basic string: JSON's escapes, minus the surrogate pairs TOML rejects, plus DEL."""
+    return json.dumps(text, ensure_ascii=False).replace("\x7f", "\\u007f")
+
+
+def _toml_value(value: Any) -> str:
+    """One TOML value on one line (inline arrays and tables), for values loaded from TOML."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, (int, float)):
+        return repr(value)
+    if isinstance(value, str):
+        return _toml_string(value)
+    if isinstance(value, (list, tuple)):
+        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
+    if isinstance(value, dict):
+        items = ", ".join(f"{_key_part(k)} = {_toml_value(v)}" for k, v in value.items())
+        return "{" + items + "}"
+    return value.isoformat()  # TOML dates and times
 
 
 def save_preset(path: Path, registry: Registry, unknown: dict[str, Any] | None = None) -> None:
     """Write every registry value (and the unknown ids kept from loading) atomically."""
-    write_atomic(path, preset_text({**(unknown or {}), **registry.values}))
+    write_atomic(path, preset_text(preset_values(registry.values, unknown)))
 
 
 def diff_values(a: dict[str, Any], b: dict[str, Any]) -> list[tuple[str, Any, Any]]:

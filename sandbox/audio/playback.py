@@ -124,7 +124,7 @@ def open_backend(pcm: np.ndarray, rate: int) -> tuple[Backend, str | None]:
             # pyglet.media imports pyglet's window module, which needs a display unless headless.
             pyglet.options["headless"] = True
         import pyglet.media
-        from pyglet.media.drivers.silent import SilentDriver
+        from pyglet.media.drivers.silent.adaptation import SilentDriver
 
         driver = pyglet.media.get_audio_driver()
         if driver is None or isinstance(driver, SilentDriver):

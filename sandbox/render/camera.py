@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-import glm
 import numpy as np
+from pyglm import glm
 
 
 def model_matrix(

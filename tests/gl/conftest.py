@@ -24,3 +24,7 @@ def ctx(gl_session_context: moderngl.Context) -> Iterator[moderngl.Context]:
     assert ctx.error == "GL_NO_ERROR", "a GL error was pending before the test"
     yield ctx
     assert ctx.error == "GL_NO_ERROR"
+    # Reset what a test may have switched on, so no test depends on the one before it.
+    ctx.enable_only(moderngl.NOTHING)
+    ctx.blend_func = moderngl.DEFAULT_BLENDING
+    ctx.depth_func = "<"

@@ -35,6 +35,7 @@ def project(tmp_path: Path) -> Path:
 def draw(ctx, program) -> np.ndarray:
     fbo = ctx.simple_framebuffer((8, 8))
     fbo.use()
+    fbo.clear()
     vbo = ctx.buffer(np.array([-1, -1, 3, -1, -1, 3], dtype="f4"))
     vao = ctx.vertex_array(program, [(vbo, "2f", "in_position")])
     vao.render()

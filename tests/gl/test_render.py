@@ -134,7 +134,8 @@ def test_cloud_shell_blends_over_the_planet_and_spins(ctx, target):
     assert cloudy[..., 0].astype(int).sum() > bare[..., 0].astype(int).sum() + 1000
     assert not np.array_equal(cloudy, later)
     renderer.registry.set("clouds.opacity", 0.0)
-    assert np.array_equal(draw(renderer, target, world(planet("earth", clouds=True), sun=lit)), bare)
+    clear = draw(renderer, target, world(planet("earth", clouds=True), sun=lit))
+    assert np.array_equal(clear, bare)
     renderer.release()
 
 

@@ -1,0 +1,364 @@
+"""The window: a moderngl-window WindowConfig that wires the pieces and owns the frame loop.
+
+`sandbox live` (panel=True) and `sandbox play` (panel=False: the finished intro, no panel, exits
+at the end) share it. Each frame: file changes → engine, recovery tick, clock → audio, render the
+intro into the window, then the ImGui panel on top. What any click or key does is in
+`sandbox.workbench`; the panels are in `sandbox.ui`.
+
+Environment variables (for tests, benchmarks and scripted runs):
+- `SANDBOX_STATUS_FILE=PATH`: every ~0.25 s write a small JSON there atomically: time, playing,
+  fps, frames drawn, the current problems as `path:line: message` strings, reloads, dirty, preset.
+- `SANDBOX_TIME=SECONDS`: start at that time, paused in `live` (a deterministic first picture).
+- `SANDBOX_AUDIO=0`: skip synthesising and playing the music.
+- `SANDBOX_WINDOW=NAME`: moderngl-window's window class (default `pyglet`; `headless` uses EGL).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import threading
+import time
+from pathlib import Path
+from typing import Any
+
+import moderngl
+import moderngl_window as mglw
+from imgui_bundle import imgui, implot
+from moderngl_window.integrations.imgui_bundle import ModernglWindowRenderer
+from PIL import Image
+
+from sandbox.atomic import write_atomic
+from sandbox.audio.playback import AudioPlayer
+from sandbox.audio.synth import Rendered, render_cached
+from sandbox.cli import SHORTCUTS
+from sandbox.clock import Clock
+from sandbox.engine import MUSIC_FILE, Engine
+from sandbox.errors import SandboxError
+from sandbox.project import Project
+from sandbox.ui.console import draw_console
+from sandbox.ui.params_panel import ParamsPanel
+from sandbox.ui.stats import StatsPanel
+from sandbox.ui.textures_panel import TexturesPanel
+from sandbox.ui.transport import TransportPanel
+from sandbox.watch import ChangeWatcher
+from sandbox.workbench import Workbench, install_recovery_hooks
+
+TITLE = "Intro sandbox"
+STATUS_PERIOD_S = 0.25
+# Keys `sandbox play` answers to; the live window answers to every shortcut of the workbench.
+PLAY_KEYS = {"escape", "space", "left", "right", "home", "end", "f12"}
+KEY_NAMES = ("space", "left", "right", "home", "end", "l", "f1", "f5", "f12", "c", "escape")
+KEY_NAMES_CTRL = ("s", "z", "y")
+
+
+class PanelUI:
+    """The ImGui side: context, renderer, the panels and where they first appear (dockable)."""
+
+    def __init__(self, window: Any, ini_path: Path):
+        imgui.create_context()
+        implot.create_context()
+        self.io = imgui.get_io()
+        self.io.config_flags |= imgui.ConfigFlags_.docking_enable
+        ini_path.parent.mkdir(parents=True, exist_ok=True)
+        self.io.set_ini_filename(str(ini_path))  # the layout persists per project, uncommitted
+        self.renderer = ModernglWindowRenderer(window)
+        self.transport = TransportPanel()
+        self.params = ParamsPanel()
+        self.textures = TexturesPanel(self.renderer)
+        self.stats = StatsPanel()
+        mouse = window.mouse
+        self._buttons = {mouse.left: 0, mouse.right: 1, mouse.middle: 2}
+
+    # ImGui's queued input API: a click shorter than a frame still counts (slow frames on
+    # llvmpipe would lose it if mouse_down were polled, as moderngl-window's mixin does).
+    def key(self, key: Any, action: Any, modifiers: Any) -> None:
+        io = self.io
+        io.add_key_event(imgui.Key.mod_ctrl, bool(modifiers.ctrl))
+        io.add_key_event(imgui.Key.mod_shift, bool(modifiers.shift))
+        io.add_key_event(imgui.Key.mod_alt, bool(modifiers.alt))
+        self.renderer.key_event(key, action, modifiers)
+
+    def mouse_position(self, x: int, y: int) -> None:
+        self.io.add_mouse_pos_event(x, y)
+
+    def mouse_button(self, button: int, down: bool) -> None:
+        index = self._buttons.get(button)
+        if index is not None:
+            self.io.add_mouse_button_event(index, down)
+
+    def scroll(self, x_offset: float, y_offset: float) -> None:
+        self.io.add_mouse_wheel_event(x_offset, y_offset)
+
+    def char(self, char: str) -> None:
+        self.io.add_input_character(ord(char))
+
+    def draw(self, wb: Workbench, engine: Engine, delta_time: float) -> None:
+        """Build and draw one frame of the panel over the picture."""
+        self.io.delta_time = delta_time
+        imgui.new_frame()
+        imgui.dock_space_over_viewport(flags=imgui.DockNodeFlags_.passthru_central_node)
+        width, height = self.io.display_size.x, self.io.display_size.y
+        side = min(420.0, width * 0.4)
+        _place(0, height - 150, width, 150)
+        self.transport.draw(wb, engine.song)
+        _place(width - side, 0, side, height - 150)
+        self.params.draw(wb)
+        _place(0, 0, side, (height - 150) * 0.35)
+        draw_console(engine.problems(), engine.stats.reloads, wb.notice)
+        _place(0, (height - 150) * 0.35, side, (height - 150) * 0.3)
+        self.stats.draw()
+        _place(0, (height - 150) * 0.65, side, (height - 150) * 0.35)
+        self.textures.draw(engine.bakes.textures)
+        _place(side, 0, 0, 0, collapsed=True)
+        if imgui.begin("Shortcuts")[0]:
+            imgui.text_unformatted(SHORTCUTS)
+        imgui.end()
+        imgui.render()
+        self.renderer.render(imgui.get_draw_data())
+
+
+def _place(x: float, y: float, w: float, h: float, collapsed: bool = False) -> None:
+    """Where the next panel appears the first time (later the saved layout wins)."""
+    once = imgui.Cond_.first_use_ever
+    imgui.set_next_window_pos(imgui.ImVec2(x, y), once)
+    if w and h:
+        imgui.set_next_window_size(imgui.ImVec2(w, h), once)
+    imgui.set_next_window_collapsed(collapsed, once)
+
+
+class IntroWindow(mglw.WindowConfig):
+    """The live workbench (with `panel`) or the player; configured by `run_window`."""
+
+    title = TITLE
+    gl_version = (3, 3)
+    aspect_ratio = None  # any window shape: the engine renders at the window's size
+    resizable = True
+    vsync = True
+    log_level = 30  # warnings only: moderngl-window's INFO lines are noise in a terminal
+    # Set on a subclass by `configure` before the window opens.
+    project: Project
+    options: argparse.Namespace
+    panel = True
+
+    def __init__(self, **kwargs: Any):
+        super().__init__(**kwargs)
+        self.wnd.exit_key = None  # Esc goes through the workbench (and not while typing)
+        self.wnd.title = f"{TITLE} — {self.project.root.name}{'' if self.panel else ' (play)'}"
+        preset = getattr(self.options, "preset", None)
+        self.engine = Engine(
+            self.ctx,
+            self.project,
+            Path(preset) if preset else None,
+            getattr(self.options, "set", []),
+        )
+        self.engine.load()
+        self.clock = Clock(self.engine.duration)
+        self.wb = Workbench(self.engine, self.clock)
+        self.keys = {getattr(self.wnd.keys, n.upper()): n for n in KEY_NAMES + KEY_NAMES_CTRL}
+        self._status_path = os.environ.get("SANDBOX_STATUS_FILE")
+        self._status_due = 0.0
+        self._frames = 0
+        self._last_frame = time.perf_counter()
+        self._frame_seconds = 0.0
+        self.watcher: ChangeWatcher | None = None
+        self.ui: PanelUI | None = None
+        if self.panel:
+            self.ui = PanelUI(self.wnd, self.project.cache / "imgui.ini")
+            self.watcher = ChangeWatcher(self.project.watched_folders())
+            self.watcher.start()
+            self.wb.check_recovery()
+            install_recovery_hooks(self.wb)
+        self.audio: AudioPlayer | None = None
+        self._rendered: Rendered | None = None
+        if os.environ.get("SANDBOX_AUDIO", "1") != "0":
+            threading.Thread(target=self._synthesise, daemon=True).start()
+        start = os.environ.get("SANDBOX_TIME")
+        if start is not None:
+            self.wb.seek(float(start))
+        if start is None or not self.panel:
+            self.clock.play()
+
+    # -- the frame loop --------------------------------------------------------------------
+    def on_render(self, time_s: float, frame_time: float) -> None:
+        now = time.perf_counter()
+        self._frame_seconds, self._last_frame = now - self._last_frame, now
+        if self.watcher is not None:
+            changed = self.watcher.poll()
+            if changed:
+                self.engine.files_changed(changed)
+                self.wb.sync_duration()
+        self.wb.tick()
+        t = self.clock.time
+        self._follow_audio(t)
+        self.ctx.enable_only(moderngl.NOTHING)  # the ImGui pass leaves blending on
+        self.wnd.use()
+        stats = self.engine.render(t, self.wnd.buffer_size, self.wb.camera_override())
+        shot = self.wb.take_screenshot_request()
+        if shot is not None:
+            self._save_screenshot(shot)
+        if self.ui is not None:
+            self.ui.stats.record(self._frame_seconds, stats.draw_calls, len(stats.bakes), now)
+            if self.wb.panel_visible:
+                self.ui.draw(self.wb, self.engine, max(frame_time, 1e-4))
+        self._frames += 1
+        self._write_status(now)
+        if self.wb.quit_requested or (not self.panel and self.clock.at_end):
+            self.wnd.close()
+
+    def on_close(self) -> None:
+        if self.watcher is not None:
+            self.watcher.stop()
+        if self.audio is not None:
+            self.audio.close()
+        if self.panel:
+            self.wb.flush_recovery()
+        self._write_status(float("inf"))
+
+    # -- events ----------------------------------------------------------------------------
+    def on_key_event(self, key: Any, action: Any, modifiers: Any) -> None:
+        typing = False
+        if self._panel_shown():
+            self.ui.key(key, action, modifiers)
+            typing = self.ui.io.want_text_input
+        name = self.keys.get(key)
+        if action != self.wnd.keys.ACTION_PRESS or name is None or typing:
+            return
+        if not self.panel and name not in PLAY_KEYS:
+            return
+        ctrl = bool(modifiers.ctrl)
+        if name in KEY_NAMES_CTRL and not ctrl:
+            return
+        self.wb.handle_key(name, shift=bool(modifiers.shift), ctrl=ctrl)
+
+    def on_mouse_position_event(self, x: int, y: int, dx: int, dy: int) -> None:
+        if self._panel_shown():
+            self.ui.mouse_position(x, y)
+
+    def on_mouse_drag_event(self, x: int, y: int, dx: int, dy: int) -> None:
+        if self._panel_shown():
+            self.ui.mouse_position(x, y)
+            if self.ui.io.want_capture_mouse:
+                return
+        if self.panel and self.wnd.mouse_states.left:
+            self.wb.orbit(dx, dy)
+
+    def on_mouse_scroll_event(self, x_offset: float, y_offset: float) -> None:
+        if self._panel_shown():
+            self.ui.scroll(x_offset, y_offset)
+            if self.ui.io.want_capture_mouse:
+                return
+        if self.panel:
+            self.wb.zoom(y_offset)
+
+    def on_mouse_press_event(self, x: int, y: int, button: int) -> None:
+        if self._panel_shown():
+            self.ui.mouse_position(x, y)
+            self.ui.mouse_button(button, True)
+
+    def on_mouse_release_event(self, x: int, y: int, button: int) -> None:
+        if self.ui is not None:  # also when hidden: no button may stay down in ImGui
+            self.ui.mouse_position(x, y)
+            self.ui.mouse_button(button, False)
+
+    def on_unicode_char_entered(self, char: str) -> None:
+        if self._panel_shown():
+            self.ui.char(char)
+
+    def on_resize(self, width: int, height: int) -> None:
+        if self.ui is not None:
+            self.ui.renderer.resize(width, height)
+
+    def _panel_shown(self) -> bool:
+        return self.ui is not None and self.wb.panel_visible
+
+    # -- helpers ---------------------------------------------------------------------------
+    def _synthesise(self) -> None:
+        """Background thread (pure numpy): render the music to PCM, from the cache if it can."""
+        midi = self.project.music / MUSIC_FILE
+        if not midi.exists():
+            return
+        try:
+            self._rendered = render_cached(midi, self.project.cache / "audio")
+        except SandboxError as exc:
+            self.wb.notice = f"music: {exc}"
+
+    def _follow_audio(self, t: float) -> None:
+        if self.audio is None and self._rendered is not None:
+            self.audio = AudioPlayer(self._rendered.pcm, self._rendered.rate)
+            self._rendered = None
+        if self.audio is not None:
+            message = self.audio.update(t, self.clock.playing, self.clock.speed)
+            if message:
+                self.wb.notice = message
+
+    def _save_screenshot(self, path: Path) -> None:
+        width, height = self.wnd.buffer_size
+        data = self.wnd.fbo.read(viewport=(0, 0, width, height), components=3)
+        image = Image.frombytes("RGB", (width, height), data).transpose(Image.FLIP_TOP_BOTTOM)
+        try:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            image.save(path)
+            self.wb.notice = f"screenshot {self.project.relative(path)}"
+        except OSError as exc:
+            self.wb.notice = f"screenshot failed: {exc}"
+
+    def _write_status(self, now: float) -> None:
+        if not self._status_path or now < self._status_due:
+            return
+        self._status_due = now + STATUS_PERIOD_S
+        seconds = self._frame_seconds
+        status = {
+            "time": self.clock.time,
+            "playing": self.clock.playing,
+            "fps": 1.0 / seconds if seconds > 0 else 0.0,
+            "frames": self._frames,
+            "problems": [str(p) for p in self.engine.problems()],
+            "reloads": list(self.engine.stats.reloads),
+            "dirty": self.wb.dirty,
+            "preset": str(self.engine.preset_path),
+            "panel": self._panel_shown(),
+            "notice": self.wb.notice,
+            "closing": now == float("inf"),
+        }
+        write_atomic(Path(self._status_path), json.dumps(status, indent=1))
+
+
+def configure(project: Project, options: argparse.Namespace, panel: bool) -> type[IntroWindow]:
+    """A WindowConfig subclass bound to this project and these command-line options."""
+    size = tuple(getattr(options, "size", None) or (1280, 720))
+    return type(
+        "LiveWindow" if panel else "PlayWindow",
+        (IntroWindow,),
+        {
+            "project": project,
+            "options": options,
+            "panel": panel,
+            "window_size": size,
+            "fullscreen": bool(getattr(options, "fullscreen", False)),
+        },
+    )
+
+
+def window_arguments(window: str | None = None) -> list[str]:
+    """moderngl-window's own command line: which window class (and EGL when headless)."""
+    name = window or os.environ.get("SANDBOX_WINDOW", "pyglet")
+    return ["--window", name, *(["--backend", "egl"] if name == "headless" else [])]
+
+
+def create_window(
+    project: Project, options: argparse.Namespace, panel: bool, window: str | None = None
+) -> IntroWindow:
+    """Open the window and load the project into it (the benchmarks drive frames themselves)."""
+    config = mglw.create_window_config_instance(
+        configure(project, options, panel), args=window_arguments(window)
+    )
+    assert isinstance(config, IntroWindow)
+    return config
+
+
+def run_window(project: Project, args: argparse.Namespace, panel: bool) -> int:
+    """`sandbox live` (panel) or `sandbox play`: run until the window closes; exit status."""
+    mglw.run_window_config_instance(create_window(project, args, panel))
+    return 0

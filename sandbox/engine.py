@@ -1,0 +1,195 @@
+"""The engine: everything a frame needs, as a function of (time, parameters, files).
+
+One engine serves every face of the sandbox — the live window, `play`, offline `render` and the
+headless checks — so there is one rendering code path. It owns the parameter registry, the bake
+cache (textures), the scene renderer (3D objects) and the last good timeline, and routes file
+changes to exactly the pieces that read the changed file. GL calls happen only on the thread
+that calls its methods (the main thread).
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Iterable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import moderngl
+
+from sandbox.audio.midi import Song, load_midi
+from sandbox.bake import BakeCache
+from sandbox.errors import MidiError, Problem, SandboxError, SceneError
+from sandbox.params import Registry, parse_assignment
+from sandbox.presets import Preset, apply_preset, load_preset, save_preset
+from sandbox.project import Project
+from sandbox.render.scene import SceneRenderer
+from sandbox.scenes import load_scenes
+from sandbox.timeline import Timeline
+from sandbox.timeline.state import CameraState, WorldState
+
+MUSIC_FILE = "theme.mid"
+
+
+@dataclass
+class FrameStats:
+    """What the last frame cost, for the stats panel and the benchmarks."""
+
+    draw_calls: int = 0
+    bakes: list[str] = field(default_factory=list)
+    reloads: list[str] = field(default_factory=list)
+
+
+class Engine:
+    """Loads a project and draws it at any time t into the bound framebuffer."""
+
+    def __init__(
+        self,
+        ctx: moderngl.Context,
+        project: Project,
+        preset: Path | None = None,
+        overrides: Iterable[str] = (),
+    ):
+        self.ctx = ctx
+        self.project = project
+        self.registry = Registry()
+        self.bakes = BakeCache(ctx, project, self.registry)
+        self.renderer = SceneRenderer(ctx, project, self.registry, lambda: self.bakes.textures)
+        self.preset_path = preset or project.default_preset
+        self.preset = Preset()
+        self.preset_problems: list[Problem] = []
+        self.overrides = list(overrides)
+        self.timeline: Timeline | None = None
+        self.scene_problems: list[Problem] = []
+        self.song: Song | None = None
+        self.music_problems: list[Problem] = []
+        self.stats = FrameStats()
+
+    # -- loading ---------------------------------------------------------------------------
+    def load(self) -> None:
+        """Declare every parameter, apply the preset and overrides, build programs and scenes."""
+        self.registry.declare_all(SceneRenderer.param_specs())
+        self.bakes.discover()
+        self.load_preset(self.preset_path)
+        for assignment in self.overrides:
+            self.registry.set(*parse_assignment(assignment, self.registry))
+        self.renderer.reload_all()
+        self.load_music()
+        self.load_scenes()
+
+    def load_preset(self, path: Path) -> None:
+        """Apply a preset; a broken one is reported and leaves the current values alone."""
+        self.preset_problems = []
+        if not path.exists() and path == self.project.default_preset:
+            return  # a new project may have no preset yet: defaults are fine
+        try:
+            preset = load_preset(path, self.registry)
+        except SandboxError as exc:
+            self.preset_problems = [exc.problem]
+            return
+        apply_preset(preset, self.registry)
+        self.preset = preset
+        self.preset_path = path
+        self.preset_problems = list(preset.warnings)
+
+    def save_preset(self, path: Path | None = None) -> Path:
+        target = path or self.preset_path
+        save_preset(target, self.registry, self.preset.unknown)
+        self.preset = load_preset(target, self.registry)
+        self.preset_path = target
+        return target
+
+    def load_music(self) -> None:
+        midi = self.project.music / MUSIC_FILE
+        self.music_problems = []
+        if not midi.exists():
+            self.song = None
+            return
+        try:
+            self.song = load_midi(midi)
+        except MidiError as exc:
+            self.music_problems = [exc.problem]
+
+    def load_scenes(self) -> bool:
+        """(Re)load scenes/*.toml; on failure keep the last good timeline and keep the error."""
+        bar_beat = self.song.tempo_map.bar_beat_to_seconds if self.song else None
+        try:
+            timeline = load_scenes(self.project.scenes, bar_beat_to_seconds=bar_beat)
+        except SceneError as exc:
+            self.scene_problems = list(getattr(exc, "problems", None) or [exc.problem])
+            return False
+        self.timeline = timeline
+        self.scene_problems = []
+        return True
+
+    # -- live changes ----------------------------------------------------------------------
+    def files_changed(self, paths: set[Path]) -> list[str]:
+        """Route changed files to what reads them; returns what was reloaded (for the log)."""
+        paths = {p.resolve() for p in paths}
+        reloaded: list[str] = []
+        shaders = {p for p in paths if _inside(p, self.project.shaders)}
+        if shaders:
+            reloaded += [f"texture {n}" for n in self.bakes.files_changed(shaders)]
+            if self.renderer.files_changed(shaders):
+                reloaded.append("objects")
+        music = {p for p in paths if _inside(p, self.project.music)}
+        if music:
+            self.load_music()
+            reloaded.append("music")
+        if music or any(_inside(p, self.project.scenes) for p in paths):
+            self.load_scenes()
+            reloaded.append("scenes")
+        if self.preset_path.resolve() in paths:
+            reloaded.append("preset on disk changed (not reloaded: use Load)")
+        self.stats.reloads = reloaded
+        return reloaded
+
+    def reload_everything(self) -> None:
+        """F5: rebuild every program and texture, reread scenes and music."""
+        self.bakes.discover()
+        self.bakes.invalidate_all()
+        self.renderer.reload_all()
+        self.load_music()
+        self.load_scenes()
+
+    def problems(self) -> list[Problem]:
+        """Every current error, from shaders, scenes, presets and music."""
+        return [
+            *self.bakes.problems(),
+            *self.renderer.problems(),
+            *self.scene_problems,
+            *self.preset_problems,
+            *self.music_problems,
+        ]
+
+    # -- frames ----------------------------------------------------------------------------
+    @property
+    def duration(self) -> float:
+        return self.timeline.duration if self.timeline else 0.0
+
+    def world(self, t: float) -> WorldState | None:
+        return self.timeline.evaluate(t) if self.timeline else None
+
+    def render(
+        self, t: float, size: tuple[int, int], camera: CameraState | None = None
+    ) -> FrameStats:
+        """Bake what is dirty, then draw time t into the bound framebuffer (viewport = size)."""
+        started = time.perf_counter()
+        self.stats.bakes = self.bakes.update()
+        self.bake_seconds = time.perf_counter() - started
+        world = self.world(t)
+        self.ctx.viewport = (0, 0, *size)
+        if world is None:
+            self.ctx.clear(0.0, 0.0, 0.0, 1.0)
+            self.stats.draw_calls = 0
+        else:
+            self.renderer.render(world, size, camera)
+            self.stats.draw_calls = self.renderer.draw_calls
+        return self.stats
+
+
+def _inside(path: Path, folder: Path) -> bool:
+    try:
+        path.relative_to(folder.resolve())
+    except ValueError:
+        return False
+    return True

@@ -1,0 +1,71 @@
+"""The commands that turn the tuned project into the release: export, budget, render."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from sandbox.commands import _engine, _fail_on_problems
+from sandbox.errors import SandboxError
+
+
+def _timeline_data(engine):
+    from sandbox.export import events_from_timeline, seeds_from_timeline
+
+    if engine.timeline is None:
+        raise SandboxError("the scenes do not load; `sandbox check` lists the problems")
+    return events_from_timeline(engine.timeline), seeds_from_timeline(engine.timeline)
+
+
+def cmd_export(args: argparse.Namespace) -> int:
+    from sandbox.export import build_export
+    from sandbox.export.json_export import write_export
+
+    engine = _engine(args)
+    _fail_on_problems(engine)
+    events, seeds = _timeline_data(engine)
+    data = build_export(engine.registry, events, seeds)
+    source = engine.project.relative(engine.preset_path)
+    for path in write_export(data, Path(args.out), source=source):
+        print(f"wrote {path}")
+    return 0
+
+
+def cmd_budget(args: argparse.Namespace) -> int:
+    from sandbox.export.budget import compute_budget, format_budget
+
+    engine = _engine(args)
+    events, seeds = _timeline_data(engine)
+    budget = compute_budget(engine.project, engine.registry, events, seeds)
+    print(format_budget(budget))
+    return 1 if budget.over_budget else 0
+
+
+def cmd_render(args: argparse.Namespace) -> int:
+    from sandbox.audio.synth import render_cached
+    from sandbox.engine import MUSIC_FILE
+    from sandbox.offline import EngineFrames, render_video, write_png_sequence
+
+    engine = _engine(args)
+    _fail_on_problems(engine)
+    end = engine.duration if args.end is None else args.end
+    if not 0 <= args.start < end <= engine.duration + 1e-9:
+        raise SandboxError(
+            f"--from {args.start} --to {end}: need 0 <= from < to <= {engine.duration:.2f}"
+        )
+    frames = EngineFrames(engine, args.size)
+    if args.frames:
+        written = write_png_sequence(frames, Path(args.frames), args.fps, args.start, end)
+        print(f"wrote {len(written)} frames to {args.frames}")
+        return 0
+    audio, rate = None, 48_000
+    midi = engine.project.music / MUSIC_FILE
+    if midi.exists():
+        rendered = render_cached(midi, engine.project.cache / "audio")
+        audio, rate = rendered.pcm, rendered.rate
+    count = render_video(frames, Path(args.out), args.fps, args.start, end, audio, rate)
+    print(f"wrote {args.out} ({count} frames, {args.size[0]}x{args.size[1]} at {args.fps} fps)")
+    return 0
+
+
+COMMANDS = {"export": cmd_export, "budget": cmd_budget, "render": cmd_render}

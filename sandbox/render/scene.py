@@ -1,0 +1,151 @@
+"""The scene renderer: a WorldState in, a frame in the bound framebuffer out.
+
+Draw order: skydome (far plane, no depth) → sun (additive, depth-tested, no depth writes) →
+planets (opaque, Phong) → ships (instanced) → cloud shells (alpha-blended, no depth writes).
+Everything drawn is a function of the WorldState and the registry's values: the same world
+gives the same pixels.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+import moderngl
+from pyglm import glm
+
+from sandbox.errors import Problem
+from sandbox.params import ParamSpec, Registry
+from sandbox.procgen.ships import SHIP_PARAMS
+from sandbox.project import Project
+from sandbox.render.camera import projection_matrix, view_matrix
+from sandbox.render.fleets import SHIP_MATERIAL_PARAMS, FleetRenderer
+from sandbox.render.frame import FAR, NEAR, Frame, Programs, TextureMap, TextureSource
+from sandbox.render.planets import PLANET_PARAMS, PlanetRenderer
+from sandbox.render.sky import SKY_PARAMS, SkyRenderer
+from sandbox.timeline.state import CameraState, FleetState, PlanetState, SkydomeState, WorldState
+
+LIGHT_PARAMS = [
+    ParamSpec("light.color", "color", (1.0, 0.96, 0.9), 0.0, 1.0, "Sunlight colour"),
+    ParamSpec("light.intensity", "float", 1.1, 0.0, 8.0, "Sunlight intensity"),
+    ParamSpec("light.ambient", "color", (0.05, 0.05, 0.06), 0.0, 1.0, "Ambient light"),
+]
+
+
+@dataclass
+class RenderStats:
+    """What the last frame drew."""
+
+    draw_calls: int = 0
+    instances: int = 0  # ships
+    triangles: int = 0  # ship triangles (planets: a fixed 2 × 128 × 256 each)
+
+
+class SceneRenderer:
+    """Draws planets, clouds, fleets, skydome and sun from a WorldState."""
+
+    def __init__(
+        self,
+        ctx: moderngl.Context,
+        project: Project,
+        registry: Registry,
+        textures: TextureMap | Callable[[], TextureMap],
+    ):
+        self.ctx = ctx
+        self.project = project
+        self.registry = registry
+        for spec in self.param_specs():  # keep a registry without them usable (tests, tools)
+            if spec.id not in registry.specs:
+                registry.declare(spec)
+        self.programs = Programs(ctx, project.root)
+        self.textures = TextureSource(ctx, textures)
+        self.sky = SkyRenderer(ctx, self.programs, registry, self.textures)
+        self.planets = PlanetRenderer(ctx, self.programs, registry, self.textures)
+        self.fleets = FleetRenderer(ctx, self.programs, registry)
+        self.draw_calls = 0
+        self.stats = RenderStats()
+
+    @staticmethod
+    def param_specs() -> list[ParamSpec]:
+        """Every parameter the renderer reads: the ship generator's plus its own."""
+        return [*SHIP_PARAMS, *SHIP_MATERIAL_PARAMS, *PLANET_PARAMS, *SKY_PARAMS, *LIGHT_PARAMS]
+
+    def reload_all(self) -> None:
+        """Compile every program slot (a failing one keeps its last good program)."""
+        for slot in self.programs.slots.values():
+            slot.reload()
+
+    def files_changed(self, paths: set[Path]) -> bool:
+        """Rebuild the slots that read any of `paths`; True if any was rebuilt (or tried)."""
+        touched = False
+        for slot in self.programs.slots.values():
+            if any(slot.uses(path) for path in paths):
+                slot.reload()
+                touched = True
+        return touched
+
+    def problems(self) -> list[Problem]:
+        found: list[Problem] = []
+        for slot in self.programs.slots.values():
+            found += [p for p in slot.problems if p not in found]
+        return found + self.fleets.problems
+
+    def frame(self, world: WorldState, size: tuple[int, int], camera: CameraState | None) -> Frame:
+        """Matrices and light of one frame."""
+        cam = camera or world.camera
+        values = self.registry.values
+        intensity = float(values["light.intensity"])
+        return Frame(
+            view=view_matrix(cam.position, cam.target, cam.up),
+            proj=projection_matrix(cam.fov, size[0] / max(size[1], 1), NEAR, FAR),
+            camera_pos=tuple(cam.position),
+            light_dir=tuple(glm.normalize(glm.vec3(*world.sun.direction))),
+            light_color=tuple(c * intensity for c in values["light.color"]),
+            ambient_light=tuple(values["light.ambient"]),
+            time=world.time,
+        )
+
+    def render(
+        self, world: WorldState, size: tuple[int, int], camera: CameraState | None = None
+    ) -> RenderStats:
+        """Clear and draw `world` into the bound framebuffer (viewport = size)."""
+        ctx = self.ctx
+        frame = self.frame(world, size, camera)
+        visible = [o for o in world.objects.values() if o.visible]
+        domes = [o for o in visible if isinstance(o, SkydomeState)]
+        planets = [o for o in visible if isinstance(o, PlanetState)]
+        fleets = [o for o in visible if isinstance(o, FleetState)]
+        fbo = ctx.fbo or ctx.detect_framebuffer()
+        ctx.viewport = (0, 0, *size)
+        fbo.depth_mask = True  # glClear honours the depth mask
+        ctx.clear(0.0, 0.0, 0.0, 1.0, depth=1.0)
+        calls = 0
+
+        ctx.enable_only(moderngl.NOTHING)
+        fbo.depth_mask = False
+        for dome in domes:
+            calls += self.sky.draw_dome(frame, dome)
+
+        ctx.enable_only(moderngl.DEPTH_TEST | moderngl.BLEND)
+        ctx.blend_func = moderngl.ONE, moderngl.ONE
+        calls += self.sky.draw_sun(frame, world.sun)
+
+        ctx.enable_only(moderngl.DEPTH_TEST | moderngl.CULL_FACE | moderngl.BLEND)
+        ctx.blend_func = moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA
+        fbo.depth_mask = True
+        calls += self.planets.draw_planets(frame, planets)
+        calls += self.fleets.draw(frame, fleets, world.objects)
+
+        fbo.depth_mask = False
+        calls += self.planets.draw_clouds(frame, planets)
+        fbo.depth_mask = True
+        ctx.enable_only(moderngl.DEPTH_TEST)
+
+        self.draw_calls = calls
+        self.stats = RenderStats(calls, self.fleets.instances, self.fleets.triangles)
+        return self.stats
+
+    def release(self) -> None:
+        for part in (self.sky, self.planets, self.fleets, self.programs, self.textures):
+            part.release()

@@ -1,0 +1,52 @@
+"""Stats panel: frame-time graph (implot), draw calls, and how many bakes ran in the last second."""
+
+from __future__ import annotations
+
+from collections import deque
+
+import numpy as np
+from imgui_bundle import imgui, implot
+
+HISTORY = 300  # frames in the graph
+
+
+class StatsPanel:
+    """Keeps the recent frame times and bake times; `record` once a frame, `draw` to show."""
+
+    def __init__(self) -> None:
+        self.frame_ms = np.zeros(HISTORY, dtype=np.float32)
+        self.frames = 0
+        self.draw_calls = 0
+        self._bakes: deque[float] = deque()
+
+    def record(self, frame_seconds: float, draw_calls: int, bakes: int, now: float) -> None:
+        self.frame_ms = np.roll(self.frame_ms, -1)
+        self.frame_ms[-1] = frame_seconds * 1000.0
+        self.frames += 1
+        self.draw_calls = draw_calls
+        self._bakes.extend([now] * bakes)
+        while self._bakes and self._bakes[0] < now - 1.0:
+            self._bakes.popleft()
+
+    @property
+    def bakes_last_second(self) -> int:
+        return len(self._bakes)
+
+    def draw(self) -> None:
+        if imgui.begin("Stats")[0]:
+            self._body()
+        imgui.end()
+
+    def _body(self) -> None:
+        recent = self.frame_ms[-min(self.frames, HISTORY) :] if self.frames else self.frame_ms[:1]
+        mean = float(np.mean(recent))
+        fps = 1000.0 / mean if mean > 0 else 0.0
+        imgui.text(f"{mean:.2f} ms ({fps:.0f} fps)   max {float(np.max(recent)):.2f} ms")
+        imgui.text(
+            f"draw calls {self.draw_calls}   bakes in the last second {self.bakes_last_second}"
+        )
+        if implot.begin_plot("frame time", imgui.ImVec2(-1, 140), implot.Flags_.no_legend):
+            implot.setup_axes("frame", "ms", 0, implot.AxisFlags_.auto_fit)
+            implot.setup_axis_limits(implot.ImAxis_.x1, 0, HISTORY, implot.Cond_.always)
+            implot.plot_line("ms", self.frame_ms)
+            implot.end_plot()

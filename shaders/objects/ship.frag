@@ -1,0 +1,53 @@
+#version 330 core
+// Flat-shaded, Phong-lit ships coloured by part (0 hull, 1 engine, 2 joint, 3 wing, 4 dome).
+// Each ship's colours vary a little around the scheme; engines glow on their own.
+#include "lib/phong.glsl"
+
+in vec3 v_world;
+in vec3 v_normal;
+flat in int v_part;
+flat in float v_variation;
+flat in float v_opacity;
+
+uniform vec3 u_camera_pos;
+uniform vec3 u_light_dir;
+uniform vec3 u_light_color;
+uniform vec3 u_ambient_light;
+uniform vec3 u_hull_color;
+uniform vec3 u_wing_color;
+uniform vec3 u_engine_color;
+uniform vec3 u_accent_color;
+uniform float u_ambient;
+uniform float u_diffuse;
+uniform float u_specular;
+uniform float u_shininess;
+uniform float u_engine_glow;
+uniform float u_color_variation;
+
+out vec4 f_color;
+
+vec3 part_colour(int part) {
+    if (part == 1) return u_engine_color;
+    if (part == 2) return mix(u_hull_color, u_wing_color, 0.5) * 0.7;
+    if (part == 3) return u_wing_color;
+    if (part == 4) return u_accent_color;
+    return u_hull_color;
+}
+
+void main() {
+    // Flat shading: the mesh has one normal per triangle, so this is constant over a face.
+    vec3 N = normalize(v_normal);
+    if (!gl_FrontFacing) N = -N;
+    vec3 V = normalize(u_camera_pos - v_world);
+    vec3 L = normalize(u_light_dir);
+    vec3 albedo = part_colour(v_part);
+    // Per-ship variation: brightness and a slight warm/cool shift, centred on the scheme.
+    float s = (v_variation - 0.5) * u_color_variation;
+    albedo *= 1.0 + s;
+    albedo += vec3(s, 0.0, -s) * 0.25;
+    albedo = clamp(albedo, 0.0, 1.0);
+    Material m = Material(u_ambient, u_diffuse, u_specular, u_shininess);
+    vec3 colour = phong(N, L, V, albedo, m, u_ambient_light, u_light_color);
+    if (v_part == 1) colour += u_engine_color * u_engine_glow;
+    f_color = vec4(colour, v_opacity);
+}

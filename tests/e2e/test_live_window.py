@@ -1,0 +1,116 @@
+"""The live window end to end under Xvfb: hot reload of a shader, a broken shader, recovery.
+
+The app runs on a copy of the bundled intro with small bake textures. What it shows is read from
+screenshots of the real window (panel hidden with F1) and from its status file
+(`SANDBOX_STATUS_FILE`): frames drawn, the console's problems, the clock.
+"""
+
+from __future__ import annotations
+
+import re
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from sandbox.presets import flatten, preset_text
+from sandbox.project import new_project
+from sandbox.scenes import load_scenes
+
+pytestmark = pytest.mark.e2e
+
+SKY = Path("shaders/objects/sky.frag")
+LOW_RESOLUTION = 64  # texels: bakes in milliseconds on llvmpipe
+
+
+def small_project(folder: Path) -> Path:
+    """A copy of the bundled intro whose preset bakes every texture at LOW_RESOLUTION."""
+    project = new_project(folder)
+    preset = project.default_preset
+    values = flatten(tomllib.loads(preset.read_text())) if preset.exists() else {}
+    values.pop("schema", None)
+    for bake in sorted((project.shaders / "textures").glob("*.glsl")):
+        if "@texture" in bake.read_text():
+            values[f"{bake.stem}.resolution"] = LOW_RESOLUTION
+    preset.write_text(preset_text(values))
+    return project.root
+
+
+def magenta_share(pixels: np.ndarray) -> float:
+    r, g, b = (pixels[..., i].astype(int) for i in range(3))
+    return float(np.mean((r > 200) & (g < 60) & (b > 200)))
+
+
+def green_share(pixels: np.ndarray) -> float:
+    r, g, b = (pixels[..., i].astype(int) for i in range(3))
+    return float(np.mean((r < 60) & (g > 200) & (b < 60)))
+
+
+def paint_sky(source: str, colour: str) -> str:
+    """The sky shader with its output overwritten by `colour` at the end of main()."""
+    output = re.search(r"^\s*out\s+vec4\s+(\w+)\s*;", source, re.M).group(1)
+    end = source.rstrip().rfind("}")
+    return f"{source[:end]}    {output} = vec4({colour}, 1.0);\n}}\n"
+
+
+def test_edit_break_and_fix_a_shader_in_the_running_window(launch, tmp_path):
+    root = small_project(tmp_path / "intro")
+    timeline = load_scenes(root / "scenes")
+    deep_space = timeline.scenes[len(timeline.scenes) // 2]
+    start = (deep_space.start + deep_space.end) / 2
+
+    app = launch(root, "--size", "640x360", env={"SANDBOX_TIME": f"{start:.3f}"})
+    first = app.wait_for(lambda s: s["frames"] >= 3, 90, "the first frames")
+    baseline_problems = set(first["problems"])
+    assert first["time"] == pytest.approx(start, abs=1e-3) and not first["playing"]
+
+    app.key("F1")  # hide the panel: screenshots show the picture alone
+    app.wait_for(lambda s: not s["panel"], 10, "F1 to hide the panel")
+    app.frames_later()
+    before = app.screenshot(tmp_path / "before.png")
+    assert before.shape[:2] == (360, 640)
+    assert magenta_share(before) < 0.01
+
+    # 1. Edit the shader on disk: the sky turns magenta within a few frames.
+    sky = root / SKY
+    original = sky.read_text()
+    sky.write_text(paint_sky(original, "1.0, 0.0, 1.0"))
+    app.wait_for(lambda s: "objects" in s["reloads"], 20, "the shader reload")
+    app.frames_later()
+    edited = app.screenshot(tmp_path / "edited.png")
+    assert magenta_share(edited) > 0.2, "the sky should be magenta after the edit"
+
+    # 2. Break it: the app stays alive, the console shows path:line, the last good program stays.
+    lines = original.splitlines()
+    main_line = next(i for i, text in enumerate(lines) if text.startswith("void main"))
+    broken = [*lines[: main_line + 1], "    this is not glsl;", *lines[main_line + 1 :]]
+    sky.write_text("\n".join(broken) + "\n")
+    bad_line = main_line + 2
+    status = app.wait_for(
+        lambda s: any("sky.frag" in p for p in s["problems"]), 20, "the compile error"
+    )
+    errors = [p for p in status["problems"] if "sky.frag" in p]
+    assert any(re.search(rf"sky\.frag:{bad_line}:", p) for p in errors), errors
+    app.frames_later()
+    assert app.process.poll() is None
+    kept = app.screenshot(tmp_path / "broken.png")
+    assert magenta_share(kept) > 0.2, "the last good program keeps drawing"
+
+    # 3. Fix it (with green this time): the error clears and the new picture shows.
+    sky.write_text(paint_sky(original, "0.0, 1.0, 0.0"))
+    app.wait_for(lambda s: set(s["problems"]) == baseline_problems, 20, "the error to clear")
+    app.frames_later()
+    fixed = app.screenshot(tmp_path / "fixed.png")
+    assert green_share(fixed) > 0.2 and magenta_share(fixed) < 0.01
+
+    # Keys reach the command layer: seek, screenshot, quit.
+    app.key("Right")
+    app.wait_for(lambda s: abs(s["time"] - (start + 1.0)) < 1e-3, 10, "Right to seek +1 s")
+    app.key("F12")
+    app.wait_for(lambda s: "screenshot" in s["notice"], 10, "F12 screenshot")
+    shots = list((root / "screenshots").glob("*.png"))
+    assert len(shots) == 1
+    app.key("Escape")
+    assert app.process.wait(timeout=20) == 0
+    assert not list((root / "presets").glob("*.recovery.toml"))
