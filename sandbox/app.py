@@ -37,6 +37,7 @@ from sandbox.clock import Clock
 from sandbox.engine import MUSIC_FILE, Engine
 from sandbox.errors import SandboxError
 from sandbox.project import Project
+from sandbox.ui.budget_meter import BudgetMeter
 from sandbox.ui.console import draw_console
 from sandbox.ui.params_panel import ParamsPanel
 from sandbox.ui.stats import StatsPanel
@@ -68,6 +69,7 @@ class PanelUI:
         self.params = ParamsPanel()
         self.textures = TexturesPanel(self.renderer)
         self.stats = StatsPanel()
+        self.budget = BudgetMeter()
         mouse = window.mouse
         self._buttons = {mouse.left: 0, mouse.right: 1, mouse.middle: 2}
 
@@ -111,6 +113,7 @@ class PanelUI:
         self.stats.draw()
         _place(0, (height - 150) * 0.65, side, (height - 150) * 0.35)
         self.textures.draw(engine.bakes.textures)
+        self.budget.draw()
         _place(side, 0, 0, 0, collapsed=True)
         if imgui.begin("Shortcuts")[0]:
             imgui.text_unformatted(SHORTCUTS)
@@ -166,6 +169,7 @@ class IntroWindow(mglw.WindowConfig):
         self.ui: PanelUI | None = None
         if self.panel:
             self.ui = PanelUI(self.wnd, self.project.cache / "imgui.ini")
+            self.ui.budget.request(self.engine)
             self.watcher = ChangeWatcher(self.project.watched_folders())
             self.watcher.start()
             self.wb.check_recovery()
@@ -189,6 +193,8 @@ class IntroWindow(mglw.WindowConfig):
             if changed:
                 self.engine.files_changed(changed)
                 self.wb.sync_duration()
+                if self.ui is not None:
+                    self.ui.budget.request(self.engine)
         self.wb.tick()
         t = self.clock.time
         self._follow_audio(t)

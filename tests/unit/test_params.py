@@ -99,7 +99,13 @@ uniform float u_plain;
 
 def test_annotations_give_ids_types_ranges_defaults_labels():
     specs = {s.id: s for s in parse_annotations(ANNOTATED, "textures/earth.glsl", "earth", "bake")}
-    assert set(specs) == {"earth.fraction", "earth.octaves", "earth.sea", "earth.speed", "earth.caps"}
+    assert set(specs) == {
+        "earth.fraction",
+        "earth.octaves",
+        "earth.sea",
+        "earth.speed",
+        "earth.caps",
+    }
     fraction = specs["earth.fraction"]
     assert (fraction.type, fraction.min, fraction.max, fraction.default) == ("float", 0, 1, 0.45)
     assert fraction.label == "Land share" and fraction.kind == "bake"
