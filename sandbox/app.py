@@ -176,7 +176,8 @@ class IntroWindow(mglw.WindowConfig):
             install_recovery_hooks(self.wb)
         self.audio: AudioPlayer | None = None
         self._rendered: Rendered | None = None
-        if os.environ.get("SANDBOX_AUDIO", "1") != "0":
+        self._audio_enabled = os.environ.get("SANDBOX_AUDIO", "1") != "0"
+        if self._audio_enabled:
             threading.Thread(target=self._synthesise, daemon=True).start()
         start = os.environ.get("SANDBOX_TIME")
         if start is not None:
@@ -193,6 +194,8 @@ class IntroWindow(mglw.WindowConfig):
             if changed:
                 self.engine.files_changed(changed)
                 self.wb.sync_duration()
+                if self._audio_enabled and any(p.suffix == ".mid" for p in changed):
+                    threading.Thread(target=self._synthesise, daemon=True).start()
                 if self.ui is not None:
                     self.ui.budget.request(self.engine)
         self.wb.tick()
@@ -291,7 +294,9 @@ class IntroWindow(mglw.WindowConfig):
             self.wb.notice = f"music: {exc}"
 
     def _follow_audio(self, t: float) -> None:
-        if self.audio is None and self._rendered is not None:
+        if self._rendered is not None:  # a new render (at start, or the .mid was saved)
+            if self.audio is not None:
+                self.audio.close()
             self.audio = AudioPlayer(self._rendered.pcm, self._rendered.rate)
             self._rendered = None
         if self.audio is not None:

@@ -19,6 +19,7 @@ import moderngl
 from sandbox.audio.midi import Song, load_midi
 from sandbox.bake import BakeCache
 from sandbox.errors import MidiError, Problem, SandboxError, SceneError
+from sandbox.gl.offscreen import Offscreen
 from sandbox.params import Registry, parse_assignment
 from sandbox.presets import Preset, apply_preset, load_preset, save_preset
 from sandbox.project import Project
@@ -28,6 +29,7 @@ from sandbox.timeline import Timeline
 from sandbox.timeline.state import CameraState, WorldState
 
 MUSIC_FILE = "theme.mid"
+PREWARM_SIZE = (64, 36)
 
 
 @dataclass
@@ -75,6 +77,21 @@ class Engine:
         self.renderer.reload_all()
         self.load_music()
         self.load_scenes()
+
+    def prewarm(self) -> None:
+        """Draw the middle of every scene once into a tiny target, so that drivers which
+        compile shader variants at first use (llvmpipe does, ~0.1 s each) do it now rather
+        than as a dropped frame at the first scene change."""
+        if self.timeline is None:
+            return
+        previous = self.ctx.fbo
+        target = Offscreen(self.ctx, PREWARM_SIZE)
+        target.use()
+        for scene in self.timeline.scenes:
+            self.render(0.5 * (scene.start + scene.end), PREWARM_SIZE)
+        if previous is not None:
+            previous.use()
+        target.release()
 
     def load_preset(self, path: Path) -> None:
         """Apply a preset; a broken one is reported and leaves the current values alone."""

@@ -1,0 +1,89 @@
+"""Frame times over the whole intro, headless, and the hitches at scene changes and music start.
+
+Plays the bundled intro frame by frame at a fixed step (as `sandbox render` does, without the
+encoder), timing each frame from `engine.render` to `ctx.finish()`. Reports the median, p99 and
+max, then the worst frame within ±0.5 s of every scene change and of the music's first note,
+as a ratio to the median (the thesis's intro dipped there; the target is below 2).
+
+    python bench/bench_intro.py [--size 1280x720] [--fps 10] [--json]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import sys
+import time
+
+from sandbox.clock import frame_times
+from sandbox.engine import Engine
+from sandbox.gl.context import headless_context, renderer_name
+from sandbox.gl.offscreen import Offscreen
+from sandbox.project import open_project
+
+WINDOW_S = 0.5
+
+
+def measure(size: tuple[int, int], fps: float) -> dict:
+    ctx = headless_context()
+    engine = Engine(ctx, open_project())
+    engine.load()
+    target = Offscreen(ctx, size, samples=1)
+    target.use()
+    engine.render(0.0, size)  # bakes happen here, once, before the clock starts
+    ctx.finish()
+    times = frame_times(0.0, engine.duration, fps)
+    costs = []
+    for t in times:
+        started = time.perf_counter()
+        engine.render(t, size)
+        ctx.finish()
+        costs.append((time.perf_counter() - started) * 1000)
+    median = statistics.median(costs)
+    marks = {f"scene {s.name} @ {s.start:.1f} s": s.start for s in engine.timeline.scenes[1:]}
+    if engine.song is not None:
+        marks[f"music starts @ {engine.song.first_note_s:.1f} s"] = engine.song.first_note_s
+    hitches = {}
+    for label, at in marks.items():
+        near = [c for t, c in zip(times, costs, strict=True) if abs(t - at) <= WINDOW_S]
+        hitches[label] = max(near) / median if near else None
+    ordered = sorted(costs)
+    return {
+        "renderer": renderer_name(ctx),
+        "size": f"{size[0]}x{size[1]}",
+        "frames": len(costs),
+        "median_ms": median,
+        "p99_ms": ordered[min(len(ordered) - 1, int(0.99 * len(ordered)))],
+        "max_ms": ordered[-1],
+        "hitch_ratio": hitches,
+    }
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--size", default="1280x720")
+    parser.add_argument("--fps", type=float, default=10.0)
+    parser.add_argument("--json", action="store_true")
+    args = parser.parse_args(argv)
+    width, height = (int(v) for v in args.size.split("x"))
+    result = measure((width, height), args.fps)
+    if args.json:
+        print(json.dumps(result, indent=2))
+        return 0
+    print(f"renderer: {result['renderer']}, {result['frames']} frames at {result['size']}")
+    print("| median | p99 | max |")
+    print("|---:|---:|---:|")
+    print(
+        f"| {result['median_ms']:.1f} ms | {result['p99_ms']:.1f} ms | {result['max_ms']:.1f} ms |"
+    )
+    print()
+    print("| moment | worst frame within ±0.5 s / median |")
+    print("|---|---:|")
+    for label, ratio in result["hitch_ratio"].items():
+        print(f"| {label} | {ratio:.2f} |")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
