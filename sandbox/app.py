@@ -18,6 +18,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import sys
 import threading
 import time
 from pathlib import Path
@@ -371,5 +372,18 @@ def create_window(
 
 def run_window(project: Project, args: argparse.Namespace, panel: bool) -> int:
     """`sandbox live` (panel) or `sandbox play`: run until the window closes; exit status."""
-    mglw.run_window_config_instance(create_window(project, args, panel))
+    window = os.environ.get("SANDBOX_WINDOW", "pyglet")
+    on_x11 = sys.platform.startswith("linux") and window != "headless"
+    if on_x11 and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+        raise SandboxError(
+            "no display to open a window on (DISPLAY is not set). On a machine without a "
+            "screen: `xvfb-run -a sandbox play` plays the intro on a virtual screen, "
+            "`sandbox still --time 30` renders a frame, `sandbox render` makes the video"
+        )
+    try:
+        mglw.run_window_config_instance(create_window(project, args, panel))
+    except Exception as exc:
+        if type(exc).__name__ != "NoSuchDisplayException":  # pyglet's, not importable early
+            raise
+        raise SandboxError(f"cannot open a window: {exc}") from None
     return 0
