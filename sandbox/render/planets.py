@@ -5,9 +5,12 @@ low-frequency Perlin sample (in planet radii) at relief_freq (per radius); detai
 the first of three high-frequency samples at detail_freq, the next two at 2× and 4× the
 frequency with 1/2 and 1/4 of the amplitude (fixed octave ratios); relief_seed picks the noise;
 ambient/diffuse/specular/shininess are the Phong material (ka, kd, ks, n); atmosphere is the
-colour of the fresnel rim. A planet's material is the one named by its id, else by its texture,
-else Mars's. The cloud shell (`clouds.*`) is an undeformed sphere clouds.height times the
-planet, alpha-blended, turning clouds.spin degrees per second on top of the planet's rotation.
+colour of the light its atmosphere scatters (black: none). A planet's material is the one named
+by its id, else by its texture, else Mars's. The cloud shell (`clouds.*`) is an undeformed
+sphere clouds.height times the planet, alpha-blended, turning clouds.spin degrees per second on
+top of the planet's rotation.
+The atmosphere is a shell ATMOSPHERE_SHELL times the planet: the planet shader hazes the ground
+under it, and the shell's back faces, added on top, glow where the view ray misses the planet.
 """
 
 from __future__ import annotations
@@ -67,6 +70,11 @@ CLOUD_PARAMS = [
     ParamSpec("clouds.spin", "float", 1.5, -30.0, 30.0, "Cloud spin (degrees/s)"),
 ]
 PLANET_PARAMS = [spec for name in MATERIALS for spec in _material_params(name)] + CLOUD_PARAMS
+# Atmosphere shell radius and optical depth scale, in planet radii: a haze that is faint over
+# the disc seen from space and thick along the ground towards the horizon.
+ATMOSPHERE_SHELL = 1.04
+ATMOSPHERE_DEPTH = 0.35
+_ATMOSPHERE = {"u_shell": ATMOSPHERE_SHELL, "u_depth": ATMOSPHERE_DEPTH}
 # Clouds are lit but not shiny.
 _CLOUD_MATERIAL = {"u_ambient": 1.0, "u_diffuse": 1.0, "u_specular": 0.0, "u_shininess": 1.0}
 
@@ -91,6 +99,7 @@ class PlanetRenderer:
         self.textures = textures
         programs.add("planet", "planet")
         programs.add("clouds", "planet", {"CLOUDS": "1"})
+        programs.add("atmosphere", "atmosphere")
         self.sphere = GpuMesh(ctx, uv_sphere(STACKS, SLICES))
         self._uniforms = {
             name: [(s.uniform, s.id) for s in PLANET_PARAMS if s.group == name and s.uniform]
@@ -106,7 +115,7 @@ class PlanetRenderer:
             return 0
         program, key, generation, _ = self.programs.use("planet")
         vao = self.sphere.vao(key, generation, program)
-        set_uniforms(program, {**frame.uniforms, "u_texture": 0})
+        set_uniforms(program, {**frame.uniforms, **_ATMOSPHERE, "u_texture": 0})
         values = self.registry.values
         for planet in planets:
             group = self._uniforms[material_of(planet)]
@@ -140,6 +149,37 @@ class PlanetRenderer:
             )
             vao.render()
         return len(cloudy)
+
+    def draw_atmospheres(self, frame: Frame, planets: list[PlanetState]) -> int:
+        """The glowing shells of planets with an atmosphere colour: back faces, added on top.
+
+        The caller sets additive blending, depth test and no depth writes.
+        """
+        values = self.registry.values
+        lit = [p for p in planets if max(values[f"{material_of(p)}.atmosphere"]) > 0.0]
+        if not lit:
+            return 0
+        program, key, generation, _ = self.programs.use("atmosphere")
+        vao = self.sphere.vao(key, generation, program)
+        set_uniforms(program, {**frame.uniforms, "u_depth": ATMOSPHERE_DEPTH})
+        self.ctx.cull_face = "front"  # the far side of the shell: seen from inside and out
+        for planet in lit:
+            radius = planet.radius * planet.scale
+            model = glm.scale(self.model(planet), glm.vec3(ATMOSPHERE_SHELL))
+            set_uniforms(
+                program,
+                {
+                    "u_model": model.to_bytes(),
+                    "u_center": tuple(planet.position),
+                    "u_radius": radius,
+                    "u_shell": radius * ATMOSPHERE_SHELL,
+                    "u_atmosphere": tuple(values[f"{material_of(planet)}.atmosphere"]),
+                    "u_opacity": min(planet.opacity, 1.0),
+                },
+            )
+            vao.render()
+        self.ctx.cull_face = "back"
+        return len(lit)
 
     def release(self) -> None:
         self.sphere.release()

@@ -1,7 +1,8 @@
 """The scene renderer: a WorldState in, a frame in the bound framebuffer out.
 
 Draw order: skydome (far plane, no depth) → sun (additive, depth-tested, no depth writes) →
-planets (opaque, Phong) → ships (instanced) → cloud shells (alpha-blended, no depth writes).
+planets (opaque, Phong) → ships (instanced) → cloud shells (alpha-blended, no depth writes) →
+atmosphere shells (additive, no depth writes).
 Everything drawn is a function of the WorldState and the registry's values: the same world
 gives the same pixels.
 """
@@ -139,6 +140,8 @@ class SceneRenderer:
 
         fbo.depth_mask = False
         calls += self.planets.draw_clouds(frame, planets)
+        ctx.blend_func = moderngl.ONE, moderngl.ONE
+        calls += self.planets.draw_atmospheres(frame, planets)
         fbo.depth_mask = True
         ctx.enable_only(moderngl.DEPTH_TEST)
 

@@ -22,6 +22,7 @@ uniform int u_relief_seed;
 out vec3 v_world;
 out vec3 v_normal;
 out vec2 v_uv;
+out vec3 v_object;  // the point on the unit sphere (rotates with the planet)
 
 float height(vec3 n) {
     float h = u_relief * perlin(n * u_relief_freq, u_relief_seed);
@@ -56,5 +57,6 @@ void main() {
     // Uniform scale only (planets): the model's upper 3x3 keeps normals perpendicular.
     v_normal = mat3(u_model) * normal;
     v_uv = in_uv;
+    v_object = n;
     gl_Position = u_proj * u_view * world;
 }

@@ -181,7 +181,7 @@ def test_included_file_change_reloads_only_the_slots_that_use_it(ctx, tmp_path):
     phong.write_text(phong.read_text() + "\n// touched\n")
     assert renderer.files_changed({phong})
     recompiled = {name for name, slot in slots.items() if slot.compiles > before[name]}
-    assert recompiled == {"planet", "clouds", "ship"}
+    assert recompiled == {"planet", "clouds", "ship", "atmosphere"}
     assert not renderer.files_changed({root / "shaders" / "textures" / "earth.glsl"})
     renderer.release()
 
@@ -199,6 +199,7 @@ def test_param_specs_include_the_ship_generator_and_have_unique_ids():
 def test_relief_parameter_changes_the_planet_outline(ctx, target):
     renderer = make(ctx)
     flat = (0.0, 0.0, 1.0)
+    renderer.registry.set("mars.atmosphere", (0.0, 0.0, 0.0))  # its glow would hide the outline
     renderer.registry.set("mars.relief", 0.0)
     renderer.registry.set("mars.detail", 0.0)
     smooth = luminance(draw(renderer, target, world(planet(), sun=flat))) > 0
