@@ -114,6 +114,7 @@ class PanelUI:
         self.stats.draw()
         _place(0, (height - 150) * 0.65, side, (height - 150) * 0.35)
         self.textures.draw(engine.bakes.textures)
+        _place(side, 22, 400, 230, collapsed=True)
         self.budget.draw()
         _place(side, 0, 0, 0, collapsed=True)
         if imgui.begin("Shortcuts")[0]:

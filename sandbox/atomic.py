@@ -1,11 +1,21 @@
-"""Atomic file writes: a crash or a full disk mid-save leaves the previous file intact."""
+"""Atomic file writes: a crash or a full disk mid-save leaves the previous file intact.
+
+A process killed mid-save leaves its temp file (`.<name>.XXXXXXXX.tmp`) behind; readers never see
+it (it does not end in the target's suffix, and the watcher ignores `*.tmp`), and the next
+successful save of the same file removes those older than STALE_TEMP_S (a younger one may be
+another process's save in progress).
+"""
 
 from __future__ import annotations
 
 import contextlib
 import os
+import re
 import tempfile
+import time
 from pathlib import Path
+
+STALE_TEMP_S = 60.0
 
 
 def write_atomic(path: Path, data: bytes | str) -> None:
@@ -29,3 +39,23 @@ def write_atomic(path: Path, data: bytes | str) -> None:
             os.fsync(dir_fd)
         finally:
             os.close(dir_fd)
+    remove_stale_temps(path)
+
+
+def remove_stale_temps(path: Path, max_age_s: float = STALE_TEMP_S) -> list[Path]:
+    """Delete temp files of interrupted saves of `path` older than `max_age_s`; returns them."""
+    # mkstemp's names: the prefix, 8 characters from [a-z0-9_], the suffix.
+    pattern = re.compile(rf"\.{re.escape(path.name)}\.[a-z0-9_]{{8}}\.tmp")
+    cutoff = time.time() - max_age_s
+    removed: list[Path] = []
+    try:
+        entries = list(path.parent.iterdir())
+    except OSError:  # the save itself succeeded; cleaning up is best effort
+        return removed
+    for entry in entries:
+        if pattern.fullmatch(entry.name):
+            with contextlib.suppress(OSError):  # gone already, or not ours to delete
+                if entry.lstat().st_mtime < cutoff:
+                    entry.unlink()
+                    removed.append(entry)
+    return removed

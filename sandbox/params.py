@@ -22,6 +22,7 @@ Value = float | int | bool | tuple[float, ...]
 
 ID_PATTERN = re.compile(r"^[a-z][a-z0-9_]*(\.[a-z][a-z0-9_]*)+$")
 VECTOR_SIZES = {"vec2": 2, "vec3": 3, "vec4": 4, "color": 3}
+INT_RANGE = (-(2**31), 2**31 - 1)
 
 
 @dataclass(frozen=True)
@@ -87,6 +88,10 @@ class ParamSpec:
             if isinstance(value, float) and not value.is_integer():
                 raise ParamError(f"{self.id}: expected a whole number, got {value!r}")
             number: Value = self._number(value, int)
+            if not INT_RANGE[0] <= number <= INT_RANGE[1]:  # a GLSL int has 32 bits
+                raise ParamError(
+                    f"{self.id}: outside the 32-bit int range {INT_RANGE[0]}..{INT_RANGE[1]}"
+                )
         else:
             number = self._number(value, float)
         self._check_range(number)
@@ -97,7 +102,10 @@ class ParamSpec:
             raise ParamError(f"{self.id}: expected a number, got {value!r}")
         if value != value or value in (float("inf"), float("-inf")):
             raise ParamError(f"{self.id}: {value!r} is not a finite number")
-        return kind(value)
+        try:
+            return kind(value)
+        except OverflowError:  # an integer too large for a float
+            raise ParamError(f"{self.id}: number too large for a float") from None
 
     def _check_range(self, value: float) -> None:
         low = -float("inf") if self.min is None else self.min

@@ -126,7 +126,8 @@ def preset_text(values: dict[str, Any]) -> str:
         group, _, name = param_id.rpartition(".")
         groups.setdefault(group, {})[name] = values[param_id]
     lines = ["# Intro sandbox preset: parameter values by stable id.", f"schema = {SCHEMA_VERSION}"]
-    for group, members in groups.items():
+    # Top-level keys (group "") go before the first [table], or they would land in it.
+    for group, members in sorted(groups.items(), key=lambda item: item[0] != ""):
         lines += ["", f"[{_toml_key(group)}]" if group else ""]
         lines += [f"{_toml_key(name)} = {_toml_value(value)}" for name, value in members.items()]
     return "\n".join(lines) + "\n"

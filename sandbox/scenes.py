@@ -15,12 +15,13 @@ from __future__ import annotations
 
 import math
 import re
+import sys
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from sandbox.errors import Problem, SceneError
+from sandbox.errors import Problem, SandboxError, SceneError
 from sandbox.timeline.actions import ACTIONS
 from sandbox.timeline.calendar import Timeline
 from sandbox.timeline.easing import EASINGS
@@ -34,6 +35,8 @@ BarBeat = Callable[[int, float], float]
 _BAR_BEAT = re.compile(r"^\s*(\d+)\s*:\s*(\d+(?:\.\d*)?)\s*$")
 _ID = re.compile(r"^[A-Za-z][A-Za-z0-9_\-]*$")
 _BAD = object()  # a field that was present but invalid (already reported)
+_SEED_MAX = 2**31 - 1
+_FLOAT_MAX = int(sys.float_info.max)
 
 
 @dataclass(frozen=True)
@@ -66,14 +69,14 @@ OBJECT_FIELDS: dict[str, dict[str, Field]] = {
     },
     "fleet": {
         **_COMMON,
-        "seeds": Field("ints", required=True),
+        "seeds": Field("ints", required=True, low=0, high=_SEED_MAX),
         "count": Field("int", required=True, low=1, high=10000),
         "formation": Field("string", "grid", choices=FORMATION_KINDS),
         "spacing": Field("number", 2.0, low=0.0),
         "radius": Field("number", 0.0, low=0.0),
         "heading": Field("vec3", nonzero=True),
         "landed_on": Field("string"),
-        "seed": Field("int", 1),
+        "seed": Field("int", 1, low=0, high=_SEED_MAX),
         "jitter": Field("number", 0.0, low=0.0),
         "tilt_jitter": Field("number", 0.0, low=0.0),
         "wobble": Field("number", 0.0, low=0.0),
@@ -151,7 +154,7 @@ class _File:
                 if (field.low is not None and number < field.low) or (
                     field.high is not None and number > field.high
                 ):
-                    self.report(f"{key}: {number!r} is outside {_range(field)}", *here)
+                    self.report(f"{key}: {_show(number)} is outside {_range(field)}", *here)
                     return _BAD
         if field.nonzero and not any(numbers):
             self.report(f"{key}: must not be all zeros", *here)
@@ -180,13 +183,18 @@ def _number(raw: Any, kind: str) -> Any:
         return "expected a whole number" if kind == "int" else "expected a number"
     if kind == "int":
         return raw if isinstance(raw, int) else "expected a whole number"
+    if isinstance(raw, int) and abs(raw) > _FLOAT_MAX:  # float() would raise OverflowError
+        return "expected a finite number"
     if not math.isfinite(raw):
         return "expected a finite number"
     return float(raw)
 
 
 def _show(raw: Any) -> str:
-    text = repr(raw)
+    try:
+        text = repr(raw)
+    except RecursionError:  # tables nested thousands deep by dotted keys
+        text = f"<deeply nested {type(raw).__name__}>"
     return text if len(text) <= 40 else text[:37] + "..."
 
 
@@ -257,7 +265,8 @@ def _objects(f: _File, items: Any) -> dict[str, ObjectDecl]:
             continue
         decl = _object(f, table, i)
         if decl is None:
-            if isinstance(table.get("id"), str) and table.get("type") in OBJECT_FIELDS:
+            kind = table.get("type")
+            if isinstance(table.get("id"), str) and isinstance(kind, str) and kind in OBJECT_FIELDS:
                 f.broken[table["id"]] = table["type"]
             continue
         if decl.id in decls:
@@ -286,7 +295,7 @@ def _objects(f: _File, items: Any) -> dict[str, ObjectDecl]:
 def _object(f: _File, table: dict[str, Any], i: int) -> ObjectDecl | None:
     where = ("objects", i)
     kind = table.get("type")
-    if kind not in OBJECT_FIELDS:
+    if not isinstance(kind, str) or kind not in OBJECT_FIELDS:
         known = ", ".join(OBJECT_FIELDS)
         if kind is None:
             f.report(f"missing field 'type' ({known})", *where)
@@ -358,7 +367,7 @@ def _declaration(object_id: str, kind: str, v: dict[str, Any]) -> ObjectDecl:
         elif v["direction"] is not None or v["distance"] is not None:
             direction = v["direction"] or _SUN_DIRECTION
             distance = v["distance"] or _SUN_DISTANCE
-            length = math.sqrt(sum(c * c for c in direction))
+            length = math.hypot(*direction)  # squares of 1e-200 would underflow to 0
             initial["position"] = tuple(c * distance / length for c in direction)
     return ObjectDecl(object_id, kind, initial, props)
 
@@ -460,7 +469,7 @@ def _event(
         f.report(f"event end ({end:g} s) is before its start ({start:g} s)", *where, "end")
 
     easing = table.get("easing", "linear")
-    if easing not in EASINGS:
+    if not isinstance(easing, str) or easing not in EASINGS:
         f.report(f"unknown easing {_show(easing)} (known: {', '.join(EASINGS)})", *where, "easing")
 
     params = _params(f, table.get("params", []), spec, *where)
@@ -509,7 +518,7 @@ def _time(
             return None
         try:
             seconds = float(bar_beat(int(match.group(1)), float(match.group(2))))
-        except (ValueError, KeyError, IndexError, ArithmeticError) as exc:
+        except (SandboxError, ValueError, KeyError, IndexError, ArithmeticError) as exc:
             f.report(f'{key}: cannot place "{raw}": {exc}', *where, key)
             return None
         return seconds - header[1]

@@ -38,7 +38,8 @@ class KeyLines:
         array_counts: dict[KeyPath, int] = {}
         depth = 0  # bracket depth of multi-line arrays/inline tables: keys inside are skipped
         in_string = False
-        for number, line in enumerate(text.splitlines(), start=1):
+        # Split on LF only, as tomllib counts lines (splitlines would also split on U+2028).
+        for number, line in enumerate(text.split("\n"), start=1):
             if in_string:
                 if '"""' in line or "'''" in line:
                     in_string = False
@@ -111,6 +112,8 @@ def parse_toml(
         pos = _TOML_POS.search(message)
         line = int(pos.group(1)) if pos else 0
         raise error(f"TOML syntax: {_TOML_POS.sub('', message).strip()}", path, line) from None
+    except ValueError as exc:  # e.g. an integer of more than 4300 digits
+        raise error(f"TOML value: {exc}", path) from None
     except RecursionError:
         raise error("TOML nesting too deep", path) from None
     return data, KeyLines(text)

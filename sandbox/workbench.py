@@ -30,7 +30,7 @@ from sandbox.atomic import write_atomic
 from sandbox.clock import Clock, LoopRegion
 from sandbox.errors import Problem, SandboxError
 from sandbox.params import Registry, Value
-from sandbox.presets import Preset, load_preset, preset_text
+from sandbox.presets import Preset, load_preset, preset_text, preset_values
 from sandbox.project import Project
 from sandbox.timeline.state import CameraState, WorldState
 from sandbox.ui.free_camera import FreeCamera
@@ -439,7 +439,7 @@ class Workbench:
             return
         try:
             if self.dirty:
-                values = {**self.engine.preset.unknown, **self.registry.values}
+                values = preset_values(self.registry.values, self.engine.preset.unknown)
                 write_atomic(self.recovery_path, preset_text(values))
             else:
                 self.recovery_path.unlink(missing_ok=True)

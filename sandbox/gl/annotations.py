@@ -19,10 +19,12 @@ The parameter's type comes from the GLSL type: float, int, bool, vec2, vec3, vec
 
 from __future__ import annotations
 
+import math
 import re
 from pathlib import Path
 
 from sandbox.errors import ParamError
+from sandbox.gl.source import normalize_newlines
 from sandbox.params import ID_PATTERN, ParamKind, ParamSpec
 
 _UNIFORM = re.compile(r"^\s*uniform\s+(?:(?:lowp|mediump|highp)\s+)?(\w+)\s+(\w+)\s*;")
@@ -42,7 +44,8 @@ def parse_annotations(
     """Every `@param` declaration in one shader file's text; errors name `path:line`."""
     specs: list[ParamSpec] = []
     seen: dict[str, int] = {}
-    for number, line in enumerate(text.splitlines(), start=1):
+    # Count lines as source.py and the driver do (splitlines would also split on \f, U+2028).
+    for number, line in enumerate(normalize_newlines(text).split("\n"), start=1):
         mark = _MARK.search(line)
         if not mark:
             continue
@@ -79,6 +82,8 @@ def _parse_line(
     low = high = None
     if found := _RANGE.search(rest):
         low, high = float(found.group(1)), float(found.group(2))
+        if not (math.isfinite(low) and math.isfinite(high)):
+            raise ParamError(f"@param: range {found.group(0)} is not finite")
         rest = rest[: found.start()] + rest[found.end() :]
     step = None
     if found := _STEP.search(rest):

@@ -164,17 +164,23 @@ class _Expander:
             raise ShaderSourceError(
                 f'absolute #include path "{name}" is not allowed', including, line
             )
-        candidates = [(including.parent / name).resolve(), (self.shaders / name).resolve()]
+        try:
+            candidates = [(including.parent / name).resolve(), (self.shaders / name).resolve()]
+            existing = [c for c in candidates if c.exists()]
+        except (OSError, RuntimeError) as exc:  # a name too long; a symlink loop (RuntimeError)
+            reason = getattr(exc, "strerror", None) or exc
+            raise ShaderSourceError(
+                f'#include "{name}" cannot be resolved: {reason}', including, line
+            ) from None
         self.tried.update(candidates)
-        for candidate in candidates:
-            if candidate.exists():
-                if not candidate.is_relative_to(self.root):
-                    raise ShaderSourceError(
-                        f'#include "{name}" resolves outside the project ({candidate})',
-                        including,
-                        line,
-                    )
-                return candidate
+        if existing:
+            if not existing[0].is_relative_to(self.root):
+                raise ShaderSourceError(
+                    f'#include "{name}" resolves outside the project ({existing[0]})',
+                    including,
+                    line,
+                )
+            return existing[0]
         if all(not c.is_relative_to(self.root) for c in candidates):
             raise ShaderSourceError(
                 f'#include "{name}" resolves outside the project', including, line

@@ -60,7 +60,12 @@ class BudgetMeter:
                 self._again = False
 
     def draw(self) -> None:
-        if imgui.begin("Budget")[0]:
+        # The title carries the figure, so even the collapsed window is a meter ("###" keeps
+        # the window's identity, and so its saved place, while the text changes).
+        budget = self.budget
+        figure = "" if budget is None else f" {budget.fraction:.0%} of 64 KiB"
+        warning = " OVER" if budget is not None and budget.over_budget else ""
+        if imgui.begin(f"Budget{figure}{warning}###Budget")[0]:
             self._body()
         imgui.end()
 
