@@ -3,10 +3,11 @@
 Headless (EGL), on a copy of the bundled project: each save rewrites `shaders/textures/earth.glsl`
 (60 lines, two includes: lib/noise.glsl and lib/shape.glsl) with a changed constant; a loop
 polls the watcher like the window's frame loop (every 2 ms), routes the change through the
-engine, re-bakes, draws a 640×360 frame and waits for the GPU (`ctx.finish()`). The latency
-includes the watcher's debounce, the compile, the bake of the Earth texture and the frame.
+engine, re-bakes, draws a frame and waits for the GPU (`ctx.finish()`). The latency includes
+the watcher's debounce, the compile, the bake of the Earth texture and the frame; each part is
+reported, with the cost of the same frame when nothing changed as the baseline.
 
-    python bench/bench_reload.py [--saves 50] [--resolution 256] [--json]
+    python bench/bench_reload.py [--saves 50] [--resolution 256] [--size 320x180] [--json]
 """
 
 from __future__ import annotations
@@ -25,72 +26,98 @@ from sandbox.gl.offscreen import Offscreen
 from sandbox.project import new_project
 from sandbox.watch import ChangeWatcher
 
-SIZE = (640, 360)
+
+def _percentile(values: list[float], share: float) -> float:
+    ordered = sorted(values)
+    return ordered[max(0, round(share * len(ordered)) - 1)]
 
 
-def measure(saves: int, resolution: int) -> dict:
-    """Latencies (ms) of `saves` saves at Earth texture width `resolution`."""
+def measure(saves: int, resolution: int, size: tuple[int, int]) -> dict:
+    """Latencies (ms) of `saves` saves at Earth texture width `resolution`, split into parts,
+    and the cost of the same frame with nothing changed (the baseline), side by side."""
     with tempfile.TemporaryDirectory() as temp:
         project = new_project(Path(temp) / "intro")
         ctx = headless_context()
         engine = Engine(ctx, project, overrides=[f"earth.resolution={resolution}"])
         engine.load()
-        target = Offscreen(ctx, SIZE, samples=1)
+        target = Offscreen(ctx, size, samples=1)
         target.use()
-        engine.render(30.0, SIZE)
+        engine.render(30.0, size)
         shader = project.shaders / "textures" / "earth.glsl"
         original = shader.read_text()
         marker = "void main"
-        assert marker in original
-        latencies: list[float] = []
+        parts: dict[str, list[float]] = {k: [] for k in ("total", "detect", "route", "draw")}
+        baseline: list[float] = []
         with ChangeWatcher(project.watched_folders()) as watcher:
             for index in range(saves + 2):  # the first two warm up
                 text = original.replace(marker, f"const float BENCH_SAVE = {index}.0;\n{marker}")
                 started = time.perf_counter()
                 shader.write_text(text)
                 while not (changed := watcher.poll()):
-                    time.sleep(0.002)
+                    time.sleep(0.002)  # a frame loop polls once a frame; 2 ms is a fast one
+                detected = time.perf_counter()
                 engine.files_changed(changed)
+                routed = time.perf_counter()
                 target.use()
-                stats = engine.render(30.0, SIZE)
+                stats = engine.render(30.0, size)
                 ctx.finish()
-                elapsed = (time.perf_counter() - started) * 1000
+                drawn = time.perf_counter()
                 if "earth" not in stats.bakes:
                     raise RuntimeError(f"save {index} did not re-bake earth: {stats.bakes}")
+                # The same frame again, nothing changed: what any frame costs here.
+                engine.render(30.0, size)
+                ctx.finish()
+                plain = time.perf_counter()
                 if index >= 2:
-                    latencies.append(elapsed)
+                    parts["total"].append((drawn - started) * 1000)
+                    parts["detect"].append((detected - started) * 1000)
+                    parts["route"].append((routed - detected) * 1000)
+                    parts["draw"].append((drawn - routed) * 1000)
+                    baseline.append((plain - drawn) * 1000)
                 time.sleep(0.05)  # a person does not save twice within a frame
         renderer = renderer_name(ctx)
-    latencies.sort()
-    return {
-        "renderer": renderer,
-        "resolution": resolution,
-        "saves": saves,
-        "median_ms": statistics.median(latencies),
-        "p95_ms": latencies[max(0, round(0.95 * len(latencies)) - 1)],
-        "min_ms": latencies[0],
-        "max_ms": latencies[-1],
-    }
+    result = {"renderer": renderer, "resolution": resolution, "size": size, "saves": saves}
+    for name, values in {**parts, "plain frame": baseline}.items():
+        result[name] = {
+            "median_ms": statistics.median(values),
+            "p95_ms": _percentile(values, 0.95),
+            "min_ms": min(values),
+            "max_ms": max(values),
+        }
+    return result
 
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--saves", type=int, default=50)
-    parser.add_argument("--resolution", type=int, action="append")
+    parser.add_argument("--resolution", type=int, action="append", help="Earth texture width")
+    parser.add_argument("--size", default="320x180", help="frame size WxH (320x180)")
     parser.add_argument("--json", action="store_true")
     args = parser.parse_args(argv)
-    results = [measure(args.saves, r) for r in (args.resolution or [256, 1024])]
+    size = tuple(int(v) for v in args.size.split("x"))
+    results = [measure(args.saves, r, size) for r in (args.resolution or [256, 1024])]
     if args.json:
         print(json.dumps(results, indent=2))
         return 0
-    print(f"renderer: {results[0]['renderer']}")
-    print("| earth texture | saves | median | p95 | min | max |")
-    print("|---|---:|---:|---:|---:|---:|")
+    print(f"renderer: {results[0]['renderer']}; frame {size[0]}×{size[1]}, {args.saves} saves")
+    print()
+    print("| earth texture | part | median | p95 | min | max |")
+    print("|---|---|---:|---:|---:|---:|")
+    labels = {
+        "total": "**save → new frame**",
+        "detect": "write → watcher reports",
+        "route": "route + compile",
+        "draw": "bake + frame + finish",
+        "plain frame": "baseline: same frame, no change",
+    }
     for r in results:
-        print(
-            f"| {r['resolution']}×{r['resolution'] // 2} | {r['saves']} | {r['median_ms']:.1f} ms"
-            f" | {r['p95_ms']:.1f} ms | {r['min_ms']:.1f} ms | {r['max_ms']:.1f} ms |"
-        )
+        texture = f"{r['resolution']}×{r['resolution'] // 2}"
+        for key, label in labels.items():
+            m = r[key]
+            print(
+                f"| {texture} | {label} | {m['median_ms']:.1f} ms | {m['p95_ms']:.1f} ms"
+                f" | {m['min_ms']:.1f} ms | {m['max_ms']:.1f} ms |"
+            )
     return 0
 
 
