@@ -10,7 +10,9 @@
    (an engine nozzle). Every sub-segment boundary gets a small rib, which shows the segments
    under flat shading.
 4. Profiles along each part (width and height against length) are rational Bézier curves: the
-   end control points set the taper, the weights of the inner ones the bulge.
+   end control points set the taper, the weights of the inner ones the bulge. A hull is a
+   Mars Attacks! saucer: its width profile is its round planform, its height a thin lens,
+   often ringed by a flat rim and topped by a dome.
 5. Only one quarter is generated, the part with x >= 0 and z >= 0; the rest comes from
    mirroring across the planes x = 0 and z = 0. The thesis mirrors "in y and z"; here y is the
    length axis, so the mirrors are the two cross axes x (left-right) and z (top-bottom): the
@@ -119,11 +121,11 @@ _RANGES = {  # spec field → (parameter bounds, label)
     "rib": (0.0, 0.3, "Rib at segment boundaries"),
 }
 
-_COLOURS = {  # which parts: hull → 0, engine → 1, wing → 3, accent → joints 2 and the dome 4
-    "hull": (0.55, 0.6, 0.65),
-    "engine": (0.8, 0.35, 0.15),
-    "wing": (0.35, 0.4, 0.5),
-    "accent": (0.3, 0.9, 0.5),
+_COLOURS = {  # silver saucers; engine: engines 1 and the drive under the dome; accent: dome 4
+    "hull": (0.72, 0.74, 0.78),
+    "engine": (0.95, 0.25, 0.18),
+    "wing": (0.45, 0.49, 0.56),
+    "accent": (0.4, 1.0, 0.55),
 }
 KINDS = ("hull", "engine", "joint", "wing")
 
@@ -311,16 +313,44 @@ def _nozzle(stations: np.ndarray, front: float, inset: float, depth: float) -> n
 def _hull(
     rng: Lcg, spec: ShipSpec, quarter: _Quarter, part: _Part, width: float, height: float
 ) -> np.ndarray:
-    """A saucer-like body on the axis; returns its stations so that a dome can sit on it."""
+    """A saucer: a wide, flat lens-shaped disc, sometimes ringed by a thin rim.
+
+    The planform (half-width along the part) is a Bézier profile, nearly round when the box
+    is at least half as wide as the part is long; the thickness falls off faster than the
+    planform (a lens, thin at the edge) and the diamond-like cross-section gives the disc a
+    sharp edge all round. Returns its stations so that a dome can sit on it.
+    """
     t, rib = _sub_segments(rng, spec, part)
-    half_width = min(width * rng.uniform(0.4, 0.75), part.length * rng.uniform(0.4, 0.6))
-    half_height = min(height, half_width * rng.uniform(0.25, 0.5))
-    rx = half_width * _profile(rng, spec, t) * rib
-    rz = half_height * _profile(rng, spec, t) * rib
-    section = Section(0.0, 0.0, *QUARTER, spec.sides, rng.uniform(0.6, 1.5))
+    half_width = min(width * rng.uniform(0.8, 1.0), part.length * rng.uniform(0.5, 0.6))
+    half_height = min(height, half_width * rng.uniform(0.15, 0.3))
+    planform = _profile(rng, spec, t)
+    rx = half_width * planform * rib
+    rz = half_height * planform ** rng.uniform(1.2, 2.0) * rib
+    section = Section(0.0, 0.0, *QUARTER, spec.sides, rng.uniform(1.3, 2.0))
     stations = _stations(part, t, rx, rz)
     quarter.add(_capped(stations, rng.uniform(0.2, 0.8), rng.uniform(0.2, 0.8)), section, HULL)
+    if rng.chance(0.6):
+        _rim(rng, spec, quarter, part, planform, half_width, half_height)
     return stations
+
+
+def _rim(
+    rng: Lcg,
+    spec: ShipSpec,
+    quarter: _Quarter,
+    part: _Part,
+    planform: np.ndarray,
+    half_width: float,
+    half_height: float,
+) -> None:
+    """A thin flange a little wider than the disc all round: the saucer's ring."""
+    reach = rng.uniform(0.06, 0.14)  # how far it sticks out, relative to the disc's radius
+    grow = 1.0 + reach
+    span = (-reach * half_width / part.length, 1.0 + reach * half_width / part.length)
+    thickness = half_height * rng.uniform(0.15, 0.3)
+    t = np.linspace(0.0, 1.0, planform.shape[0])
+    stations = _stations(part, t, grow * half_width * planform, thickness * np.sqrt(planform), span)
+    quarter.add(_capped(stations, 0.5, 0.5), Section(0.0, 0.0, *QUARTER, spec.sides, 2.0), JOINT)
 
 
 def _engine(
@@ -396,21 +426,21 @@ def _wing(
 
 
 def _dome(rng: Lcg, spec: ShipSpec, quarter: _Quarter, part: _Part, hull: np.ndarray) -> None:
-    """A cockpit dome on top of the widest hull (and, mirrored in z, under it)."""
+    """A cockpit dome on top of the widest hull (and, mirrored in z, under it).
+
+    Its height follows its own radius, not the hull's thickness, so that it stands up as a
+    bubble on a flat saucer; its centre sits just under the hull's top so no gap shows.
+    """
     peak = int(np.argmax(hull[:, 1]))
-    centre_z = 0.55 * hull[peak, 2]
+    centre_z = 0.8 * hull[peak, 2]
     share = rng.uniform(0.3, 0.5)
     peak_t = (part.front - hull[peak, 0]) / part.length
     start = min(max(peak_t - share / 2, 0.05), 0.95 - share)
     t = np.linspace(0.0, 1.0, max(4, 2 * spec.rings + 1))
     shape = bezier([0.15, 1.0, 1.0, 0.15], t, [1.0, 3.0, 3.0, 1.0])
-    stations = _stations(
-        part,
-        t,
-        hull[peak, 1] * rng.uniform(0.25, 0.45) * shape,
-        hull[peak, 2] * rng.uniform(0.6, 1.0) * shape,
-        (start, start + share),
-    )
+    radius = hull[peak, 1] * rng.uniform(0.25, 0.45)
+    rise = max(hull[peak, 2] * rng.uniform(0.6, 1.0), radius * rng.uniform(0.5, 0.8))
+    stations = _stations(part, t, radius * shape, rise * shape, (start, start + share))
     quarter.add(_capped(stations, 0.3, 0.3), Section(0.0, centre_z, *HALF_X, 2 * spec.sides), DOME)
 
 

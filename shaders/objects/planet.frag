@@ -1,9 +1,12 @@
 #version 330 core
 // Per-fragment Phong shading of a planet (or, with CLOUDS, of its cloud shell), lit by the sun.
+// The relief's normal is evaluated here, per fragment, from the same noise that displaces the
+// vertices: interpolating per-vertex normals showed the sphere's grid of facets close up.
 // Close up, noise finer than the texture adds ground detail (albedo and bump); the atmosphere
 // (`scattered_light`) hazes the ground towards the horizon and at the limb.
 #include "lib/phong.glsl"
 #include "lib/noise.glsl"
+#include "relief.glsl"
 
 in vec3 v_world;
 in vec3 v_normal;
@@ -67,6 +70,7 @@ void main() {
     vec3 colour = phong(N, L, V, tex.rgb, m, u_ambient_light, u_light_color);
     f_color = vec4(colour, tex.a * u_opacity);
 #else
+    N = normalize(mat3(u_model) * relief_normal(normalize(v_object)));
     float radius = length(u_model[0].xyz);
     vec3 centre = u_model[3].xyz;
     float detail = ground_detail(v_object);

@@ -1,6 +1,6 @@
 #version 330 core
 // Flat-shaded, Phong-lit ships coloured by part (0 hull, 1 engine, 2 joint, 3 wing, 4 dome).
-// Each ship's colours vary a little around the scheme; engines glow on their own.
+// Each ship's colours vary a little around the scheme; engines and the dome glow on their own.
 #include "lib/phong.glsl"
 
 in vec3 v_world;
@@ -8,6 +8,7 @@ in vec3 v_normal;
 flat in int v_part;
 flat in float v_variation;
 flat in float v_opacity;
+in float v_height;
 
 uniform vec3 u_camera_pos;
 uniform vec3 u_light_dir;
@@ -26,8 +27,8 @@ uniform float u_color_variation;
 
 out vec4 f_color;
 
-vec3 part_colour(int part) {
-    if (part == 1) return u_engine_color;
+vec3 part_colour(int part, bool below) {
+    if (part == 1 || (part == 4 && below)) return u_engine_color;
     if (part == 2) return mix(u_hull_color, u_wing_color, 0.5) * 0.7;
     if (part == 3) return u_wing_color;
     if (part == 4) return u_accent_color;
@@ -40,7 +41,10 @@ void main() {
     if (!gl_FrontFacing) N = -N;
     vec3 V = normalize(u_camera_pos - v_world);
     vec3 L = normalize(u_light_dir);
-    vec3 albedo = part_colour(v_part);
+    // The dome is mirrored under the hull with the rest of the ship: there it is a glowing
+    // drive in the engine colour, on top the cockpit in the accent colour.
+    bool below = v_height < 0.0;
+    vec3 albedo = part_colour(v_part, below);
     // Per-ship variation: brightness and a slight warm/cool shift, centred on the scheme.
     float s = (v_variation - 0.5) * u_color_variation;
     albedo *= 1.0 + s;
@@ -48,6 +52,8 @@ void main() {
     albedo = clamp(albedo, 0.0, 1.0);
     Material m = Material(u_ambient, u_diffuse, u_specular, u_shininess);
     vec3 colour = phong(N, L, V, albedo, m, u_ambient_light, u_light_color);
-    if (v_part == 1) colour += u_engine_color * u_engine_glow;
+    // Engines, the drive and the lit glass dome glow, so saucers read even against the light.
+    if (v_part == 1 || (v_part == 4 && below)) colour += u_engine_color * u_engine_glow;
+    else if (v_part == 4) colour += u_accent_color * u_engine_glow * 0.6;
     f_color = vec4(colour, v_opacity);
 }

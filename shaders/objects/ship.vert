@@ -16,6 +16,7 @@ out vec3 v_normal;
 flat out int v_part;
 flat out float v_variation;
 flat out float v_opacity;
+out float v_height;  // the mesh's z: above (> 0) or below (< 0) the saucer's mid-plane
 
 void main() {
     vec4 world = in_model * vec4(in_position, 1.0);
@@ -25,5 +26,6 @@ void main() {
     v_part = int(in_part + 0.5);
     v_variation = in_variation;
     v_opacity = in_opacity;
+    v_height = in_position.z;
     gl_Position = u_proj * u_view * world;
 }

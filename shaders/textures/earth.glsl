@@ -18,10 +18,10 @@ uniform float u_level;         // @level fraction
 uniform float u_transition;    // @param 0.001..0.2 = 0.012 "Coast transition"
 uniform float u_cap_size;      // @param 0..60 = 16 "Polar cap radius (degrees)"
 uniform float u_cap_wobble;    // @param 0..0.5 = 0.3 "Polar cap edge noise (share of radius)"
-uniform vec3 u_deep;           // @param = (0.02, 0.07, 0.25) color "Deep sea"
-uniform vec3 u_shallow;        // @param = (0.06, 0.30, 0.52) color "Shallow sea"
-uniform vec3 u_green;          // @param = (0.16, 0.36, 0.12) color "Forest"
-uniform vec3 u_brown;          // @param = (0.55, 0.45, 0.28) color "Desert"
+uniform vec3 u_deep;           // @param = (0.03, 0.12, 0.40) color "Deep sea"
+uniform vec3 u_shallow;        // @param = (0.08, 0.40, 0.66) color "Shallow sea"
+uniform vec3 u_green;          // @param = (0.20, 0.44, 0.14) color "Forest"
+uniform vec3 u_brown;          // @param = (0.66, 0.53, 0.32) color "Desert"
 
 in vec2 v_uv;
 out vec4 f_color;
