@@ -8,6 +8,7 @@ for the console. A slot that never compiled has no program; render code then dra
 
 from __future__ import annotations
 
+import ctypes
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -51,6 +52,7 @@ class ProgramSlot:
         self._good_files: frozenset[Path] = frozenset()
         self._tried_files: frozenset[Path] = frozenset(p.resolve() for p in stages.values())
         self._good_text: tuple[str, ...] = ()
+        self._stages = StageCompiler.of(ctx)
 
     @property
     def files(self) -> frozenset[Path]:
@@ -88,8 +90,11 @@ class ProgramSlot:
         if self.program is not None and texts == self._good_text:
             self.error = None  # same program text as the one running: nothing to compile
             return False
+        self.compiles += 1
+        if self._stages is not None and (log := self._stages.first_error(sources)) is not None:
+            self.error = _compile_error(log, sources)
+            return False
         try:
-            self.compiles += 1
             program = self.ctx.program(**{stage: src.text for stage, src in sources.items()})
         except moderngl.Error as exc:
             # moderngl leaves GL_INVALID_OPERATION pending after a failed build; reading the
@@ -126,6 +131,74 @@ class ProgramSlot:
         for src in sources.values():
             files |= src.includes()
         return frozenset(files)
+
+
+# GL enums of the stage pre-check; moderngl compiles stages in this order.
+_SHADER_TYPES = {"vertex_shader": 0x8B31, "fragment_shader": 0x8B30, "geometry_shader": 0x8DD9}
+_COMPILE_STATUS, _INFO_LOG_LENGTH = 0x8B81, 0x8B84
+
+
+class StageCompiler:
+    """Compiles shader stages one at a time with the context's own GL entry points.
+
+    `ctx.program` (moderngl 5.13) leaks its GL program and every stage it compiled before one
+    that fails to compile (it does clean up after a failed link): one program and up to two
+    shaders per broken save. Compiling each stage alone first finds that error without
+    creating a program. A stage that compiles here is compiled again by moderngl, which the
+    driver's shader cache makes nearly free (~3 ms per stage on llvmpipe for a new text).
+    """
+
+    def __init__(self, load: Any):
+        u, i, pointer = ctypes.c_uint, ctypes.c_int, ctypes.POINTER
+
+        def function(name: str, result: Any, *args: Any) -> Any:
+            address = load(name)
+            if not address:
+                raise LookupError(name)
+            return ctypes.CFUNCTYPE(result, *args)(address)
+
+        self._create = function("glCreateShader", u, u)
+        self._source = function("glShaderSource", None, u, i, pointer(ctypes.c_char_p), pointer(i))
+        self._compile = function("glCompileShader", None, u)
+        self._get = function("glGetShaderiv", None, u, u, pointer(i))
+        self._info = function("glGetShaderInfoLog", None, u, i, pointer(i), ctypes.c_char_p)
+        self._delete = function("glDeleteShader", None, u)
+
+    @classmethod
+    def of(cls, ctx: moderngl.Context) -> StageCompiler | None:
+        """The compiler for `ctx`, through moderngl's loader; None where it has none."""
+        loader = getattr(getattr(ctx, "mglo", None), "_context", None)
+        load = getattr(loader, "load_opengl_function", None)
+        try:
+            return cls(load) if load is not None else None
+        except LookupError:
+            return None
+
+    def first_error(self, sources: Mapping[str, ExpandedSource]) -> str | None:
+        """The log of the first stage (in moderngl's order) that does not compile, in
+        moderngl's format (`GLSL Compiler failed`, stage, underline, log); None if all do."""
+        for stage in _SHADER_TYPES:
+            if stage in sources and (log := self.error_log(stage, sources[stage].text)):
+                return f"GLSL Compiler failed\n\n{stage}\n{'=' * len(stage)}\n{log}\n"
+        return None
+
+    def error_log(self, stage: str, text: str) -> str | None:
+        """The driver's log if `text` does not compile as `stage`, else None."""
+        shader = self._create(_SHADER_TYPES[stage])
+        try:
+            source = (ctypes.c_char_p * 1)(text.encode("utf-8"))
+            self._source(shader, 1, source, None)
+            self._compile(shader)
+            status, length = ctypes.c_int(), ctypes.c_int()
+            self._get(shader, _COMPILE_STATUS, ctypes.byref(status))
+            if status.value:
+                return None
+            self._get(shader, _INFO_LOG_LENGTH, ctypes.byref(length))
+            log = ctypes.create_string_buffer(max(length.value, 1))
+            self._info(shader, len(log), None, log)
+            return log.value.decode("utf-8", "replace") or "compile failed"
+        finally:
+            self._delete(shader)
 
 
 def _compile_error(log: str, sources: Mapping[str, ExpandedSource]) -> ShaderCompileError:
