@@ -341,8 +341,7 @@ def run_soak(
                     report.snapshots.append(_snapshot(index + 1, census, report))
         frame.release()
         still.release()
-        engine.bakes.release()
-        engine.renderer.release()
+        engine.release()
         gc.collect()
         report.after_release = census.count()
         if own_context:

@@ -169,14 +169,21 @@ class Engine:
         self.load_scenes()
 
     def problems(self) -> list[Problem]:
-        """Every current error, from shaders, scenes, presets and music."""
-        return [
+        """Every current error, from shaders, scenes, presets and music, each once (a broken
+        library file breaks every program that includes it, with the same message)."""
+        found = [
             *self.bakes.problems(),
             *self.renderer.problems(),
             *self.scene_problems,
             *self.preset_problems,
             *self.music_problems,
         ]
+        return list(dict.fromkeys(found))
+
+    def release(self) -> None:
+        """Free every GL object the engine made (textures, programs, meshes)."""
+        self.bakes.release()
+        self.renderer.release()
 
     # -- frames ----------------------------------------------------------------------------
     @property
