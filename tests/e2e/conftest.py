@@ -13,6 +13,7 @@ import shutil
 import subprocess
 import sys
 import time
+import tomllib
 from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
@@ -21,7 +22,11 @@ import numpy as np
 import pytest
 from PIL import Image
 
+from sandbox.presets import flatten, preset_text
+from sandbox.project import new_project
+
 TOOLS = ("Xvfb", "xdotool", "import")
+LOW_RESOLUTION = 64  # texels: bakes in milliseconds on llvmpipe
 SCREEN = "1280x800x24"
 WINDOW_TITLE = "Intro sandbox"
 
@@ -140,10 +145,12 @@ class App:
 
 @pytest.fixture
 def launch(xvfb: str, tmp_path: Path) -> Iterator[Callable[..., App]]:
-    """Start `sandbox live PROJECT` in the Xvfb display; always stopped at the end."""
+    """Start `sandbox live PROJECT` (or `command`) in the Xvfb display; always stopped."""
     started: list[App] = []
 
-    def start(project: Path, *args: str, env: dict[str, str] | None = None) -> App:
+    def start(
+        project: Path, *args: str, env: dict[str, str] | None = None, command: str = "live"
+    ) -> App:
         status = tmp_path / f"status-{len(started)}.json"
         log = tmp_path / f"app-{len(started)}.log"
         environment = {
@@ -155,7 +162,7 @@ def launch(xvfb: str, tmp_path: Path) -> Iterator[Callable[..., App]]:
         }
         with log.open("wb") as out:
             process = subprocess.Popen(
-                [sys.executable, "-m", "sandbox", "live", str(project), *args],
+                [sys.executable, "-m", "sandbox", command, str(project), *args],
                 env=environment,
                 stdout=out,
                 stderr=subprocess.STDOUT,
@@ -173,3 +180,17 @@ def launch(xvfb: str, tmp_path: Path) -> Iterator[Callable[..., App]]:
             except subprocess.TimeoutExpired:
                 app.process.kill()
                 app.process.wait()
+
+
+@pytest.fixture
+def small_intro(tmp_path: Path) -> Path:
+    """A copy of the bundled intro whose preset bakes every texture at LOW_RESOLUTION."""
+    project = new_project(tmp_path / "intro")
+    preset = project.default_preset
+    values = flatten(tomllib.loads(preset.read_text())) if preset.exists() else {}
+    values.pop("schema", None)
+    for bake in sorted((project.shaders / "textures").glob("*.glsl")):
+        if "@texture" in bake.read_text():
+            values[f"{bake.stem}.resolution"] = LOW_RESOLUTION
+    preset.write_text(preset_text(values))
+    return project.root

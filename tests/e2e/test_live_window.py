@@ -8,33 +8,16 @@ screenshots of the real window (panel hidden with F1) and from its status file
 from __future__ import annotations
 
 import re
-import tomllib
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from sandbox.presets import flatten, preset_text
-from sandbox.project import new_project
 from sandbox.scenes import load_scenes
 
 pytestmark = pytest.mark.e2e
 
 SKY = Path("shaders/objects/sky.frag")
-LOW_RESOLUTION = 64  # texels: bakes in milliseconds on llvmpipe
-
-
-def small_project(folder: Path) -> Path:
-    """A copy of the bundled intro whose preset bakes every texture at LOW_RESOLUTION."""
-    project = new_project(folder)
-    preset = project.default_preset
-    values = flatten(tomllib.loads(preset.read_text())) if preset.exists() else {}
-    values.pop("schema", None)
-    for bake in sorted((project.shaders / "textures").glob("*.glsl")):
-        if "@texture" in bake.read_text():
-            values[f"{bake.stem}.resolution"] = LOW_RESOLUTION
-    preset.write_text(preset_text(values))
-    return project.root
 
 
 def magenta_share(pixels: np.ndarray) -> float:
@@ -54,8 +37,8 @@ def paint_sky(source: str, colour: str) -> str:
     return f"{source[:end]}    {output} = vec4({colour}, 1.0);\n}}\n"
 
 
-def test_edit_break_and_fix_a_shader_in_the_running_window(launch, tmp_path):
-    root = small_project(tmp_path / "intro")
+def test_edit_break_and_fix_a_shader_in_the_running_window(launch, small_intro, tmp_path):
+    root = small_intro
     timeline = load_scenes(root / "scenes")
     deep_space = timeline.scenes[len(timeline.scenes) // 2]
     start = (deep_space.start + deep_space.end) / 2
