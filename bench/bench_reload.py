@@ -50,7 +50,10 @@ def measure(saves: int, resolution: int, size: tuple[int, int]) -> dict:
         baseline: list[float] = []
         with ChangeWatcher(project.watched_folders()) as watcher:
             for index in range(saves + 2):  # the first two warm up
-                text = original.replace(marker, f"const float BENCH_SAVE = {index}.0;\n{marker}")
+                # A text never compiled before (the nanosecond stamp), so no driver shader
+                # cache can serve it: every save pays the full compile, as a real edit does.
+                stamp = f"const float BENCH_SAVE = {index}.0; // {time.time_ns()}"
+                text = original.replace(marker, f"{stamp}\n{marker}")
                 started = time.perf_counter()
                 shader.write_text(text)
                 while not (changed := watcher.poll()):
