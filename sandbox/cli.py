@@ -108,7 +108,7 @@ def build_parser() -> argparse.ArgumentParser:
     audio.add_argument("--midi", metavar="FILE", help="MIDI file (default: the project's music)")
     audio.add_argument("--out", default="theme.wav", help="output WAV (theme.wav)")
 
-    export = command("export", "write intro_params.h, intro_params.glsl and intro.json")
+    export = command("export", "write intro_params.h, intro_params.glsl and intro_params.json")
     export.add_argument("--out", default="export", help="output folder (export/)")
     command("budget", "report the compressed release payload against 64 KiB")
 

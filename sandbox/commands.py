@@ -103,6 +103,8 @@ def _fail_on_problems(engine) -> None:
 
 def project_summary(engine) -> dict:
     """What `sandbox info` shows, as data."""
+    from sandbox.engine import MUSIC_FILE
+
     timeline = engine.timeline
     scenes = [
         {"name": s.name, "start": s.start, "end": s.end, "file": engine.project.relative(s.path)}
@@ -121,7 +123,7 @@ def project_summary(engine) -> dict:
         "music": None
         if song is None
         else {
-            "file": engine.project.relative(engine.project.music / "theme.mid"),
+            "file": engine.project.relative(engine.project.music / MUSIC_FILE),
             "duration": song.duration,
             "notes": len(song.notes),
         },
@@ -233,15 +235,16 @@ def parse_seeds(text: str) -> list[int]:
 
 def cmd_audio(args: argparse.Namespace) -> int:
     from sandbox.audio.midi import load_midi
-    from sandbox.audio.synth import render_song
+    from sandbox.audio.synth import SynthSettings, render_song
     from sandbox.audio.wav import write_wav
+    from sandbox.engine import MUSIC_FILE
 
     project = _project(args)
-    midi = Path(args.midi) if args.midi else project.music / "theme.mid"
-    song = load_midi(midi)
-    pcm, rate = render_song(song)
-    write_wav(Path(args.out), pcm, rate)
-    print(f"wrote {args.out} ({len(pcm) / rate:.1f} s from {midi})")
+    midi = Path(args.midi) if args.midi else project.music / MUSIC_FILE
+    settings = SynthSettings()
+    pcm = render_song(load_midi(midi), settings)
+    write_wav(Path(args.out), pcm, settings.rate)
+    print(f"wrote {args.out} ({len(pcm) / settings.rate:.1f} s from {midi})")
     return 0
 
 

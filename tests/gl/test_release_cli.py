@@ -1,0 +1,90 @@
+"""The release commands end to end on a copy of the bundled intro: audio, export, budget,
+render (video with its music, and a PNG sequence)."""
+
+import json
+from pathlib import Path
+
+import mido
+import numpy as np
+import pytest
+from PIL import Image
+
+from sandbox.audio.wav import read_wav
+from sandbox.cli import main
+from sandbox.offline import probe
+from sandbox.project import new_project
+
+pytestmark = pytest.mark.gl
+
+PASSES = ("stars", "milkyway", "sky", "mars", "earth", "clouds", "sun")
+FAST = [f"--set={name}.resolution=64" for name in PASSES]
+
+
+@pytest.fixture(scope="module")
+def project(tmp_path_factory) -> Path:
+    return new_project(tmp_path_factory.mktemp("release") / "intro").root
+
+
+def test_audio_renders_any_midi_file_to_wav(tmp_path):
+    midi = mido.MidiFile(ticks_per_beat=480)
+    track = mido.MidiTrack()
+    midi.tracks.append(track)
+    track += [
+        mido.Message("note_on", note=60, velocity=100, time=480),  # starts at 0.5 s (120 BPM)
+        mido.Message("note_off", note=60, velocity=0, time=480),
+    ]
+    midi.save(tmp_path / "one.mid")
+    out = tmp_path / "one.wav"
+    assert main(["audio", "--midi", str(tmp_path / "one.mid"), "--out", str(out)]) == 0
+    pcm, rate = read_wav(out)
+    assert 1.0 <= len(pcm) / rate <= 3.5
+    assert np.abs(pcm[: int(0.45 * rate)]).max() == 0.0, "silent before the note"
+    assert np.abs(pcm[int(0.5 * rate) : int(0.9 * rate)]).max() > 0.05
+
+
+def test_audio_names_a_corrupt_midi_file(tmp_path, capsys):
+    bad = tmp_path / "bad.mid"
+    bad.write_bytes(b"MThd\x00\x00\x00\x06garbage")
+    assert main(["audio", "--midi", str(bad), "--out", str(tmp_path / "x.wav")]) == 2
+    err = capsys.readouterr().err
+    assert str(bad) in err and "Traceback" not in err
+    assert not (tmp_path / "x.wav").exists()
+
+
+def test_export_writes_header_glsl_and_json(project, tmp_path):
+    out = tmp_path / "export"
+    assert main(["export", str(project), "--out", str(out), "--set", "earth.fraction=0.3"]) == 0
+    data = json.loads((out / "intro_params.json").read_text())
+    assert data["params"]["earth.fraction"]["value"] == 0.3
+    assert len(data["events"]) > 10 and data["ship_seeds"]
+    assert "EARTH_FRACTION" in (out / "intro_params.h").read_text()
+    assert "#define EARTH_FRACTION 0.3" in (out / "intro_params.glsl").read_text()
+
+
+def test_budget_reports_against_64_kib(project, capsys):
+    assert main(["budget", str(project)]) == 0
+    out = capsys.readouterr().out
+    assert "of 65,536" in out and "headroom" in out and "music (MIDI)" in out
+
+
+def test_render_a_range_to_video_with_music(project, tmp_path):
+    out = tmp_path / "part.mp4"
+    argv = ["render", str(project), "--out", str(out), "--size", "64x36", "--fps", "12"]
+    assert main([*argv, "--from", "8", "--to", "9", *FAST]) == 0
+    info = probe(out)
+    assert (info.width, info.height, info.frames) == (64, 36, 12)
+    assert info.audio_seconds == pytest.approx(1.0, abs=0.05), "the music is muxed in"
+
+
+def test_render_frames_to_png_sequence(project, tmp_path):
+    folder = tmp_path / "frames"
+    argv = ["render", str(project), "--frames", str(folder), "--size", "64x36", "--fps", "4"]
+    assert main([*argv, "--from", "30", "--to", "31", *FAST]) == 0
+    names = sorted(p.name for p in folder.glob("*.png"))
+    assert names == [f"frame_{n:06d}.png" for n in range(120, 124)]
+    assert np.asarray(Image.open(folder / names[0])).shape == (36, 64, 3)
+
+
+def test_render_rejects_a_range_outside_the_intro(project, capsys):
+    assert main(["render", str(project), "--from", "70", "--to", "90", *FAST]) == 2
+    assert "--from 70" in capsys.readouterr().err
