@@ -1,13 +1,14 @@
 """Save-to-frame latency: a shader file written → the first frame drawn with the new program.
 
-Headless (EGL), on a copy of the bundled project: each save rewrites `shaders/textures/earth.glsl`
-(60 lines, two includes: lib/noise.glsl and lib/shape.glsl) with a changed constant; a loop
+Headless (EGL), on a copy of the bundled project: each save rewrites a bake pass — by default
+`shaders/textures/earth.glsl` (60 lines, two includes: lib/noise.glsl and lib/shape.glsl, four
+fBm calls) and `sun.glsl` (40 lines, two includes, no noise) — with a changed constant; a loop
 polls the watcher like the window's frame loop (every 2 ms), routes the change through the
 engine, re-bakes, draws a frame and waits for the GPU (`ctx.finish()`). The latency includes
 the watcher's debounce, the compile, the bake of the Earth texture and the frame; each part is
 reported, with the cost of the same frame when nothing changed as the baseline.
 
-    python bench/bench_reload.py [--saves 50] [--resolution 256] [--size 320x180] [--json]
+    python bench/bench_reload.py [--saves 50] [--shader earth] [--resolution 256] [--json]
 """
 
 from __future__ import annotations
@@ -32,18 +33,20 @@ def _percentile(values: list[float], share: float) -> float:
     return ordered[max(0, round(share * len(ordered)) - 1)]
 
 
-def measure(saves: int, resolution: int, size: tuple[int, int]) -> dict:
-    """Latencies (ms) of `saves` saves at Earth texture width `resolution`, split into parts,
-    and the cost of the same frame with nothing changed (the baseline), side by side."""
+def measure(
+    saves: int, resolution: int, size: tuple[int, int], name: str = "earth", at: float = 45.0
+) -> dict:
+    """Latencies (ms) of `saves` saves of bake pass `name` at texture width `resolution`,
+    split into parts, and the cost of the same frame (intro time `at`) with nothing changed."""
     with tempfile.TemporaryDirectory() as temp:
         project = new_project(Path(temp) / "intro")
         ctx = headless_context()
-        engine = Engine(ctx, project, overrides=[f"earth.resolution={resolution}"])
+        engine = Engine(ctx, project, overrides=[f"{name}.resolution={resolution}"])
         engine.load()
         target = Offscreen(ctx, size, samples=1)
         target.use()
-        engine.render(30.0, size)
-        shader = project.shaders / "textures" / "earth.glsl"
+        engine.render(at, size)
+        shader = project.shaders / "textures" / f"{name}.glsl"
         original = shader.read_text()
         marker = "void main"
         parts: dict[str, list[float]] = {k: [] for k in ("total", "detect", "route", "draw")}
@@ -62,13 +65,13 @@ def measure(saves: int, resolution: int, size: tuple[int, int]) -> dict:
                 engine.files_changed(changed)
                 routed = time.perf_counter()
                 target.use()
-                stats = engine.render(30.0, size)
+                stats = engine.render(at, size)
                 ctx.finish()
                 drawn = time.perf_counter()
-                if "earth" not in stats.bakes:
-                    raise RuntimeError(f"save {index} did not re-bake earth: {stats.bakes}")
+                if name not in stats.bakes:
+                    raise RuntimeError(f"save {index} did not re-bake {name}: {stats.bakes}")
                 # The same frame again, nothing changed: what any frame costs here.
-                engine.render(30.0, size)
+                engine.render(at, size)
                 ctx.finish()
                 plain = time.perf_counter()
                 if index >= 2:
@@ -79,7 +82,7 @@ def measure(saves: int, resolution: int, size: tuple[int, int]) -> dict:
                     baseline.append((plain - drawn) * 1000)
                 time.sleep(0.05)  # a person does not save twice within a frame
         renderer = renderer_name(ctx)
-    result = {"renderer": renderer, "resolution": resolution, "size": size, "saves": saves}
+    result = {"renderer": renderer, "pass": name, "resolution": resolution, "size": size}
     for name, values in {**parts, "plain frame": baseline}.items():
         result[name] = {
             "median_ms": statistics.median(values),
@@ -93,18 +96,28 @@ def measure(saves: int, resolution: int, size: tuple[int, int]) -> dict:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--saves", type=int, default=50)
-    parser.add_argument("--resolution", type=int, action="append", help="Earth texture width")
+    parser.add_argument("--resolution", type=int, default=256, help="texture width (256)")
+    parser.add_argument(
+        "--shader", action="append", help="bake pass to save (repeatable; earth and sun)"
+    )
     parser.add_argument("--size", default="320x180", help="frame size WxH (320x180)")
+    parser.add_argument(
+        "--time", type=float, default=45.0, help="intro time drawn (45: deep space)"
+    )
     parser.add_argument("--json", action="store_true")
     args = parser.parse_args(argv)
     size = tuple(int(v) for v in args.size.split("x"))
-    results = [measure(args.saves, r, size) for r in (args.resolution or [256, 1024])]
+    names = args.shader or ["earth", "sun"]
+    results = [measure(args.saves, args.resolution, size, name, args.time) for name in names]
     if args.json:
         print(json.dumps(results, indent=2))
         return 0
-    print(f"renderer: {results[0]['renderer']}; frame {size[0]}×{size[1]}, {args.saves} saves")
+    print(
+        f"renderer: {results[0]['renderer']}; frame {size[0]}×{size[1]} at t = {args.time:g} s,"
+        f" {args.saves} saves"
+    )
     print()
-    print("| earth texture | part | median | p95 | min | max |")
+    print("| saved pass | part | median | p95 | min | max |")
     print("|---|---|---:|---:|---:|---:|")
     labels = {
         "total": "**save → new frame**",
@@ -114,7 +127,7 @@ def main(argv: list[str] | None = None) -> int:
         "plain frame": "baseline: same frame, no change",
     }
     for r in results:
-        texture = f"{r['resolution']}×{r['resolution'] // 2}"
+        texture = f"{r['pass']}.glsl at {r['resolution']} wide"
         for key, label in labels.items():
             m = r[key]
             print(
