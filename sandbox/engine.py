@@ -9,7 +9,6 @@ that calls its methods (the main thread).
 
 from __future__ import annotations
 
-import time
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -197,9 +196,7 @@ class Engine:
         self, t: float, size: tuple[int, int], camera: CameraState | None = None
     ) -> FrameStats:
         """Bake what is dirty, then draw time t into the bound framebuffer (viewport = size)."""
-        started = time.perf_counter()
         self.stats.bakes = self.bakes.update()
-        self.bake_seconds = time.perf_counter() - started
         world = self.world(t)
         self.ctx.viewport = (0, 0, *size)
         if world is None:
