@@ -207,7 +207,7 @@ class SoakReport:
     references: list[np.ndarray]  # the pictures at REFERENCE_TIMES before the first cycle
     records: list[CycleRecord] = field(default_factory=list)
     snapshots: list[Snapshot] = field(default_factory=list)
-    after_release: dict[str, int] = field(default_factory=dict)
+    after_release: dict[str, int] = field(default_factory=dict)  # left by the soak, by kind
 
     def snapshot(self, cycle: int) -> Snapshot:
         return next(s for s in self.snapshots if s.cycle == cycle)
@@ -290,9 +290,11 @@ def run_soak(
         project = new_project(Path(temp) / "intro")
         ctx = ctx or headless_context()
         passes = sorted(p.stem for p in (project.shaders / "textures").glob("*.glsl"))
+        census = GLCensus(ctx)
+        # A shared context (the test suite's) may hold other tests' objects: count only ours.
+        before = census.count()
         engine = Engine(ctx, project, overrides=[f"{n}.resolution={resolution}" for n in passes])
         engine.load()
-        census = GLCensus(ctx)
         frame = Offscreen(ctx, size, samples=1)
         still = Offscreen(ctx, size, samples=1)
         references = [_draw(engine, still, t, size) for t in REFERENCE_TIMES]
@@ -343,7 +345,7 @@ def run_soak(
         still.release()
         engine.release()
         gc.collect()
-        report.after_release = census.count()
+        report.after_release = {k: n - before.get(k, 0) for k, n in census.count().items()}
         if own_context:
             ctx.release()
     return report

@@ -3,6 +3,7 @@ the end with status 0; a machine without a sound card plays silently and says so
 
 from __future__ import annotations
 
+import mido
 import numpy as np
 import pytest
 
@@ -26,9 +27,21 @@ def test_play_runs_to_the_end_and_exits(launch, small_intro, tmp_path):
 
 def test_play_without_a_sound_card_is_silent_and_says_so(launch, small_intro):
     root = small_intro
+    # A one-note song synthesises in a blink, so the notice comes long before the intro ends
+    # (the full theme takes seconds on a busy machine, and nothing is cached in a fresh copy).
+    song = mido.MidiFile(ticks_per_beat=480)
+    song.tracks.append(
+        mido.MidiTrack(
+            [
+                mido.Message("note_on", note=57, velocity=90, time=0),
+                mido.Message("note_off", note=57, velocity=0, time=480),
+            ]
+        )
+    )
+    song.save(root / "music" / "theme.mid")
     app = launch(
         root, "--size", "320x180", command="play",
-        env={"SANDBOX_TIME": "60.0", "SANDBOX_AUDIO": "1"},
+        env={"SANDBOX_TIME": "50.0", "SANDBOX_AUDIO": "1"},
     )  # fmt: skip
     status = app.wait_for(lambda s: "audio" in (s.get("notice") or ""), 90, "the audio notice")
     assert "no sound device" in status["notice"] or "playing silently" in status["notice"]
