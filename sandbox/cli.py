@@ -9,6 +9,7 @@ from __future__ import annotations
 import argparse
 import sys
 from collections.abc import Sequence
+from pathlib import Path
 
 from sandbox import __version__
 from sandbox.errors import SandboxError
@@ -39,7 +40,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="sandbox",
         description="Live-coding workbench for a 64 KiB demoscene intro: Martian ships travel "
-        "from Mars to Earth. Without a command it opens the live window on the bundled intro.",
+        "from Mars to Earth. Without a command (or with just a project folder) it opens the "
+        "live window.",
         epilog=SHORTCUTS,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
@@ -136,9 +138,11 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the `sandbox` script; returns the exit status."""
     parser = build_parser()
-    args = parser.parse_args(argv)
-    if args.command is None:
-        args = parser.parse_args(["live", *(argv or sys.argv[1:])])
+    words = list(sys.argv[1:] if argv is None else argv)
+    # Plain `sandbox` and `sandbox PROJECT_DIR [options]` open the live window.
+    if not words or (not words[0].startswith("-") and Path(words[0]).is_dir()):
+        words.insert(0, "live")
+    args = parser.parse_args(words)
     from sandbox import commands
 
     try:
