@@ -89,3 +89,24 @@ def test_a_scene_file_deleted_while_loaded(engine):
     engine.files_changed({last})
     assert len(engine.timeline.scenes) == 4
     target.release()
+
+
+def test_shader_folder_renamed_away_and_back(engine):
+    target = Offscreen(engine.ctx, SIZE, samples=1)
+    t = 30.0
+    before = frame(engine, target, t)
+    lib = engine.project.shaders / "lib"
+    away = engine.project.root / "lib-away"
+    files = sorted(lib.glob("*"))
+    lib.rename(away)
+    engine.files_changed(set(files))
+    engine.reload_everything()  # F5 while the folder is gone: everything fails to build
+    during = frame(engine, target, t)
+    assert any("lib" in p.path for p in engine.problems())
+    assert np.array_equal(during, before), "the last good programs and textures keep drawing"
+    away.rename(lib)
+    engine.files_changed(set(files))
+    after = frame(engine, target, t)  # bake passes rebuild at the top of the next frame
+    assert engine.problems() == []
+    assert np.array_equal(after, before)
+    target.release()
