@@ -32,7 +32,7 @@ from PIL import Image
 
 from sandbox.atomic import write_atomic
 from sandbox.audio.playback import AudioPlayer
-from sandbox.audio.synth import Rendered, render_cached
+from sandbox.audio.synth import Rendered, render_cached_in_child
 from sandbox.cli import SHORTCUTS
 from sandbox.clock import Clock
 from sandbox.engine import MUSIC_FILE, Engine
@@ -286,12 +286,12 @@ class IntroWindow(mglw.WindowConfig):
 
     # -- helpers ---------------------------------------------------------------------------
     def _synthesise(self) -> None:
-        """Background thread (pure numpy): render the music to PCM, from the cache if it can."""
+        """Background thread: the music as PCM, from the cache or synthesised in a child."""
         midi = self.project.music / MUSIC_FILE
         if not midi.exists():
             return
         try:
-            self._rendered = render_cached(midi, self.project.cache / "audio")
+            self._rendered = render_cached_in_child(midi, self.project.cache / "audio")
         except SandboxError as exc:
             self.wb.notice = f"music: {exc}"
 

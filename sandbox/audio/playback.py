@@ -11,7 +11,6 @@ position tracker, so a machine without a sound card behaves exactly like one wit
 
 from __future__ import annotations
 
-import os
 import sys
 import time
 from collections.abc import Callable
@@ -117,12 +116,12 @@ class PygletBackend:
 
 def open_backend(pcm: np.ndarray, rate: int) -> tuple[Backend, str | None]:
     """The best available output and, when it is silent, a one-line reason to show the user."""
+    if "pyglet.window" not in sys.modules:
+        # pyglet.media imports pyglet.gl, which makes a GL context of its own and makes it
+        # current: the caller's rendering (an EGL or other non-pyglet window) would then go to
+        # pyglet's context. Only a pyglet window's app may use pyglet's audio.
+        return SilentBackend(), "audio: playing silently (not a pyglet window)"
     try:
-        import pyglet
-
-        if "pyglet.window" not in sys.modules and not os.environ.get("DISPLAY"):
-            # pyglet.media imports pyglet's window module, which needs a display unless headless.
-            pyglet.options["headless"] = True
         import pyglet.media
         from pyglet.media.drivers.silent.adaptation import SilentDriver
 

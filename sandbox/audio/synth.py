@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import hashlib
 import os
+import subprocess
+import sys
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
@@ -170,3 +172,22 @@ def render_cached(
         if old != target and len(key) == _KEY_LEN and all(c in "0123456789abcdef" for c in key):
             old.unlink(missing_ok=True)
     return Rendered(pcm, settings.rate, song, False)
+
+
+_CHILD = "import sys; from sandbox.audio.synth import render_cached; render_cached(*sys.argv[1:])"
+
+
+def render_cached_in_child(path: str | Path, cache_dir: str | Path) -> Rendered:
+    """`render_cached` with the synthesis in a child process, for callers with a frame loop.
+
+    A thread is not enough: moderngl holds the GIL through its GL calls (a glFinish on a
+    software renderer lasts most of a frame), so a synthesis thread starves and the music comes
+    late. The child fills the cache and this process loads it; whatever made the child fail,
+    this call then reports it (a bad file) or does the work itself.
+    """
+    subprocess.run(
+        [sys.executable, "-c", _CHILD, str(path), str(cache_dir)],
+        capture_output=True,
+        check=False,
+    )
+    return render_cached(path, cache_dir)

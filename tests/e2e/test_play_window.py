@@ -25,7 +25,7 @@ def test_play_runs_to_the_end_and_exits(launch, small_intro, tmp_path):
     assert last["closing"] is True and last["time"] >= 74.9
 
 
-def test_play_without_a_sound_card_is_silent_and_says_so(launch, small_intro):
+def test_play_without_a_sound_card_is_silent_and_says_so(launch, small_intro, tmp_path):
     root = small_intro
     # A one-note song synthesises in a blink, so the notice comes long before the intro ends
     # (the full theme takes seconds on a busy machine, and nothing is cached in a fresh copy).
@@ -46,3 +46,8 @@ def test_play_without_a_sound_card_is_silent_and_says_so(launch, small_intro):
     status = app.wait_for(lambda s: "audio" in (s.get("notice") or ""), 90, "the audio notice")
     assert "no sound device" in status["notice"] or "playing silently" in status["notice"]
     assert app.process.poll() is None, "no sound card must not stop the intro"
+    # Opening the audio output must not take the picture away (pyglet.media brings GL along).
+    before = app.screenshot(tmp_path / "with-audio-1.png")
+    app.wait_for(lambda s: s["time"] >= status["time"] + 1.0, 30, "a second of playback")
+    after = app.screenshot(tmp_path / "with-audio-2.png")
+    assert before.std() > 3 and np.abs(after.astype(int) - before.astype(int)).mean() > 0.5
