@@ -8,10 +8,10 @@ from __future__ import annotations
 
 import argparse
 import json
-import statistics
 import tempfile
-import time
 from pathlib import Path
+
+from benchlib import median_seconds
 
 from sandbox.audio.midi import load_midi
 from sandbox.audio.synth import SynthSettings, render_cached, render_song
@@ -19,27 +19,17 @@ from sandbox.audio.synth import SynthSettings, render_cached, render_song
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def median_time(fn, repeats: int) -> float:
-    """Median wall time of `fn()` over `repeats` calls."""
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - start)
-    return statistics.median(times)
-
-
 def run(midi: Path, repeats: int, rate: int) -> dict[str, float]:
     """All measurements, keyed by name."""
     settings = SynthSettings(rate=rate)
     song = load_midi(midi)
-    parse_s = median_time(lambda: load_midi(midi), max(repeats, 5))
-    render_s = median_time(lambda: render_song(song, settings), repeats)
-    dry_s = median_time(lambda: render_song(song, SynthSettings(rate=rate, reverb=0.0)), repeats)
+    parse_s = median_seconds(lambda: load_midi(midi), max(repeats, 5))
+    render_s = median_seconds(lambda: render_song(song, settings), repeats)
+    dry_s = median_seconds(lambda: render_song(song, SynthSettings(rate=rate, reverb=0.0)), repeats)
     audio_s = song.duration + settings.tail_s
     with tempfile.TemporaryDirectory() as cache:
         render_cached(midi, cache, settings)
-        hit_s = median_time(lambda: render_cached(midi, cache, settings), max(repeats, 5))
+        hit_s = median_seconds(lambda: render_cached(midi, cache, settings), max(repeats, 5))
     return {
         "notes": float(len(song.notes)),
         "audio_s": audio_s,

@@ -12,10 +12,11 @@ from __future__ import annotations
 
 import argparse
 import json
-import statistics
 import tempfile
 import time
 from pathlib import Path
+
+from benchlib import median_seconds, parse_size
 
 from sandbox.engine import Engine
 from sandbox.export import build_export, events_from_timeline, seeds_from_timeline
@@ -57,12 +58,7 @@ def bench_render(engine: Engine, size: tuple[int, int], frames: int, fps: int) -
 
 
 def _median_ms(function, repeat: int) -> float:
-    times = []
-    for _ in range(repeat):
-        started = time.perf_counter()
-        function()
-        times.append(time.perf_counter() - started)
-    return round(statistics.median(times) * 1000, 2)
+    return round(median_seconds(function, repeat) * 1000, 2)
 
 
 def main() -> None:
@@ -78,7 +74,7 @@ def main() -> None:
     project = open_project()
     engine = Engine(ctx, project)
     engine.load()
-    sizes = [tuple(int(v) for v in s.split("x")) for s in args.sizes.split(",")]
+    sizes = [parse_size(s) for s in args.sizes.split(",")]
     results = {"renderer": renderer_name(ctx), "frames": args.frames, "render": []}
     for size in sizes:
         results["render"].append(bench_render(engine, size, args.frames, args.fps))

@@ -13,12 +13,11 @@ from __future__ import annotations
 
 import argparse
 import json
-import statistics
-import time
 
 import moderngl
+from benchlib import median_seconds, parse_size
 
-from sandbox.gl.context import headless_context, renderer_name
+from sandbox.gl.context import headless_context, release_framebuffer, renderer_name
 from sandbox.params import Registry
 from sandbox.project import open_project
 from sandbox.render.fleets import INSTANCE_LAYOUT, group_by_seed
@@ -54,16 +53,6 @@ def fleet_world(count: int) -> WorldState:
     )  # fmt: skip
 
 
-def median_frame(draw, frames: int) -> float:
-    draw()  # first use: compiles, VAOs, buffer growth
-    times = []
-    for _ in range(frames):
-        start = time.perf_counter()
-        draw()
-        times.append(time.perf_counter() - start)
-    return statistics.median(times)
-
-
 def bench(count: int, frames: int, size: tuple[int, int]) -> dict[str, float]:
     ctx = headless_context()
     fbo = ctx.framebuffer([ctx.renderbuffer(size)], ctx.depth_renderbuffer(size))
@@ -76,7 +65,7 @@ def bench(count: int, frames: int, size: tuple[int, int]) -> dict[str, float]:
         renderer.render(world, size)
         ctx.finish()
 
-    ours_s = median_frame(ours, frames)
+    ours_s = median_seconds(ours, frames, warmup=True)
 
     # The bare loop: the same program, VAOs, instance buffers and uniforms, no renderer code.
     fleets = renderer.fleets
@@ -98,10 +87,10 @@ def bench(count: int, frames: int, size: tuple[int, int]) -> dict[str, float]:
             vao.render(instances=len(data))
         ctx.finish()
 
-    bare_s = median_frame(bare, frames)
+    bare_s = median_seconds(bare, frames, warmup=True)
     calls = renderer.draw_calls
     renderer.release()
-    fbo.release()
+    release_framebuffer(ctx, fbo)
     gpu = renderer_name(ctx)
     ctx.release()
     return {
@@ -121,7 +110,7 @@ def main() -> None:
     parser.add_argument("--size", default="1280x720")
     parser.add_argument("--json", action="store_true")
     args = parser.parse_args()
-    width, height = (int(v) for v in args.size.split("x"))
+    width, height = parse_size(args.size)
     rows = [bench(int(c), args.frames, (width, height)) for c in args.counts.split(",")]
     if args.json:
         print(json.dumps(rows, indent=2))

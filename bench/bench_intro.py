@@ -16,6 +16,8 @@ import statistics
 import sys
 import time
 
+from benchlib import parse_size, percentile
+
 from sandbox.clock import frame_times
 from sandbox.engine import Engine
 from sandbox.gl.context import headless_context, renderer_name
@@ -48,14 +50,13 @@ def measure(size: tuple[int, int], fps: float) -> dict:
     for label, at in marks.items():
         near = [c for t, c in zip(times, costs, strict=True) if abs(t - at) <= WINDOW_S]
         hitches[label] = max(near) / median if near else None
-    ordered = sorted(costs)
     return {
         "renderer": renderer_name(ctx),
         "size": f"{size[0]}x{size[1]}",
         "frames": len(costs),
         "median_ms": median,
-        "p99_ms": ordered[min(len(ordered) - 1, int(0.99 * len(ordered)))],
-        "max_ms": ordered[-1],
+        "p99_ms": percentile(costs, 0.99),
+        "max_ms": max(costs),
         "hitch_ratio": hitches,
     }
 
@@ -66,8 +67,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--fps", type=float, default=10.0)
     parser.add_argument("--json", action="store_true")
     args = parser.parse_args(argv)
-    width, height = (int(v) for v in args.size.split("x"))
-    result = measure((width, height), args.fps)
+    result = measure(parse_size(args.size), args.fps)
     if args.json:
         print(json.dumps(result, indent=2))
         return 0

@@ -22,6 +22,8 @@ import tempfile
 import time
 from pathlib import Path
 
+from benchlib import parse_size
+
 from sandbox.app import create_window
 from sandbox.project import new_project
 
@@ -74,8 +76,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--size", default="640x360")
     parser.add_argument("--json", action="store_true")
     args = parser.parse_args(argv)
-    size = tuple(int(v) for v in args.size.split("x"))
-    result = measure(size)
+    result = measure(parse_size(args.size))
     if args.json:
         print(json.dumps(result, indent=2))
         return 0

@@ -15,6 +15,8 @@ import os
 import statistics
 import time
 
+from benchlib import parse_size
+
 from sandbox.app import create_window
 from sandbox.project import open_project
 
@@ -66,8 +68,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--time", type=float, default=40.0, help="intro time to hold")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     args = parser.parse_args(argv)
-    width, height = (int(v) for v in args.size.lower().split("x"))
-    results = measure(args.frames, (width, height), args.time)
+    results = measure(args.frames, parse_size(args.size), args.time)
     if args.json:
         print(json.dumps({"window": "headless (EGL)", "size": args.size, **results}, indent=1))
         return 0

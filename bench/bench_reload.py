@@ -21,16 +21,13 @@ import tempfile
 import time
 from pathlib import Path
 
+from benchlib import parse_size, percentile
+
 from sandbox.engine import Engine
 from sandbox.gl.context import headless_context, renderer_name
 from sandbox.gl.offscreen import Offscreen
 from sandbox.project import new_project
 from sandbox.watch import ChangeWatcher
-
-
-def _percentile(values: list[float], share: float) -> float:
-    ordered = sorted(values)
-    return ordered[max(0, round(share * len(ordered)) - 1)]
 
 
 def measure(
@@ -86,7 +83,7 @@ def measure(
     for name, values in {**parts, "plain frame": baseline}.items():
         result[name] = {
             "median_ms": statistics.median(values),
-            "p95_ms": _percentile(values, 0.95),
+            "p95_ms": percentile(values, 0.95),
             "min_ms": min(values),
             "max_ms": max(values),
         }
@@ -106,14 +103,14 @@ def main(argv: list[str] | None = None) -> int:
     )
     parser.add_argument("--json", action="store_true")
     args = parser.parse_args(argv)
-    size = tuple(int(v) for v in args.size.split("x"))
+    frame = parse_size(args.size)
     names = args.shader or ["earth", "sun"]
-    results = [measure(args.saves, args.resolution, size, name, args.time) for name in names]
+    results = [measure(args.saves, args.resolution, frame, name, args.time) for name in names]
     if args.json:
         print(json.dumps(results, indent=2))
         return 0
     print(
-        f"renderer: {results[0]['renderer']}; frame {size[0]}×{size[1]} at t = {args.time:g} s,"
+        f"renderer: {results[0]['renderer']}; frame {frame[0]}×{frame[1]} at t = {args.time:g} s,"
         f" {args.saves} saves"
     )
     print()

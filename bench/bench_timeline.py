@@ -12,10 +12,11 @@ from __future__ import annotations
 
 import argparse
 import json
-import statistics
 import sys
 import time
 from pathlib import Path
+
+from benchlib import median_seconds
 
 from sandbox.scenes import load_scenes
 from sandbox.timeline import (
@@ -31,14 +32,9 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def median_us(fn, repeat: int) -> float:
-    """Median wall time of one call of `fn`, microseconds."""
-    fn()  # warm caches (jitter tables, imports)
-    samples = []
-    for _ in range(repeat):
-        start = time.perf_counter_ns()
-        fn()
-        samples.append(time.perf_counter_ns() - start)
-    return statistics.median(samples) / 1000.0
+    """Median wall time of one call of `fn`, microseconds, after one warm-up call (jitter
+    tables, imports)."""
+    return median_seconds(fn, repeat, warmup=True) * 1e6
 
 
 def measure(timeline: Timeline, t: float, repeat: int) -> dict[str, float]:
