@@ -13,6 +13,8 @@ from collections.abc import Iterable
 import moderngl
 import numpy as np
 
+from sandbox.gl.context import release_framebuffer
+
 # Texture formats a pass may ask for: name → moderngl dtype of a 4-component texture.
 FORMATS = {"rgba8": "f1", "rgba16f": "f2", "rgba32f": "f4"}
 QUAD = np.array([-1.0, -1.0, 1.0, -1.0, -1.0, 1.0, 1.0, 1.0], dtype="f4")
@@ -94,8 +96,8 @@ class BakeTarget:
 
     def release(self) -> None:
         if self.framebuffer is not None:
-            self.framebuffer.release()
-        if self.texture is not None:
+            release_framebuffer(self.ctx, self.framebuffer)  # the texture too: its attachment
+        elif self.texture is not None:
             self.texture.release()
         self.framebuffer = None
         self.texture = None

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from sandbox.gl.context import release_framebuffer
 from sandbox.params import Registry
 from sandbox.procgen.ships import generate_ship, ship_spec_from_params
 from sandbox.project import Project, bundled_project_dir
@@ -55,7 +56,7 @@ def target(ctx):
     fbo = ctx.framebuffer([ctx.renderbuffer((W, H))], ctx.depth_renderbuffer((W, H)))
     yield fbo
     previous.use()
-    fbo.release()
+    release_framebuffer(ctx, fbo)  # and its renderbuffers
 
 
 @pytest.fixture

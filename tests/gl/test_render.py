@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from sandbox.gl.context import release_framebuffer
 from sandbox.params import Registry
 from sandbox.procgen.ships import SHIP_PARAMS
 from sandbox.project import Project, bundled_project_dir
@@ -59,8 +60,8 @@ def target(ctx):
     previous = ctx.fbo or ctx.detect_framebuffer()
     fbo = ctx.framebuffer([ctx.renderbuffer((W, H))], ctx.depth_renderbuffer((W, H)))
     yield fbo
-    previous.use()  # releasing the bound framebuffer would leave GL pointing at nothing
-    fbo.release()
+    previous.use()
+    release_framebuffer(ctx, fbo)  # and its renderbuffers
 
 
 def draw(renderer: SceneRenderer, fbo, state: WorldState) -> np.ndarray:
