@@ -88,9 +88,18 @@ def cmd_still(args: argparse.Namespace) -> int:
     target = Offscreen(engine.ctx, args.size)
     target.use()
     engine.render(args.time, args.size)
-    Image.fromarray(target.read()).save(args.out)
+    save_image(Image.fromarray(target.read()), args.out)
     print(f"wrote {args.out} ({args.size[0]}x{args.size[1]}, t={args.time:.2f} s)")
     return 0
+
+
+def save_image(image, path: str | Path) -> None:
+    """Save a PIL image; a folder that is not there or an unknown extension is the user's error."""
+    try:
+        image.save(path)
+    except (OSError, ValueError) as exc:  # Pillow: ValueError for an unknown extension
+        message = getattr(exc, "strerror", None) or exc
+        raise SandboxError(f"cannot write the image: {message}", path) from None
 
 
 def _fail_on_problems(engine) -> None:
@@ -209,7 +218,7 @@ def cmd_ships(args: argparse.Namespace) -> int:
         return 0
     seeds = [args.seed] if args.seed is not None else parse_seeds(args.seeds)
     image = render_ship_grid(engine.ctx, engine.registry, seeds, args.cell)
-    image.save(args.out)
+    save_image(image, args.out)
     print(f"wrote {args.out} ({len(seeds)} ships)")
     return 0
 

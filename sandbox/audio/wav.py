@@ -16,11 +16,14 @@ def write_wav(path: str | Path, pcm: np.ndarray, rate: int) -> None:
     if data.ndim == 1:
         data = data[:, None]
     ints = np.round(np.clip(np.nan_to_num(data), -1.0, 1.0) * 32767.0).astype("<i2")
-    with wave.open(str(path), "wb") as out:
-        out.setnchannels(data.shape[1])
-        out.setsampwidth(2)
-        out.setframerate(int(rate))
-        out.writeframes(ints.tobytes())
+    try:  # open the file first: `wave.open` on a bad path also fails in its destructor
+        with open(path, "wb") as file, wave.open(file, "wb") as out:
+            out.setnchannels(data.shape[1])
+            out.setsampwidth(2)
+            out.setframerate(int(rate))
+            out.writeframes(ints.tobytes())
+    except OSError as exc:
+        raise SandboxError(f"cannot write the WAV file: {exc.strerror or exc}", path) from None
 
 
 def read_wav(path: str | Path) -> tuple[np.ndarray, int]:
