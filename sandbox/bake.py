@@ -67,6 +67,7 @@ _LEVEL = re.compile(r"//\s*@level\b(.*)$")
 _FLOAT_UNIFORM = re.compile(r"^\s*uniform\s+float\s+(\w+)\s*;")
 MEASURE_SIZE = (256, 128)
 _PASS_NAME = re.compile(r"^[a-z][a-z0-9_]*$")
+_LEVEL_ID = re.compile(r"^[a-z][a-z0-9_]*\.[a-z][a-z0-9_]*$")  # `pass.param`: two parts
 
 
 @dataclass(frozen=True)
@@ -134,7 +135,7 @@ def parse_pass(text: str, path: Path) -> PassInfo:
         if found := _LEVEL.search(line):
             uniform = _FLOAT_UNIFORM.match(line)
             share = f"{name}.{found.group(1).strip()}"
-            if not uniform or not re.match(r"^[a-z][a-z0-9_]*\.[a-z][a-z0-9_]*$", share):
+            if not uniform or not _LEVEL_ID.match(share):
                 raise SandboxError(
                     "@level must follow `uniform float u_name;` and name one parameter",
                     path,

@@ -35,9 +35,6 @@ class Preset:
     unknown: dict[str, Any] = field(default_factory=dict)
     warnings: list[Problem] = field(default_factory=list)
 
-    def all_values(self) -> dict[str, Any]:
-        return {**self.unknown, **self.values}
-
 
 def flatten(table: dict[str, Any], prefix: str = "") -> dict[str, Any]:
     """Nested TOML tables → dotted ids (`{"earth": {"fraction": 1}}` → `{"earth.fraction": 1}`)."""
