@@ -76,6 +76,7 @@ class Engine:
         self.renderer.reload_all()
         self.load_music()
         self.load_scenes()
+        self.prewarm()
 
     def prewarm(self) -> None:
         """Draw the middle of every scene once into a tiny target, so that drivers which
