@@ -2,8 +2,10 @@
 
 Plays the bundled intro frame by frame at a fixed step (as `sandbox render` does, without the
 encoder), timing each frame from `engine.render` to `ctx.finish()`. Reports the median, p99 and
-max, then the worst frame within ±0.5 s of every scene change and of the music's first note,
-as a ratio to the median (the thesis's intro dipped there; the target is below 2).
+max and each scene's median, then the worst frame within ±0.5 s of every scene change and of
+the music's first note, as a ratio to the intro's median and to the median of the frame's own
+scene — the second tells a hitch from a scene that simply costs more to draw (the thesis's
+intro dipped at those moments; the target is below 2).
 
     python bench/bench_intro.py [--size 1280x720] [--fps 10] [--json]
 """
@@ -43,13 +45,23 @@ def measure(size: tuple[int, int], fps: float) -> dict:
         ctx.finish()
         costs.append((time.perf_counter() - started) * 1000)
     median = statistics.median(costs)
-    marks = {f"scene {s.name} @ {s.start:.1f} s": s.start for s in engine.timeline.scenes[1:]}
+    timeline = engine.timeline
+    scene_of = [timeline.scene_index(t) for t in times]
+    scene_median = {
+        k: statistics.median(c for c, i in zip(costs, scene_of, strict=True) if i == k)
+        for k in set(scene_of)
+    }
+    marks = {f"scene {s.name} @ {s.start:.1f} s": s.start for s in timeline.scenes[1:]}
     if engine.song is not None:
         marks[f"music starts @ {engine.song.first_note_s:.1f} s"] = engine.song.first_note_s
     hitches = {}
     for label, at in marks.items():
-        near = [c for t, c in zip(times, costs, strict=True) if abs(t - at) <= WINDOW_S]
-        hitches[label] = max(near) / median if near else None
+        near = [(c, k) for t, c, k in zip(times, costs, scene_of, strict=True)
+                if abs(t - at) <= WINDOW_S]  # fmt: skip
+        hitches[label] = {
+            "vs_intro_median": max(c for c, _ in near) / median,
+            "vs_scene_median": max(c / scene_median[k] for c, k in near),
+        }
     return {
         "renderer": renderer_name(ctx),
         "size": f"{size[0]}x{size[1]}",
@@ -57,6 +69,7 @@ def measure(size: tuple[int, int], fps: float) -> dict:
         "median_ms": median,
         "p99_ms": percentile(costs, 0.99),
         "max_ms": max(costs),
+        "scene_median_ms": {timeline.scenes[k].name: v for k, v in sorted(scene_median.items())},
         "hitch_ratio": hitches,
     }
 
@@ -78,10 +91,15 @@ def main(argv: list[str] | None = None) -> int:
         f"| {result['median_ms']:.1f} ms | {result['p99_ms']:.1f} ms | {result['max_ms']:.1f} ms |"
     )
     print()
-    print("| moment | worst frame within ±0.5 s / median |")
+    print("| scene | median frame |")
     print("|---|---:|")
+    for name, value in result["scene_median_ms"].items():
+        print(f"| {name} | {value:.1f} ms |")
+    print()
+    print("| moment | worst frame within ±0.5 s / intro median | / its scene's median |")
+    print("|---|---:|---:|")
     for label, ratio in result["hitch_ratio"].items():
-        print(f"| {label} | {ratio:.2f} |")
+        print(f"| {label} | {ratio['vs_intro_median']:.2f} | {ratio['vs_scene_median']:.2f} |")
     return 0
 
 
