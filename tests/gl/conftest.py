@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 
 import moderngl
 import pytest
 
-from sandbox.gl.context import headless_context
+from sandbox.gl.context import headless_context, release_framebuffer
+
+Size = tuple[int, int]
 
 
 @pytest.fixture(scope="session")
@@ -28,3 +30,19 @@ def ctx(gl_session_context: moderngl.Context) -> Iterator[moderngl.Context]:
     ctx.enable_only(moderngl.NOTHING)
     ctx.blend_func = moderngl.DEFAULT_BLENDING
     ctx.depth_func = "<"
+
+
+@pytest.fixture
+def make_target(
+    ctx: moderngl.Context,
+) -> Iterator[Callable[[tuple[int, int]], moderngl.Framebuffer]]:
+    """Colour + depth framebuffers of a given size, all released after the test."""
+    made: list[moderngl.Framebuffer] = []
+
+    def make(size: Size) -> moderngl.Framebuffer:
+        made.append(ctx.framebuffer([ctx.renderbuffer(size)], ctx.depth_renderbuffer(size)))
+        return made[-1]
+
+    yield make
+    for fbo in made:
+        release_framebuffer(ctx, fbo)

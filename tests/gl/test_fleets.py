@@ -5,7 +5,6 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from sandbox.gl.context import release_framebuffer
 from sandbox.params import Registry
 from sandbox.procgen.ships import generate_ship, ship_spec_from_params
 from sandbox.project import Project, bundled_project_dir
@@ -51,12 +50,8 @@ def world(*fleets: FleetState, camera=(0.0, 6.0, 8.0)) -> WorldState:
 
 
 @pytest.fixture
-def target(ctx):
-    previous = ctx.fbo or ctx.detect_framebuffer()
-    fbo = ctx.framebuffer([ctx.renderbuffer((W, H))], ctx.depth_renderbuffer((W, H)))
-    yield fbo
-    previous.use()
-    release_framebuffer(ctx, fbo)  # and its renderbuffers
+def target(make_target):
+    return make_target((W, H))
 
 
 @pytest.fixture

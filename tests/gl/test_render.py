@@ -8,7 +8,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from sandbox.gl.context import release_framebuffer
 from sandbox.params import Registry
 from sandbox.procgen.ships import SHIP_PARAMS
 from sandbox.project import Project, bundled_project_dir
@@ -56,12 +55,8 @@ def solid(ctx, rgba: tuple[int, int, int, int], size=(4, 2)):
 
 
 @pytest.fixture
-def target(ctx):
-    previous = ctx.fbo or ctx.detect_framebuffer()
-    fbo = ctx.framebuffer([ctx.renderbuffer((W, H))], ctx.depth_renderbuffer((W, H)))
-    yield fbo
-    previous.use()
-    release_framebuffer(ctx, fbo)  # and its renderbuffers
+def target(make_target):
+    return make_target((W, H))
 
 
 def draw(renderer: SceneRenderer, fbo, state: WorldState) -> np.ndarray:
