@@ -55,6 +55,12 @@ KEY_NAMES = ("space", "left", "right", "home", "end", "l", "f1", "f5", "f12", "c
 KEY_NAMES_CTRL = ("s", "z", "y")
 
 
+INSTALLED_COPY_WARNING = (
+    "this is the bundled intro inside the installed package: a reinstall replaces it and "
+    "what is saved here; run `sandbox new DIR` and open DIR to keep your work"
+)
+
+
 class PanelUI:
     """The ImGui side: context, renderer, the panels and where they first appear (dockable)."""
 
@@ -175,6 +181,9 @@ class IntroWindow(mglw.WindowConfig):
             self.watcher = ChangeWatcher(self.project.watched_folders())
             self.watcher.start()
             self.wb.check_recovery()
+            if self.project.is_installed_copy:
+                self.wb.notice = INSTALLED_COPY_WARNING
+                print(f"warning: {INSTALLED_COPY_WARNING}", file=sys.stderr)
             install_recovery_hooks(self.wb)
         self.audio: AudioPlayer | None = None
         self._rendered: Rendered | None = None

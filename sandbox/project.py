@@ -43,6 +43,12 @@ class Project:
         """Per-project cache (rendered audio and the like); never committed."""
         return self.root / ".sandbox"
 
+    @property
+    def is_installed_copy(self) -> bool:
+        """True for the bundled intro inside an installed package: a reinstall replaces it,
+        so work saved there is not safe (`sandbox new DIR` makes a copy of one's own)."""
+        return self.root == (Path(__file__).resolve().parent / "default_project")
+
     def watched_folders(self) -> list[Path]:
         return [self.root / name for name in PROJECT_FOLDERS if (self.root / name).is_dir()]
 
