@@ -115,7 +115,7 @@ class PanelUI:
         _place(width - side, 0, side, height - 150)
         self.params.draw(wb)
         _place(0, 0, side, (height - 150) * 0.35)
-        draw_console(engine.problems(), engine.stats.reloads, wb.notice)
+        draw_console([*engine.problems(), *engine.warnings()], engine.stats.reloads, wb.notice)
         _place(0, (height - 150) * 0.35, side, (height - 150) * 0.3)
         self.stats.draw()
         _place(0, (height - 150) * 0.65, side, (height - 150) * 0.35)
@@ -336,7 +336,7 @@ class IntroWindow(mglw.WindowConfig):
             "playing": self.clock.playing,
             "fps": 1.0 / seconds if seconds > 0 else 0.0,
             "frames": self._frames,
-            "problems": [str(p) for p in self.engine.problems()],
+            "problems": [str(p) for p in [*self.engine.problems(), *self.engine.warnings()]],
             "reloads": list(self.engine.stats.reloads),
             "dirty": self.wb.dirty,
             "preset": str(self.engine.preset_path),

@@ -34,8 +34,7 @@ def _engine(args: argparse.Namespace):
     engine.load()
     if preset is not None and engine.preset_problems:
         first = engine.preset_problems[0]
-        if "unknown parameter" not in first.message:
-            raise SandboxError(first.message, first.path, first.line)
+        raise SandboxError(first.message, first.path, first.line)
     return engine
 
 
@@ -57,7 +56,7 @@ def cmd_check(args: argparse.Namespace) -> int:
 
     engine = _engine(args)
     engine.bakes.update()
-    problems = [p for p in engine.problems() if "unknown parameter" not in p.message]
+    problems = engine.problems()
     for preset in sorted(engine.project.presets.glob("*.toml")):
         if preset.resolve() == engine.preset_path.resolve() or preset.name.endswith(
             ".recovery.toml"
@@ -104,7 +103,7 @@ def save_image(image, path: str | Path) -> None:
 
 def _fail_on_problems(engine) -> None:
     """Offline output from a broken project would be misleading: stop and say why."""
-    problems = [p for p in engine.problems() if "unknown parameter" not in p.message]
+    problems = engine.problems()
     if problems:
         _print_problems(problems)
         raise SandboxError(f"{len(problems)} problem(s) in the project; `sandbox check` lists them")
@@ -136,7 +135,7 @@ def project_summary(engine) -> dict:
             "duration": song.duration,
             "notes": len(song.notes),
         },
-        "problems": [str(p) for p in engine.problems()],
+        "problems": [str(p) for p in [*engine.problems(), *engine.warnings()]],
     }
 
 

@@ -58,6 +58,7 @@ class Engine:
         self.preset_path = preset or project.default_preset
         self.preset = Preset()
         self.preset_problems: list[Problem] = []
+        self.preset_warnings: list[Problem] = []  # ids the registry does not know (kept)
         self.overrides = list(overrides)
         self.timeline: Timeline | None = None
         self.scene_problems: list[Problem] = []
@@ -96,6 +97,7 @@ class Engine:
     def load_preset(self, path: Path) -> None:
         """Apply a preset; a broken one is reported and leaves the current values alone."""
         self.preset_problems = []
+        self.preset_warnings = []
         if not path.exists() and path == self.project.default_preset:
             return  # a new project may have no preset yet: defaults are fine
         try:
@@ -106,7 +108,7 @@ class Engine:
         apply_preset(preset, self.registry)
         self.preset = preset
         self.preset_path = path
-        self.preset_problems = list(preset.warnings)
+        self.preset_warnings = list(preset.warnings)
 
     def save_preset(self, path: Path | None = None) -> Path:
         target = path or self.preset_path
@@ -142,17 +144,18 @@ class Engine:
     def files_changed(self, paths: set[Path]) -> list[str]:
         """Route changed files to what reads them; returns what was reloaded (for the log)."""
         paths = {p.resolve() for p in paths}
+        project = self.project
         reloaded: list[str] = []
-        shaders = {p for p in paths if _inside(p, self.project.shaders)}
+        shaders = {p for p in paths if p.is_relative_to(project.shaders.resolve())}
         if shaders:
             reloaded += [f"texture {n}" for n in self.bakes.files_changed(shaders)]
             if self.renderer.files_changed(shaders):
                 reloaded.append("objects")
-        music = {p for p in paths if _inside(p, self.project.music)}
+        music = {p for p in paths if p.is_relative_to(project.music.resolve())}
         if music:
             self.load_music()
             reloaded.append("music")
-        if music or any(_inside(p, self.project.scenes) for p in paths):
+        if music or any(p.is_relative_to(project.scenes.resolve()) for p in paths):
             self.load_scenes()
             reloaded.append("scenes")
         if self.preset_path.resolve() in paths:
@@ -179,6 +182,10 @@ class Engine:
             *self.music_problems,
         ]
         return list(dict.fromkeys(found))
+
+    def warnings(self) -> list[Problem]:
+        """Things worth showing that are not errors (a preset's unknown ids, kept on save)."""
+        return list(self.preset_warnings)
 
     def release(self) -> None:
         """Free every GL object the engine made (textures, programs, meshes)."""
@@ -207,11 +214,3 @@ class Engine:
             self.renderer.render(world, size, camera)
             self.stats.draw_calls = self.renderer.draw_calls
         return self.stats
-
-
-def _inside(path: Path, folder: Path) -> bool:
-    try:
-        path.relative_to(folder.resolve())
-    except ValueError:
-        return False
-    return True

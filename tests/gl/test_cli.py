@@ -91,3 +91,13 @@ def test_info_json_summarises_scenes_and_music(project, capsys):
 def test_missing_project_is_a_clean_error(tmp_path, capsys):
     assert main(["check", str(tmp_path / "nowhere")]) == 2
     assert "project folder not found" in capsys.readouterr().err
+
+
+def test_an_unknown_id_in_a_preset_is_a_warning_not_a_problem(project, tmp_path, capsys):
+    preset = tmp_path / "old.toml"
+    preset.write_text((project / "presets" / "default.toml").read_text() + "\n[old]\nthing = 1\n")
+    assert main(["check", str(project), "--preset", str(preset), *FAST]) == 0
+    capsys.readouterr()
+    assert main(["info", str(project), "--preset", str(preset), "--json", *FAST]) == 0
+    shown = json.loads(capsys.readouterr().out)["problems"]
+    assert any("unknown parameter old.thing" in p for p in shown)
