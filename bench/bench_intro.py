@@ -20,16 +20,16 @@ import time
 
 from benchlib import parse_size, percentile
 
-from sandbox.clock import frame_times
 from sandbox.engine import Engine
 from sandbox.gl.context import headless_context, renderer_name
 from sandbox.gl.offscreen import Offscreen
+from sandbox.offline import frame_numbers
 from sandbox.project import open_project
 
 WINDOW_S = 0.5
 
 
-def measure(size: tuple[int, int], fps: float) -> dict:
+def measure(size: tuple[int, int], fps: int) -> dict:
     ctx = headless_context()
     engine = Engine(ctx, open_project())
     engine.load()
@@ -37,7 +37,7 @@ def measure(size: tuple[int, int], fps: float) -> dict:
     target.use()
     engine.render(0.0, size)  # bakes happen here, once, before the clock starts
     ctx.finish()
-    times = frame_times(0.0, engine.duration, fps)
+    times = [n / fps for n in frame_numbers(fps, 0.0, engine.duration)]
     costs = []
     for t in times:
         started = time.perf_counter()
@@ -77,7 +77,7 @@ def measure(size: tuple[int, int], fps: float) -> dict:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--size", default="1280x720")
-    parser.add_argument("--fps", type=float, default=10.0)
+    parser.add_argument("--fps", type=int, default=10)
     parser.add_argument("--json", action="store_true")
     args = parser.parse_args(argv)
     result = measure(parse_size(args.size), args.fps)

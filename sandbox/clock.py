@@ -1,8 +1,9 @@
 """Time for the frame loop. The clock owns time; pictures and music follow it.
 
-`Clock` is driven by a monotonic source in the window and by a fixed step offline, so a video is
-repeatable frame for frame. Time is never accumulated from frame deltas while paused or seeking:
-`seek(t)` sets it, and the timeline renders any t as a pure function.
+`Clock` is driven by a monotonic source in the window; offline rendering uses a fixed step
+instead (`sandbox.offline.frame_numbers`), so a video is repeatable frame for frame. Time is never
+accumulated from frame deltas while paused or seeking: `seek(t)` sets it, and the timeline
+renders any t as a pure function.
 """
 
 from __future__ import annotations
@@ -96,9 +97,3 @@ class Clock:
         self.loop = region
         if region is not None and not region.start <= self.time < region.end:
             self.seek(region.start)
-
-
-def frame_times(start: float, end: float, fps: float) -> list[float]:
-    """Fixed-step frame times for offline rendering: frame i is at start + i / fps, exactly."""
-    count = max(0, round((end - start) * fps))
-    return [start + i / fps for i in range(count)]

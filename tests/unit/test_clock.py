@@ -1,6 +1,6 @@
-"""The clock: play/pause/seek/speed/loop with a fake time source, and fixed-step frame times."""
+"""The clock: play/pause/seek/speed/loop with a fake time source."""
 
-from sandbox.clock import Clock, LoopRegion, frame_times
+from sandbox.clock import Clock, LoopRegion
 
 
 class FakeTime:
@@ -48,9 +48,3 @@ def test_speed_is_bounded():
     assert clock.speed == 4.0
     clock.set_speed(0.0)
     assert clock.speed == 0.1
-
-
-def test_frame_times_are_exact_multiples():
-    times = frame_times(1.0, 2.0, 60)
-    assert len(times) == 60
-    assert times[0] == 1.0 and times[59] == 1.0 + 59 / 60
