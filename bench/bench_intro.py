@@ -33,6 +33,7 @@ def measure(size: tuple[int, int], fps: int) -> dict:
     ctx = headless_context()
     engine = Engine(ctx, open_project())
     engine.load()
+    engine.prewarm()  # as the window does
     target = Offscreen(ctx, size, samples=1)
     target.use()
     engine.render(0.0, size)  # bakes happen here, once, before the clock starts

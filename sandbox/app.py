@@ -165,6 +165,7 @@ class IntroWindow(mglw.WindowConfig):
             getattr(self.options, "set", []),
         )
         self.engine.load()
+        self.engine.prewarm()
         self.clock = Clock(self.engine.duration)
         self.wb = Workbench(self.engine, self.clock)
         self.keys = {getattr(self.wnd.keys, n.upper()): n for n in KEY_NAMES + KEY_NAMES_CTRL}

@@ -77,12 +77,12 @@ class Engine:
         self.renderer.reload_all()
         self.load_music()
         self.load_scenes()
-        self.prewarm()
 
     def prewarm(self) -> None:
         """Draw the middle of every scene once into a tiny target, so that drivers which
         compile shader variants at first use (llvmpipe does, ~0.1 s each) do it now rather
-        than as a dropped frame at the first scene change."""
+        than as a dropped frame at the first scene change. For faces that play in real time
+        (the window); headless commands need not pay for it."""
         if self.timeline is None:
             return
         previous = self.ctx.fbo
