@@ -1,0 +1,16 @@
+/* The soundtrack synthesiser (mirrors sandbox/audio/synth.py): the embedded MIDI to PCM. */
+#ifndef AUDIO_SYNTH_H
+#define AUDIO_SYNTH_H
+
+typedef struct {
+    float *samples; /* interleaved, frames * channels */
+    int frames;
+    int channels;
+    int rate;
+} Pcm;
+
+/* Synthesise the whole soundtrack of the release (data_audio.h's MIDI bytes) into *pcm,
+ * exactly as `sandbox audio` does; 0 on success. An intro without music gives 0 frames. */
+int synth_render_intro(Pcm *pcm);
+void pcm_free(Pcm *pcm);
+#endif

@@ -1,0 +1,9 @@
+/* Parameter lookup by id (mirrors sandbox/params.py's registry, read-only). */
+#ifndef PARAMS_H
+#define PARAMS_H
+
+/* The components of parameter `id`; exits with a message naming it when the release lacks it
+ * (the data and the code disagree: a build error, never a silent default). */
+const double *param_values(const char *id);
+double param(const char *id);  /* the first component */
+#endif

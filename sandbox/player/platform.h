@@ -1,0 +1,30 @@
+/* Everything that differs between operating systems, behind one small interface:
+ * a GL 3.3 core context (a window, or headless for the test faces), input, a clock and
+ * audio output. platform_linux.c implements it with X11 + EGL + ALSA; a Windows build is one
+ * more file (platform_win32.c), not a rewrite. */
+#ifndef PLATFORM_H
+#define PLATFORM_H
+
+/* A headless GL 3.3 core context (EGL, no surface) made current; 0 on success, else a
+ * message on stderr. Draw into your own framebuffer object. */
+int platform_headless_gl(void);
+
+/* A window (fullscreen at the desktop's resolution when width or height is 0) with a GL 3.3
+ * core context made current; 0 on success. Its drawable size goes to *width, *height. */
+int platform_open_window(int *width, int *height);
+/* Present the frame; returns 0 when the person asked to quit (Esc, window closed). */
+int platform_swap(void);
+void platform_close_window(void);
+
+/* Seconds on a monotonic clock. */
+double platform_seconds(void);
+
+/* Start playing interleaved float samples on the default audio device from its own thread;
+ * the buffer must stay alive until platform_audio_stop. 0 on success; on failure the intro
+ * plays silently (a message says why). */
+int platform_audio_start(const float *samples, int frames, int channels, int rate);
+/* Seconds of audio the device has played so far (the intro's clock while music plays), or
+ * a negative number when no audio is playing. */
+double platform_audio_position(void);
+void platform_audio_stop(void);
+#endif

@@ -1,0 +1,10 @@
+"""The audio part of the release's C data (declared in the player's data_audio.h)."""
+
+from __future__ import annotations
+
+from sandbox.release.data import DataPart
+
+
+def part(inputs) -> DataPart:
+    """Scaffolding: to be filled by the audio work."""
+    return DataPart("audio", "", 0)

@@ -1,0 +1,59 @@
+"""Everything a release is made from: the loaded engine (registry, timeline, song) and its export."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+from sandbox.engine import MUSIC_FILE, Engine
+from sandbox.errors import Problem, SandboxError
+from sandbox.export import ExportData, build_export, events_from_timeline, seeds_from_timeline
+
+
+@dataclass
+class ReleaseInputs:
+    """A loaded project ready to be written as C data (the engine keeps its GL context alive:
+    the data parts read expanded shader sources and bake headers through it)."""
+
+    engine: Engine
+    export: ExportData
+    midi: bytes
+
+
+class ProjectRefused(SandboxError):
+    """The project has problems; `problems` are the `path:line: message` lines of `check`."""
+
+    def __init__(self, problems: Sequence[Problem]):
+        super().__init__(f"{len(problems)} problem(s) in the project; nothing was compiled")
+        self.problems = list(problems)
+
+
+def load_inputs(
+    project_dir: str | Path | None, preset: str | Path | None = None, sets: Sequence[str] = ()
+) -> ReleaseInputs:
+    """Open, load and check the project with its preset and `--set` overrides; raise
+    ProjectRefused with every problem `sandbox check` would list."""
+    from sandbox.gl.context import headless_context
+    from sandbox.project import open_project
+
+    project = open_project(project_dir)
+    preset_path = Path(preset) if preset else None
+    if preset_path is not None and not preset_path.exists():
+        raise SandboxError("preset not found", preset_path)
+    engine = Engine(headless_context(), project, preset=preset_path, overrides=list(sets))
+    engine.load()
+    engine.bakes.update()
+    problems = engine.problems()
+    if problems:
+        raise ProjectRefused(problems)
+    if engine.timeline is None:
+        raise SandboxError("the scenes do not load; `sandbox check` lists the problems")
+    export = build_export(
+        engine.registry,
+        events_from_timeline(engine.timeline),
+        seeds_from_timeline(engine.timeline),
+    )
+    midi_path = project.music / MUSIC_FILE
+    midi = midi_path.read_bytes() if midi_path.exists() else b""
+    return ReleaseInputs(engine, export, midi)

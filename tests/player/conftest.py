@@ -1,0 +1,49 @@
+"""Player fixtures: the C player built once per test session from the bundled project, as the
+size build `sandbox release` ships and as the checked (ASan + UBSan) build the parity tests run.
+
+The checked build is what the parity tests run, so a memory error in the C code fails them.
+Build both with `PLAYER_BUILD_DIR=DIR` to keep them between runs while working on the C code.
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+from pathlib import Path
+
+import pytest
+
+from sandbox.release.devbuild import build_unpacked
+
+# LeakSanitizer reports the driver's (Mesa's) leaks at exit too; leaks are not what these find.
+SANITIZER_ENV = {
+    "ASAN_OPTIONS": "detect_leaks=0:abort_on_error=0",
+    "UBSAN_OPTIONS": "halt_on_error=1:print_stacktrace=1",
+}
+
+
+def _build_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    kept = os.environ.get("PLAYER_BUILD_DIR")
+    return Path(kept) if kept else tmp_path_factory.mktemp("player")
+
+
+@pytest.fixture(scope="session")
+def checked_player(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The bundled intro's player, built with -fsanitize=address,undefined."""
+    return build_unpacked(_build_dir(tmp_path_factory) / "checked" / "intro", checked=True)
+
+
+@pytest.fixture(scope="session")
+def size_player(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The bundled intro's player as the size build (unpacked)."""
+    return build_unpacked(_build_dir(tmp_path_factory) / "size" / "intro")
+
+
+def run_player(player: Path, *args: str, timeout: float = 300) -> subprocess.CompletedProcess:
+    """Run a player face; fails the test with its stderr when it exits non-zero."""
+    env = {**os.environ, **SANITIZER_ENV}
+    result = subprocess.run(
+        [str(player), *args], capture_output=True, text=True, timeout=timeout, env=env
+    )
+    assert result.returncode == 0, f"{player.name} {' '.join(args)}: {result.stderr}"
+    return result
