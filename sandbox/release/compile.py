@@ -38,9 +38,9 @@ CHECKED_FLAGS = ("-O1", "-g", "-fno-omit-frame-pointer", "-fsanitize=address,und
 LIBS = ("-lEGL", "-lGL", "-lX11", "-lasound", "-lpthread", "-lm")
 
 
-def player_sources() -> list[Path]:
+def player_sources(player_dir: Path = PLAYER_DIR) -> list[Path]:
     """The player's C files, in a fixed order."""
-    return sorted(PLAYER_DIR.glob("*.c"))
+    return sorted(player_dir.glob("*.c"))
 
 
 def find_gcc() -> str:
@@ -50,7 +50,9 @@ def find_gcc() -> str:
     return gcc
 
 
-def compile_player(data_c: Path, out: Path, checked: bool = False) -> Path:
+def compile_player(
+    data_c: Path, out: Path, checked: bool = False, player_dir: Path = PLAYER_DIR
+) -> Path:
     """Compile the player and `data_c` into the executable `out`; SandboxError with gcc's
     message (and the Debian package to install for a missing header or library)."""
     flags = CHECKED_FLAGS if checked else SIZE_FLAGS
@@ -58,8 +60,8 @@ def compile_player(data_c: Path, out: Path, checked: bool = False) -> Path:
         find_gcc(),
         *WARNINGS,
         *flags,
-        f"-I{PLAYER_DIR}",
-        *map(str, player_sources()),
+        f"-I{player_dir}",
+        *map(str, player_sources(player_dir)),
         str(data_c),
         "-o",
         str(out),

@@ -7,19 +7,25 @@ import argparse
 import sys
 from pathlib import Path
 
-from sandbox.release.compile import compile_player
+from sandbox.release.compile import PLAYER_DIR, compile_player
 from sandbox.release.data import generate_parts, write_data
 from sandbox.release.inputs import load_inputs
 
 
 def build_unpacked(
-    out: Path, project: str | None = None, preset: str | None = None, sets=(), checked=False
+    out: Path,
+    project: str | None = None,
+    preset: str | None = None,
+    sets=(),
+    checked=False,
+    player_dir: Path = PLAYER_DIR,
 ) -> Path:
-    """Generate the data for `project` and compile the player to `out` (folder made if needed)."""
+    """Generate the data for `project` and compile the player (the C files of `player_dir`) to
+    `out`, making its folder if needed."""
     out.parent.mkdir(parents=True, exist_ok=True)
     inputs = load_inputs(project, preset, sets)
     data_c = write_data(generate_parts(inputs), out.parent)
-    return compile_player(data_c, out, checked=checked)
+    return compile_player(data_c, out, checked=checked, player_dir=player_dir)
 
 
 def main(argv=None) -> int:
@@ -29,8 +35,11 @@ def main(argv=None) -> int:
     parser.add_argument("--preset")
     parser.add_argument("--set", action="append", default=[])
     parser.add_argument("--checked", action="store_true")
+    parser.add_argument("--player-dir", type=Path, default=PLAYER_DIR, help="C sources to build")
     args = parser.parse_args(argv)
-    path = build_unpacked(Path(args.out), args.project, args.preset, args.set, args.checked)
+    path = build_unpacked(
+        Path(args.out), args.project, args.preset, args.set, args.checked, args.player_dir
+    )
     print(path)
     return 0
 

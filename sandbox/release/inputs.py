@@ -1,4 +1,4 @@
-"""Everything a release is made from: the loaded engine (registry, timeline, song) and its export."""
+"""Everything a release is made from: the loaded engine and what it exports."""
 
 from __future__ import annotations
 
