@@ -13,5 +13,14 @@ typedef struct {
     unsigned *indices;   /* triangle_count * 3 */
 } Mesh;
 
-void mesh_free(Mesh *mesh);
+void mesh_free(Mesh *mesh); /* frees the arrays and zeroes *mesh; a zeroed Mesh is fine */
+
+/* A flat-shaded mesh from `count` float64 triangles (corners count * 9, uvs count * 6, part
+ * count or NULL), as Python's flat_mesh: normals by the right-hand rule in float64, every
+ * attribute stored as float32, three unshared vertices a triangle. 0 on success. */
+int flat_mesh(Mesh *out, const double *corners, const double *uvs, const unsigned char *part,
+              int count);
+/* Reflect `count` triangles (corners count * 9) from `src` into `dst` across the plane
+ * axis = 0 (0 x, 1 y, 2 z), reversing the corner order to keep the winding. */
+void mirror_triangles(double *dst, const double *src, int count, int axis);
 #endif
