@@ -18,11 +18,13 @@ in comments:
 
 - `uniform float u_level; // @level fraction`: the cache sets `u_level` to the value of the
   pass's field above which the share `<name>.fraction` of the sphere's area lies, so a
-  threshold at `u_level` covers exactly that share whatever the seed. The cache measures the
-  field by compiling the same file with `#define MEASURE` (the shader then writes its field to
-  red and returns) into a small float target, weighting rows by cos(latitude). The field must
-  not depend on the level's parameter: moving the fraction re-bakes the pass without
-  re-measuring; any other change of the pass re-measures.
+  threshold at `u_level` covers exactly that share whatever the seed. A pass with `@level`
+  must also declare `uniform int u_measure;`. The cache measures with the pass's own program
+  (one compile per save): it draws it once with `u_measure = 1` into a 256x128 `rgba32f`
+  target (the shader then writes its field to red and returns), reads red back, weights rows
+  by cos(latitude) and takes the quantile; then it bakes with `u_measure = 0` and the
+  levels set. The field must not depend on the level's parameter: moving the fraction
+  re-bakes the pass without re-measuring; any other change of the pass re-measures.
 
 The cache sets `uniform vec2 u_resolution` (target size in texels) for every pass that has it.
 
@@ -66,6 +68,8 @@ _SAMPLER = re.compile(r"^\s*uniform\s+sampler2D\s+(\w+)\s*;")
 _LEVEL = re.compile(r"//\s*@level\b(.*)$")
 _FLOAT_UNIFORM = re.compile(r"^\s*uniform\s+float\s+(\w+)\s*;")
 MEASURE_SIZE = (256, 128)
+MEASURE_UNIFORM = "u_measure"  # int: 1 while the cache measures the @level field
+_MEASURE_DECLARATION = re.compile(rf"^\s*uniform\s+int\s+{MEASURE_UNIFORM}\s*;", re.MULTILINE)
 _PASS_NAME = re.compile(r"^[a-z][a-z0-9_]*$")
 _LEVEL_ID = re.compile(r"^[a-z][a-z0-9_]*\.[a-z][a-z0-9_]*$")  # `pass.param`: two parts
 
@@ -143,6 +147,12 @@ def parse_pass(text: str, path: Path) -> PassInfo:
                     line.strip(),
                 )
             levels[uniform.group(1)] = share
+    if levels and not _MEASURE_DECLARATION.search(text):
+        raise SandboxError(
+            f"@level needs `uniform int {MEASURE_UNIFORM};` (1 while the cache measures the "
+            "field: write it to red and return)",
+            path,
+        )
     params = parse_annotations(text, path, name, "bake")
     declared = {spec.id for spec in params}
     for share in levels.values():
@@ -180,12 +190,9 @@ class _Pass:
 
 @dataclass
 class _Measure:
-    """The MEASURE variant of a pass with @level uniforms and the field it measured."""
+    """The @level measurement of a pass: its float target and the field it measured."""
 
-    slot: ProgramSlot
     target: BakeTarget
-    vao: moderngl.VertexArray | None = None
-    vao_generation: int = -1
     seen: dict[str, int] | None = None  # revisions of the parameters it was measured with
     values: np.ndarray | None = None  # the field, sorted
     cumulative: np.ndarray | None = None  # area share at or below each value
@@ -287,7 +294,7 @@ class BakeCache:
             if item.reload_pending:
                 item.reload_pending = False
                 rebuilt = item.slot.reload()
-                if item.measure is not None and item.measure.slot.reload():
+                if rebuilt and item.measure is not None:
                     item.measure.seen = None
             if rebuilt or item.serial == 0 or self._stale(item):
                 self._bake(item)
@@ -307,8 +314,17 @@ class BakeCache:
             if item.error is not None:
                 out.append(item.error.problem)
             out += item.slot.problems
-            if item.measure is not None:
-                out += [p for p in item.measure.slot.problems if p not in out]
+            program = item.slot.program
+            unused = program is not None and program.get(MEASURE_UNIFORM, None) is None
+            if item.info.levels and unused:
+                out.append(
+                    Problem(
+                        str(item.info.path),
+                        0,
+                        f"@level: {MEASURE_UNIFORM} is unused, so the level is measured on the "
+                        "colour, not the field: write the field to red when it is 1",
+                    )
+                )
             if f"{name}.seed" not in self._owned.get(name, ()) and item.error is None:
                 out.append(
                     Problem(
@@ -356,9 +372,6 @@ class BakeCache:
 
     def _release_measure(self, item: _Pass) -> None:
         if item.measure is not None:
-            if item.measure.vao is not None:
-                item.measure.vao.release()
-            item.measure.slot.release()
             item.measure.target.release()
             item.measure = None
 
@@ -393,11 +406,7 @@ class BakeCache:
         self._owned[name] = declared
         item.info = info
         if info.levels and item.measure is None:
-            stages = dict(item.slot.stages)
-            slot = ProgramSlot(
-                self.ctx, f"{item.slot.name}:measure", stages, self.project.root, {"MEASURE": "1"}
-            )
-            item.measure = _Measure(slot, BakeTarget(self.ctx))
+            item.measure = _Measure(BakeTarget(self.ctx))
         elif not info.levels:
             self._release_measure(item)
 
@@ -441,6 +450,7 @@ class BakeCache:
                 uniforms[sampler] = unit
             if info.levels:
                 uniforms.update(self._levels(item, uniforms, inputs))
+                uniforms[MEASURE_UNIFORM] = 0
             item.slot.set_uniforms(uniforms)
         item.target.render(self._vao(item), inputs)
         self._serial += 1
@@ -459,7 +469,10 @@ class BakeCache:
         uniforms: dict[str, object],
         inputs: list[tuple[int, moderngl.Texture]],
     ) -> dict[str, float]:
-        """Values of the @level uniforms: quantiles of the measured field by sphere area."""
+        """Values of the @level uniforms: quantiles of the measured field by sphere area.
+
+        Measures (when the pass's other parameters or program changed) by drawing the pass's
+        own program with `u_measure = 1` into the small float target."""
         measure = item.measure
         assert measure is not None
         shares = set(item.info.levels.values())
@@ -468,18 +481,10 @@ class BakeCache:
             for pid in self._owned.get(item.info.name, ())
             if pid not in shares
         }
-        if measure.seen != seen or measure.slot.program is None:
-            if measure.slot.program is None and not measure.slot.reload():
-                return {}
+        if measure.seen != seen:
             measure.target.ensure(MEASURE_SIZE, "rgba32f")
-            measure.slot.set_uniforms({**uniforms, "u_resolution": MEASURE_SIZE})
-            if measure.vao is None or measure.vao_generation != measure.slot.generation:
-                if measure.vao is not None:
-                    measure.vao.release()
-                assert measure.slot.program is not None
-                measure.vao = self._make_vao(measure.slot.program)
-                measure.vao_generation = measure.slot.generation
-            measure.target.render(measure.vao, inputs)
+            item.slot.set_uniforms({**uniforms, "u_resolution": MEASURE_SIZE, MEASURE_UNIFORM: 1})
+            measure.target.render(self._vao(item), inputs)
             measure.values, measure.cumulative = _distribution(measure.target.read_floats()[..., 0])
             measure.seen = seen
         assert measure.values is not None and measure.cumulative is not None

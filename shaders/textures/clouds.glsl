@@ -10,6 +10,7 @@ uniform int u_octaves;         // @param 1..10 = 7 "Octaves"
 uniform float u_frequency;     // @param 0.5..8 = 2.6 "Base frequency"
 uniform float u_fraction;      // @param 0..1 = 0.45 "Coverage"
 uniform float u_level;         // @level fraction
+uniform int u_measure;         // 1 while the cache measures the field for u_level
 uniform float u_transition;    // @param 0.001..0.5 = 0.12 "Edge softness"
 uniform float u_warp;          // @param 0..1 = 0.35 "Swirl"
 
@@ -23,9 +24,9 @@ void main() {
         perlin(p * 0.7, u_seed + 3));
     float n = fbm(p + u_warp * 1.5 * warp, u_octaves, 2.0, 0.5, u_seed);
     float u = to_uniform(n, fbm_sigma(u_octaves, 0.5));
-#ifdef MEASURE
-    f_color = vec4(u);
-    return;
-#endif
+    if (u_measure != 0) {
+        f_color = vec4(u);
+        return;
+    }
     f_color = vec4(1.0, 1.0, 1.0, threshold(u, u_level, u_transition));
 }

@@ -15,6 +15,7 @@ uniform float u_gain;          // @param 0.2..0.8 = 0.5 "Gain"
 uniform float u_frequency;     // @param 0.5..6 = 1.6 "Base frequency"
 uniform float u_fraction;      // @param 0..1 = 0.32 "Land share"
 uniform float u_level;         // @level fraction
+uniform int u_measure;         // 1 while the cache measures the field for u_level
 uniform float u_transition;    // @param 0.001..0.2 = 0.012 "Coast transition"
 uniform float u_cap_size;      // @param 0..60 = 16 "Polar cap radius (degrees)"
 uniform float u_cap_wobble;    // @param 0..0.5 = 0.3 "Polar cap edge noise (share of radius)"
@@ -31,10 +32,10 @@ void main() {
     float sigma = fbm_sigma(u_octaves, u_gain);
     float height = to_uniform(fbm(dir * u_frequency, u_octaves, u_lacunarity, u_gain, u_seed),
         sigma);
-#ifdef MEASURE
-    f_color = vec4(height);
-    return;
-#endif
+    if (u_measure != 0) {
+        f_color = vec4(height);
+        return;
+    }
     // u_level is where this seed's field leaves exactly `fraction` of the area above it.
     float level = u_level;
     float land = threshold(height, level, u_transition);

@@ -148,6 +148,39 @@ def test_compile_error_keeps_last_texture(cache: BakeCache, project: Project) ->
     assert cache.update() == ["earth"]
 
 
+def land_share(cache: BakeCache) -> float:
+    water = cache.read("earth")[..., 3].astype(np.float64) / 255.0
+    latitude = (0.5 - (np.arange(water.shape[0]) + 0.5) / water.shape[0]) * np.pi
+    weights = np.broadcast_to(np.cos(latitude)[:, None], water.shape)
+    return float(((1.0 - water) * weights).sum() / weights.sum())
+
+
+def test_a_save_builds_one_program_and_measures_with_it(cache: BakeCache, project: Project) -> None:
+    """@level measures with the pass's own program (u_measure = 1): one compile per save, and
+    a save that changes the field re-measures it."""
+    earth = project.shaders / "textures" / "earth.glsl"
+    cache.registry.set("earth.cap_size", 0.0)
+    cache.registry.set("earth.resolution", 256)
+    cache.update()
+    slot = cache._passes["earth"].slot
+    compiles = slot.compiles
+    # Halve the field: the old level would leave no land at all.
+    edit(earth, "        sigma);\n    if (u_measure", "        sigma) * 0.5;\n    if (u_measure")
+    cache.files_changed({earth})
+    assert cache.update() == ["earth"]
+    assert slot.compiles == compiles + 1
+    assert land_share(cache) == pytest.approx(0.32, abs=0.005)
+    assert cache.problems() == []
+
+
+def test_unused_measure_uniform_is_a_problem(cache: BakeCache, project: Project) -> None:
+    earth = project.shaders / "textures" / "earth.glsl"
+    edit(earth, "if (u_measure != 0) {", "if (false) {")
+    cache.files_changed({earth})
+    cache.update()
+    assert any("u_measure is unused" in p.message for p in cache.problems())
+
+
 def test_new_broken_pass_bakes_the_error_pattern(cache: BakeCache, project: Project) -> None:
     path = project.shaders / "textures" / "rings.glsl"
     path.write_text(
@@ -200,7 +233,8 @@ def test_input_cycle_is_a_problem(cache: BakeCache, project: Project) -> None:
         ("// @texture 12 by 5\n", "WIDTHxHEIGHT"),
         ("// @texture 64x64 rgb9\n", "format"),
         ("uniform vec2 u_x; // @input stars\n", "@input must follow"),
-        ("uniform float u_level; // @level share\n", "no such parameter"),
+        ("uniform float u_level; // @level share\nuniform int u_measure;\n", "no such parameter"),
+        ("uniform float u_s; // @param 0..1\nuniform float u_l; // @level s\n", "u_measure"),
         ("uniform float u_a; // @param 0..1\nuniform float u_a2; // @param test.a 0..1\n", "twice"),
     ],
 )
@@ -215,6 +249,7 @@ def test_parse_pass_reads_declarations() -> None:
     text = (
         "// @texture 256x64 rgba16f\n// @alpha data\nuniform sampler2D u_a; // @input stars\n"
         "uniform float u_share; // @param 0..1 = 0.3\nuniform float u_cut; // @level share\n"
+        "uniform int u_measure;\n"
     )
     info = parse_pass(text, Path("demo.glsl"))
     assert (info.size, info.format, info.aspect) == ((256, 64), "rgba16f", 0.25)
