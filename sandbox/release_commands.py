@@ -18,13 +18,13 @@ def _timeline_data(engine):
 
 
 def cmd_export(args: argparse.Namespace) -> int:
-    from sandbox.export import build_export
+    from sandbox.export import build_export, scenes_from_timeline
     from sandbox.export.json_export import write_export
 
     engine = _engine(args)
     _fail_on_problems(engine)
     events, seeds = _timeline_data(engine)
-    data = build_export(engine.registry, events, seeds)
+    data = build_export(engine.registry, events, seeds, scenes_from_timeline(engine.timeline))
     source = engine.project.relative(engine.preset_path)
     for path in write_export(data, Path(args.out), source=source):
         print(f"wrote {path}")

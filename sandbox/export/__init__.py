@@ -8,6 +8,10 @@ are the compact data a player would embed; the budget compresses them.
 
 Event records hold the first three params in `v[3]` (the thesis's vector of three floats);
 params beyond the third go to one shared pool, addressed by `extra_offset`/`extra_count`.
+
+`scenes` carries what a player needs besides the events to rebuild the calendar: each scene's
+span and objects (channel values at the scene's start, static properties), including the
+camera and sun values a scene file sets at its start; events name their scene and options.
 """
 
 from __future__ import annotations
@@ -15,12 +19,14 @@ from __future__ import annotations
 import math
 import re
 import struct
-from collections.abc import Iterable, Sequence
-from dataclasses import dataclass
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass, field
 from typing import Any
 
 from sandbox.errors import SandboxError
 from sandbox.params import VECTOR_SIZES, ParamSpec, Registry, Value
+from sandbox.timeline.model import GLOBAL_TARGETS
+from sandbox.timeline.state import FormationState, LiftState
 
 EVENT_INLINE_PARAMS = 3
 INT32_MIN, INT32_MAX = -(2**31), 2**31 - 1
@@ -41,6 +47,30 @@ class ExportEvent:
     action: str
     params: tuple[float, ...] = ()
     easing: str = "linear"
+    options: tuple[tuple[str, str], ...] = ()  # (name, value) sorted by name, e.g. ("kind", "v")
+    scene: int = 0  # index into ExportData.scenes: the scene whose objects `target` names
+
+
+@dataclass(frozen=True)
+class ExportObject:
+    """An object of a scene as the scene loader resolved it: `initial` maps a channel to its
+    value at the scene's start (numbers, 3-tuples, FormationState, LiftState; for camera and
+    sun only the fields the file sets), `props` the static properties (texture, seeds, ...)."""
+
+    id: str
+    type: str
+    initial: Mapping[str, Any] = field(default_factory=dict)
+    props: Mapping[str, Any] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class ExportScene:
+    """One scene: name, absolute span and its objects in file order."""
+
+    name: str
+    start: float
+    end: float
+    objects: tuple[ExportObject, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -67,6 +97,7 @@ class ExportData:
     targets: tuple[str, ...]
     actions: tuple[str, ...]
     easings: tuple[str, ...]
+    scenes: tuple[ExportScene, ...] = ()
 
     def extra_params(self) -> tuple[tuple[float, ...], tuple[tuple[int, int], ...]]:
         """The shared pool of params beyond the third, and (offset, count) into it per event."""
@@ -112,10 +143,14 @@ def _unique_names(names: Iterable[tuple[str, str]], what: str) -> None:
 
 
 def build_export(
-    registry: Registry, events: Sequence[ExportEvent], seeds: Sequence[int]
+    registry: Registry,
+    events: Sequence[ExportEvent],
+    seeds: Sequence[int],
+    scenes: Sequence[ExportScene] = (),
 ) -> ExportData:
-    """Snapshot the registry's current values, the calendar and the seeds; SandboxError if any
-    of them cannot be written faithfully (non-finite numbers, name collisions, seeds > 32 bit)."""
+    """Snapshot the registry's current values, the calendar, the seeds and the scenes;
+    SandboxError if any of them cannot be written faithfully (non-finite numbers, name
+    collisions, seeds > 32 bit, an event naming a scene or object that is not there)."""
     params = []
     for spec in registry:
         value = spec.coerce(registry.values[spec.id])
@@ -133,6 +168,12 @@ def build_export(
         _check_finite((event.start, event.end, *event.params), what)
         if event.end < event.start:
             raise SandboxError(f"{what}: ends at {event.end}, before it starts")
+        if scenes:
+            _check_event_scene(event, scenes, what)
+    for scene in scenes:
+        _check_finite((scene.start, scene.end), f"scene {scene.name}")
+        for obj in scene.objects:
+            _check_finite(_object_numbers(obj), f"scene {scene.name}, object {obj.id}")
     targets = tuple(sorted({e.target for e in ordered}))
     actions = tuple(sorted({e.action for e in ordered}))
     easings = tuple(sorted({e.easing for e in ordered}))
@@ -146,7 +187,29 @@ def build_export(
         if not INT32_MIN <= seed <= INT32_MAX:
             raise SandboxError(f"ship seed {seed} does not fit in a 32-bit int")
         seed_list.append(seed)
-    return ExportData(tuple(params), ordered, tuple(seed_list), targets, actions, easings)
+    return ExportData(
+        tuple(params), ordered, tuple(seed_list), targets, actions, easings, tuple(scenes)
+    )
+
+
+def _check_event_scene(event: ExportEvent, scenes: Sequence[ExportScene], what: str) -> None:
+    if not 0 <= event.scene < len(scenes):
+        raise SandboxError(f"{what}: scene {event.scene} does not exist")
+    scene = scenes[event.scene]
+    ids = {o.id for o in scene.objects} | set(GLOBAL_TARGETS)
+    if event.target not in ids:
+        raise SandboxError(f"{what}: scene {scene.name} has no object {event.target!r}")
+
+
+def _object_numbers(obj: ExportObject) -> list[float]:
+    """Every number of an object's initial values and properties (for the finite check)."""
+    numbers: list[float] = []
+    for value in (*obj.initial.values(), *obj.props.values()):
+        if isinstance(value, (FormationState, LiftState)):
+            value = tuple(v for v in vars(value).values() if isinstance(v, float))
+        items = value if isinstance(value, tuple | list) else (value,)
+        numbers.extend(v for v in items if isinstance(v, float))
+    return numbers
 
 
 def pack_events(data: ExportData) -> bytes:
@@ -191,12 +254,36 @@ def pack_params(data: ExportData) -> bytes:
 def events_from_timeline(timeline: Any) -> list[ExportEvent]:
     """Every event of a `sandbox.timeline.Timeline`'s scenes (absolute times) as ExportEvents.
 
-    Event options (strings, e.g. a formation kind) have no place in the numeric record and
-    are not exported."""
+    Options (strings, e.g. a formation kind) travel sorted by name; `scene` is the index of
+    the event's scene."""
     return [
-        ExportEvent(e.start, e.end, e.target, e.action, tuple(e.params), e.easing)
-        for scene in timeline.scenes
+        ExportEvent(
+            e.start,
+            e.end,
+            e.target,
+            e.action,
+            tuple(e.params),
+            e.easing,
+            tuple(sorted(e.options.items())),
+            index,
+        )
+        for index, scene in enumerate(timeline.scenes)
         for e in scene.events
+    ]
+
+
+def scenes_from_timeline(timeline: Any) -> list[ExportScene]:
+    """Every scene of a `sandbox.timeline.Timeline` with its objects, in play order."""
+    return [
+        ExportScene(
+            scene.name,
+            scene.start,
+            scene.end,
+            tuple(
+                ExportObject(d.id, d.type, dict(d.initial), dict(d.props)) for d in scene.objects
+            ),
+        )
+        for scene in timeline.scenes
     ]
 
 

@@ -15,6 +15,7 @@ from sandbox.atomic import write_atomic
 from sandbox.export import ExportData
 from sandbox.export.c_header import c_header
 from sandbox.export.glsl_defines import glsl_defines
+from sandbox.timeline.state import FormationState, LiftState
 
 FORMAT_NAME = "intro-sandbox-export"
 FORMAT_VERSION = 1
@@ -22,7 +23,12 @@ FILE_NAMES = ("intro_params.h", "intro_params.glsl", "intro_params.json")
 
 
 def _plain(value: Any) -> Any:
-    return list(value) if isinstance(value, tuple) else value
+    """JSON's form of a value: tuples as lists, formation and lift states as objects."""
+    if isinstance(value, tuple):
+        return list(value)
+    if isinstance(value, FormationState | LiftState):
+        return {k: _plain(v) for k, v in vars(value).items()}
+    return value
 
 
 def export_dict(data: ExportData, source: str = "") -> dict[str, Any]:
@@ -48,8 +54,27 @@ def export_dict(data: ExportData, source: str = "") -> dict[str, Any]:
             "action": e.action,
             "params": list(e.params),
             "easing": e.easing,
+            "options": dict(e.options),
+            "scene": e.scene,
         }
         for e in data.events
+    ]
+    scenes = [
+        {
+            "name": scene.name,
+            "start": scene.start,
+            "end": scene.end,
+            "objects": [
+                {
+                    "id": o.id,
+                    "type": o.type,
+                    "initial": {k: _plain(v) for k, v in o.initial.items()},
+                    "props": {k: _plain(v) for k, v in o.props.items()},
+                }
+                for o in scene.objects
+            ],
+        }
+        for scene in data.scenes
     ]
     return {
         "format": FORMAT_NAME,
@@ -60,6 +85,7 @@ def export_dict(data: ExportData, source: str = "") -> dict[str, Any]:
         "actions": list(data.actions),
         "easings": list(data.easings),
         "events": events,
+        "scenes": scenes,
         "ship_seeds": list(data.seeds),
     }
 

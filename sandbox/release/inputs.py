@@ -8,7 +8,13 @@ from pathlib import Path
 
 from sandbox.engine import MUSIC_FILE, Engine
 from sandbox.errors import Problem, SandboxError
-from sandbox.export import ExportData, build_export, events_from_timeline, seeds_from_timeline
+from sandbox.export import (
+    ExportData,
+    build_export,
+    events_from_timeline,
+    scenes_from_timeline,
+    seeds_from_timeline,
+)
 
 
 @dataclass
@@ -53,6 +59,7 @@ def load_inputs(
         engine.registry,
         events_from_timeline(engine.timeline),
         seeds_from_timeline(engine.timeline),
+        scenes_from_timeline(engine.timeline),
     )
     midi_path = project.music / MUSIC_FILE
     midi = midi_path.read_bytes() if midi_path.exists() else b""

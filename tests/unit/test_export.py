@@ -268,6 +268,34 @@ def test_timeline_adapter():
     events = events_from_timeline(timeline)
     assert events == [
         ExportEvent(1.0, 2.0, "fleet1", "move_to", (1.0, 2.0, 3.0)),
-        ExportEvent(12.0, 15.0, "camera", "fov_to", (40.0,), "smoothstep"),
+        ExportEvent(12.0, 15.0, "camera", "fov_to", (40.0,), "smoothstep", scene=1),
     ]
     assert seeds_from_timeline(timeline) == [3, 7]
+
+
+def test_scenes_and_options_travel_with_the_calendar():
+    from sandbox.export import ExportObject, ExportScene, events_from_timeline, scenes_from_timeline
+    from sandbox.export.json_export import export_dict
+    from sandbox.timeline import Event, FormationState, ObjectDecl, Scene, Timeline
+
+    fleet = ObjectDecl(
+        "f", "fleet", {"formation": FormationState("ring", 2.0)}, {"seeds": [3], "count": 4}
+    )
+    camera = ObjectDecl("camera", "camera", {"fov": 40.0})
+    shape = Event(1.0, 2.0, "f", "formation", (1.5,), options={"kind": "v"})
+    timeline = Timeline([Scene("a", 0.0, 10.0, (camera, fleet), (shape,))])
+    scenes = scenes_from_timeline(timeline)
+    assert scenes == [
+        ExportScene("a", 0.0, 10.0, (ExportObject("camera", "camera", {"fov": 40.0}),
+                                     ExportObject("f", "fleet", fleet.initial, fleet.props)))
+    ]  # fmt: skip
+    data = build_export(Registry(), events_from_timeline(timeline), [3], scenes)
+    assert data.events[0].options == (("kind", "v"),) and data.scenes == tuple(scenes)
+    doc = export_dict(data)
+    assert doc["events"][0]["options"] == {"kind": "v"}
+    assert doc["scenes"][0]["objects"][1]["initial"]["formation"]["kind"] == "ring"
+    with pytest.raises(SandboxError, match="has no object 'g'"):
+        build_export(Registry(), [ExportEvent(1.0, 2.0, "g", "fade", (0.0,))], [], scenes)
+    broken = ExportScene("a", 0.0, 10.0, (ExportObject("camera", "camera", {"fov": math.inf}),))
+    with pytest.raises(SandboxError, match="object camera"):
+        build_export(Registry(), [], [], [broken])
