@@ -7,3 +7,5 @@ void calendar_evaluate(double t, WorldState *world) { memset(world, 0, sizeof *w
 double calendar_start(void) { return 0.0; }
 double calendar_end(void) { return 0.0; }
 void state_write(const WorldState *world, FILE *out) { (void)world; fputs("timeline not built yet\n", out); }
+#include "timeline_formations.h"
+void fleet_instance_matrices(const ObjectState *fleet, const WorldState *world, float *out) { (void)world; memset(out, 0, sizeof(float) * 16 * (size_t)fleet->count); }
