@@ -23,4 +23,6 @@ int flat_mesh(Mesh *out, const double *corners, const double *uvs, const unsigne
 /* Reflect `count` triangles (corners count * 9) from `src` into `dst` across the plane
  * axis = 0 (0 x, 1 y, 2 z), reversing the corner order to keep the winding. */
 void mirror_triangles(double *dst, const double *src, int count, int axis);
+/* numpy's linspace(start, stop, num) bit for bit: i * step + start, the last exactly stop. */
+void linspace(double *out, double start, double stop, int num);
 #endif
