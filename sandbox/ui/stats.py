@@ -8,6 +8,7 @@ import numpy as np
 from imgui_bundle import imgui, implot
 
 HISTORY = 300  # frames in the graph
+SETTLING_FRAMES = 30  # frames after the start that the graph's scale ignores
 
 
 class StatsPanel:
@@ -45,8 +46,12 @@ class StatsPanel:
         imgui.text(
             f"draw calls {self.draw_calls}   bakes in the last second {self.bakes_last_second}"
         )
+        # The scale leaves out the first frames (bakes, shader compiles), which would flatten it.
+        settled = min(max(self.frames - SETTLING_FRAMES, 0), HISTORY)
+        top = float(np.max(self.frame_ms[-settled:])) * 1.15 if settled else 0.0
         if implot.begin_plot("frame time", imgui.ImVec2(-1, 140), implot.Flags_.no_legend):
-            implot.setup_axes("frame", "ms", 0, implot.AxisFlags_.auto_fit)
+            implot.setup_axes("frame", "ms")
             implot.setup_axis_limits(implot.ImAxis_.x1, 0, HISTORY, implot.Cond_.always)
+            implot.setup_axis_limits(implot.ImAxis_.y1, 0, top or 50.0, implot.Cond_.always)
             implot.plot_line("ms", self.frame_ms)
             implot.end_plot()
