@@ -20,9 +20,11 @@ in comments:
   pass's field above which the share `<name>.fraction` of the sphere's area lies, so a
   threshold at `u_level` covers exactly that share whatever the seed. A pass with `@level`
   must also declare `uniform int u_measure;`. The cache measures with the pass's own program
-  (one compile per save): it draws it once with `u_measure = 1` into a 256x128 `rgba32f`
-  target (the shader then writes its field to red and returns), reads red back, weights rows
-  by cos(latitude) and takes the quantile; then it bakes with `u_measure = 0` and the
+  (one compile per save): it draws it once with `u_measure = 1` into a 256x128 target of
+  the pass's own format (llvmpipe compiles a program again for each target format), where
+  the shader writes `level_field(field)` (shaders/lib/level.glsl: a field in [0, 1] split
+  over red and green, field = (round(255 red) + green) / 255) and returns. The cache weights
+  rows by cos(latitude) and takes the quantile; then it bakes with `u_measure = 0` and the
   levels set. The field must not depend on the level's parameter: moving the fraction
   re-bakes the pass without re-measuring; any other change of the pass re-measures.
 
@@ -482,10 +484,10 @@ class BakeCache:
             if pid not in shares
         }
         if measure.seen != seen:
-            measure.target.ensure(MEASURE_SIZE, "rgba32f")
+            measure.target.ensure(MEASURE_SIZE, item.info.format)
             item.slot.set_uniforms({**uniforms, "u_resolution": MEASURE_SIZE, MEASURE_UNIFORM: 1})
             measure.target.render(self._vao(item), inputs)
-            measure.values, measure.cumulative = _distribution(measure.target.read_floats()[..., 0])
+            measure.values, measure.cumulative = _distribution(_unpack_field(measure.target))
             measure.seen = seen
         assert measure.values is not None and measure.cumulative is not None
         return {
@@ -543,6 +545,12 @@ class BakeCache:
             visit(name, ())
         self._graph_problems = problems
         return order
+
+
+def _unpack_field(target: BakeTarget) -> np.ndarray:
+    """The field a measuring draw wrote with `level_field` (shaders/lib/level.glsl)."""
+    pixels = target.read_floats()
+    return (np.round(pixels[..., 0] * 255.0) + pixels[..., 1]) / 255.0
 
 
 def _distribution(field: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

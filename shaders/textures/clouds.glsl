@@ -4,6 +4,7 @@
 // sphere covered. A slight domain warp gives the noise swirls instead of blobs.
 #include "lib/noise.glsl"
 #include "lib/shape.glsl"
+#include "lib/level.glsl"
 
 uniform int u_seed;            // @param 0..99999 = 9 "Seed"
 uniform int u_octaves;         // @param 1..10 = 7 "Octaves"
@@ -25,7 +26,7 @@ void main() {
     float n = fbm(p + u_warp * 1.5 * warp, u_octaves, 2.0, 0.5, u_seed);
     float u = to_uniform(n, fbm_sigma(u_octaves, 0.5));
     if (u_measure != 0) {
-        f_color = vec4(u);
+        f_color = level_field(u);
         return;
     }
     f_color = vec4(1.0, 1.0, 1.0, threshold(u, u_level, u_transition));

@@ -7,6 +7,7 @@
 // Alpha is the water mask (1 on open sea), for the renderer's specular highlights.
 #include "lib/noise.glsl"
 #include "lib/shape.glsl"
+#include "lib/level.glsl"
 
 uniform int u_seed;            // @param 0..99999 = 2 "Seed"
 uniform int u_octaves;         // @param 1..10 = 6 "Octaves"
@@ -33,7 +34,7 @@ void main() {
     float height = to_uniform(fbm(dir * u_frequency, u_octaves, u_lacunarity, u_gain, u_seed),
         sigma);
     if (u_measure != 0) {
-        f_color = vec4(height);
+        f_color = level_field(height);
         return;
     }
     // u_level is where this seed's field leaves exactly `fraction` of the area above it.
