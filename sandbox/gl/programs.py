@@ -52,7 +52,7 @@ class ProgramSlot:
         self._good_files: frozenset[Path] = frozenset()
         self._tried_files: frozenset[Path] = frozenset(p.resolve() for p in stages.values())
         self._good_text: tuple[str, ...] = ()
-        self._stages = StageCompiler.of(ctx)
+        self._leaks = LeakGuard.of(ctx)
 
     @property
     def files(self) -> frozenset[Path]:
@@ -91,15 +91,13 @@ class ProgramSlot:
             self.error = None  # same program text as the one running: nothing to compile
             return False
         self.compiles += 1
-        if self._stages is not None and (log := self._stages.first_error(sources)) is not None:
-            self.error = _compile_error(log, sources)
-            return False
+        texts_by_stage = {stage: src.text for stage, src in sources.items()}
         try:
-            program = self.ctx.program(**{stage: src.text for stage, src in sources.items()})
+            if self._leaks is not None:
+                program = self._leaks.program(self.ctx, texts_by_stage)
+            else:
+                program = self.ctx.program(**texts_by_stage)
         except moderngl.Error as exc:
-            # moderngl leaves GL_INVALID_OPERATION pending after a failed build; reading the
-            # flag clears it, so it is not blamed on whatever GL call comes next.
-            _ = self.ctx.error
             self.error = _compile_error(str(exc), sources)
             return False
         if self.program is not None:
@@ -133,19 +131,25 @@ class ProgramSlot:
         return frozenset(files)
 
 
-# GL enums of the stage pre-check; moderngl compiles stages in this order.
-_SHADER_TYPES = {"vertex_shader": 0x8B31, "fragment_shader": 0x8B30, "geometry_shader": 0x8DD9}
-_COMPILE_STATUS, _INFO_LOG_LENGTH = 0x8B81, 0x8B84
+# GL enums of the leak guard.
+_LINK_STATUS, _DELETE_STATUS = 0x8B82, 0x8B80
+# More program names than this between the guard's probes: the driver does not hand out names
+# in order, so nothing is freed rather than guessing.
+_MAX_NAMES_BETWEEN_PROBES = 64
 
 
-class StageCompiler:
-    """Compiles shader stages one at a time with the context's own GL entry points.
+class LeakGuard:
+    """Builds programs with `ctx.program` and frees what it leaks when a stage fails to compile.
 
-    `ctx.program` (moderngl 5.13) leaks its GL program and every stage it compiled before one
-    that fails to compile (it does clean up after a failed link): one program and up to two
-    shaders per broken save. Compiling each stage alone first finds that error without
-    creating a program. A stage that compiles here is compiled again by moderngl, which the
-    driver's shader cache makes nearly free (~3 ms per stage on llvmpipe for a new text).
+    `ctx.program` (moderngl 5.13) creates the GL program, then compiles and attaches the stages
+    in order; when one fails to compile it returns without deleting the program or the stages
+    already attached (it does clean up after a failed link): one program and up to two shaders
+    per broken save. moderngl cannot adopt a program linked elsewhere, and compiling each stage
+    alone first to find the error would make the driver compile every save twice. So the build
+    runs between two probe programs made right before and right after it: a driver hands out
+    program names in order (ascending, or the lowest free one, which is also above the first
+    probe since nothing is freed in between), so the program moderngl left behind is a
+    program named between the probes that is not linked. It is deleted with its shaders.
     """
 
     def __init__(self, load: Any):
@@ -157,16 +161,16 @@ class StageCompiler:
                 raise LookupError(name)
             return ctypes.CFUNCTYPE(result, *args)(address)
 
-        self._create = function("glCreateShader", u, u)
-        self._source = function("glShaderSource", None, u, i, pointer(ctypes.c_char_p), pointer(i))
-        self._compile = function("glCompileShader", None, u)
-        self._get = function("glGetShaderiv", None, u, u, pointer(i))
-        self._info = function("glGetShaderInfoLog", None, u, i, pointer(i), ctypes.c_char_p)
-        self._delete = function("glDeleteShader", None, u)
+        self._create = function("glCreateProgram", u)
+        self._delete = function("glDeleteProgram", None, u)
+        self._is_program = function("glIsProgram", ctypes.c_ubyte, u)
+        self._get = function("glGetProgramiv", None, u, u, pointer(i))
+        self._attached = function("glGetAttachedShaders", None, u, i, pointer(i), pointer(u))
+        self._delete_shader = function("glDeleteShader", None, u)
 
     @classmethod
-    def of(cls, ctx: moderngl.Context) -> StageCompiler | None:
-        """The compiler for `ctx`, through moderngl's loader; None where it has none."""
+    def of(cls, ctx: moderngl.Context) -> LeakGuard | None:
+        """The guard for `ctx`, through moderngl's loader; None where it has none."""
         loader = getattr(getattr(ctx, "mglo", None), "_context", None)
         load = getattr(loader, "load_opengl_function", None)
         try:
@@ -174,31 +178,39 @@ class StageCompiler:
         except LookupError:
             return None
 
-    def first_error(self, sources: Mapping[str, ExpandedSource]) -> str | None:
-        """The log of the first stage (in moderngl's order) that does not compile, in
-        moderngl's format (`GLSL Compiler failed`, stage, underline, log); None if all do."""
-        for stage in _SHADER_TYPES:
-            if stage in sources and (log := self.error_log(stage, sources[stage].text)):
-                return f"GLSL Compiler failed\n\n{stage}\n{'=' * len(stage)}\n{log}\n"
-        return None
-
-    def error_log(self, stage: str, text: str) -> str | None:
-        """The driver's log if `text` does not compile as `stage`, else None."""
-        shader = self._create(_SHADER_TYPES[stage])
+    def program(self, ctx: moderngl.Context, stages: Mapping[str, str]) -> moderngl.Program:
+        """`ctx.program(**stages)`; on a failed build, its leak is freed before the raise."""
+        before = self._create()
         try:
-            source = (ctypes.c_char_p * 1)(text.encode("utf-8"))
-            self._source(shader, 1, source, None)
-            self._compile(shader)
-            status, length = ctypes.c_int(), ctypes.c_int()
-            self._get(shader, _COMPILE_STATUS, ctypes.byref(status))
-            if status.value:
-                return None
-            self._get(shader, _INFO_LOG_LENGTH, ctypes.byref(length))
-            log = ctypes.create_string_buffer(max(length.value, 1))
-            self._info(shader, len(log), None, log)
-            return log.value.decode("utf-8", "replace") or "compile failed"
+            return ctx.program(**stages)
+        except moderngl.Error:
+            # moderngl leaves GL_INVALID_OPERATION pending after a failed build; reading the
+            # flag clears it, so it is not blamed on whatever GL call comes next.
+            _ = ctx.error
+            after = self._create()
+            self._free_unlinked(before, after)
+            self._delete(after)
+            raise
         finally:
-            self._delete(shader)
+            self._delete(before)
+
+    def _free_unlinked(self, before: int, after: int) -> None:
+        if not 0 < after - before <= _MAX_NAMES_BETWEEN_PROBES:
+            return
+        status = ctypes.c_int()
+        for name in range(before + 1, after):
+            if not self._is_program(name):
+                continue
+            self._get(name, _LINK_STATUS, ctypes.byref(status))
+            linked = status.value
+            self._get(name, _DELETE_STATUS, ctypes.byref(status))
+            if linked or status.value:
+                continue
+            shaders, count = (ctypes.c_uint * 8)(), ctypes.c_int()
+            self._attached(name, len(shaders), ctypes.byref(count), shaders)
+            self._delete(name)
+            for shader in shaders[: count.value]:
+                self._delete_shader(shader)
 
 
 def _compile_error(log: str, sources: Mapping[str, ExpandedSource]) -> ShaderCompileError:

@@ -1,7 +1,9 @@
 """Program slots: last good program through good → broken → good, error pattern, mapping."""
 
+import ctypes
 from pathlib import Path
 
+import moderngl
 import numpy as np
 import pytest
 
@@ -112,3 +114,62 @@ def test_error_pattern_is_loud(ctx):
     magenta = np.all(pixels == [255, 0, 255], axis=1)
     assert 0.2 < magenta.mean() < 0.8
     program.release()
+
+
+def live_names(ctx) -> tuple[int, int]:
+    """(programs, shaders) alive in the context, by GL name (names are handed out in order)."""
+    load = ctx.mglo._context.load_opengl_function
+    u = ctypes.c_uint
+    create = ctypes.CFUNCTYPE(u)(load("glCreateProgram"))
+    delete = ctypes.CFUNCTYPE(None, u)(load("glDeleteProgram"))
+    is_program = ctypes.CFUNCTYPE(ctypes.c_ubyte, u)(load("glIsProgram"))
+    is_shader = ctypes.CFUNCTYPE(ctypes.c_ubyte, u)(load("glIsShader"))
+    top = create()
+    delete(top)
+    names = range(1, top + 64)
+    return sum(map(is_program, names)), sum(map(is_shader, names))
+
+
+@pytest.mark.parametrize(
+    ("stage", "broken"),
+    [
+        ("quad.frag", "#version 330\nout vec4 f_color;\nvoid main() { f_color = nope; }\n"),
+        ("quad.vert", "#version 330\nvoid main() { gl_Position = nope; }\n"),
+        ("quad.frag", "#version 330\nvoid helper();\nvoid main() { helper(); }\n"),  # link
+    ],
+)
+def test_broken_builds_leak_no_gl_objects(ctx, tmp_path, stage, broken):
+    root = project(tmp_path)
+    slot = slot_for(ctx, root)
+    assert slot.reload()
+    before = live_names(ctx)
+    path = root / "shaders" / stage
+    good = path.read_text()
+    for index in range(3):
+        path.write_text(broken + f"// {index}\n")
+        assert not slot.reload() and slot.problems
+        path.write_text(good + f"// {index}\n")
+        assert slot.reload()
+    assert live_names(ctx) == before
+
+
+def test_a_reload_builds_once_in_the_driver(ctx, tmp_path, monkeypatch):
+    """No stage is compiled on the side to find errors first: one `ctx.program` per reload,
+    good or broken (moderngl compiles every stage in it)."""
+    builds: list[str] = []
+    program = moderngl.Context.program
+
+    def counted(self, *args, **kwargs):
+        builds.append(kwargs["fragment_shader"])
+        return program(self, *args, **kwargs)
+
+    monkeypatch.setattr(moderngl.Context, "program", counted)
+    root = project(tmp_path)
+    slot = slot_for(ctx, root)
+    assert slot.reload()
+    lib = root / "shaders" / "lib" / "colour.glsl"
+    lib.write_text("vec3 colour() { return nope; }\n")
+    assert not slot.reload()
+    lib.write_text(LIB_RED)
+    assert slot.reload()
+    assert len(builds) == 3 == slot.compiles
