@@ -1,10 +1,142 @@
-"""The render part of the release's C data (declared in the player's data_render.h)."""
+"""The render part of the release's C data (declared in the player's data_render.h).
+
+Every program the sandbox compiles — the object programs of the scene renderer and one bake
+pass per texture — as the text the driver gets from the sandbox (`expand` with the slot's
+defines), minified without folding uniforms (the minifier draws pixel-identical pictures that
+way), plus which parameter drives which uniform, the passes in bake order with their sizes,
+formats, inputs and @level uniforms, and the renderer's constants.
+"""
 
 from __future__ import annotations
 
-from sandbox.release.data import DataPart
+from collections.abc import Iterable
+from pathlib import Path
+
+from sandbox import bake
+from sandbox.export.minify import minify
+from sandbox.gl import offscreen
+from sandbox.gl.source import expand
+from sandbox.params import Registry
+from sandbox.procgen.ships import SHIP_PARAMS
+from sandbox.release.data import DataPart, c_string
+from sandbox.render import frame, planets
+from sandbox.render.fleets import SHIP_MATERIAL_PARAMS
+
+UNIFORM_TYPES = {
+    "float": "UNIFORM_FLOAT",
+    "int": "UNIFORM_INT",
+    "bool": "UNIFORM_INT",
+    "vec2": "UNIFORM_VEC2",
+    "vec3": "UNIFORM_VEC3",
+    "color": "UNIFORM_VEC3",
+    "vec4": "UNIFORM_VEC4",
+}
+FORMATS = {"rgba8": "FORMAT_RGBA8", "rgba16f": "FORMAT_RGBA16F", "rgba32f": "FORMAT_RGBA32F"}
+
+
+class _Writer:
+    """C definitions collected in order, with a count of the bytes of data they hold."""
+
+    def __init__(self) -> None:
+        self.lines: list[str] = []
+        self.size = 0
+
+    def shader(self, path: Path, root: Path, defines: dict[str, str] | None = None) -> str:
+        """A C string literal of the minified, expanded shader (what the sandbox compiles)."""
+        text = minify(expand(path, root, defines).text)
+        self.size += len(text) + 1
+        return c_string(text)
+
+    def uniforms(self, name: str, pairs: Iterable[tuple[str, str]], registry: Registry) -> str:
+        """A ParamUniform table `name` for (uniform, parameter id) pairs; its initializer."""
+        rows = [
+            f'{{"{uniform}", "{param}", {UNIFORM_TYPES[registry.spec(param).type]}}}'
+            for uniform, param in pairs
+        ]
+        if not rows:
+            return "{0, 0}"
+        self.size += sum(len(u) + len(p) + 6 for u, p in pairs)
+        self.lines.append(f"static const ParamUniform {name}[] = {{\n  " + ",\n  ".join(rows) + "\n};")
+        return f"{{{name}, {len(rows)}}}"
+
+    def strings(self, name: str, items: list[str]) -> str:
+        if not items:
+            return "0"
+        self.size += sum(len(i) + 1 for i in items)
+        self.lines.append(f"static const char *const {name}[] = {{{', '.join(map(c_string, items))}}};")
+        return name
+
+    def ints(self, name: str, items: list[int]) -> str:
+        if not items:
+            return "0"
+        self.size += 4 * len(items)
+        self.lines.append(f"static const int {name}[] = {{{', '.join(map(str, items))}}};")
+        return name
 
 
 def part(inputs) -> DataPart:
-    """Scaffolding: to be filled by the render work."""
-    return DataPart("render", "", 0)
+    """Programs, bake passes, uniform tables and constants of the loaded engine."""
+    engine = inputs.engine
+    registry = engine.registry
+    root = engine.project.root
+    out = _Writer()
+
+    programs = []
+    for name, slot in engine.renderer.programs.slots.items():
+        vertex = out.shader(slot.stages["vertex_shader"], root, slot.defines)
+        fragment = out.shader(slot.stages["fragment_shader"], root, slot.defines)
+        programs.append(f"  {{{c_string(name)},\n{vertex},\n{fragment}}}")
+
+    order = engine.bakes.names
+    passes = []
+    for name in order:
+        info = engine.bakes.info(name)
+        params = [(s.uniform, s.id) for s in info.params if s.uniform]
+        uniforms = out.uniforms(f"bake_uniforms_{name}", params, registry)
+        samplers = sorted(info.inputs.items())
+        levels = sorted(info.levels.items())
+        passes.append(
+            f"  {{{c_string(name)},\n{out.shader(info.path, root)},\n"
+            f"  {info.size[0]}, {info.size[1]}, {FORMATS[info.format]}, {uniforms},\n"
+            f"  {out.strings(f'bake_samplers_{name}', [s for s, _ in samplers])}, "
+            f"{out.ints(f'bake_inputs_{name}', [order.index(p) for _, p in samplers])}, "
+            f"{len(samplers)},\n"
+            f"  {out.strings(f'bake_levels_{name}', [u for u, _ in levels])}, "
+            f"{out.strings(f'bake_shares_{name}', [p for _, p in levels])}, {len(levels)}}}"
+        )
+
+    materials = []
+    for name in planets.MATERIALS:
+        pairs = [(s.uniform, s.id) for s in planets.PLANET_PARAMS if s.group == name and s.uniform]
+        materials.append(f"  {{{c_string(name)}, {out.uniforms(f'material_{name}', pairs, registry)}}}")
+    ship_pairs = [
+        (s.uniform, s.id)
+        for s in SHIP_PARAMS + SHIP_MATERIAL_PARAMS
+        if s.uniform and s.id in registry.values
+    ]
+    ships = out.uniforms("ship_uniform_items", ship_pairs, registry)
+    vertex = out.shader(engine.bakes.vertex, root)
+
+    source = "\n".join(out.lines) + "\n"
+    source += "const ProgramSource render_programs[] = {\n" + ",\n".join(programs) + "\n};\n"
+    source += f"const int render_program_count = {len(programs)};\n"
+    source += f"const char bake_vertex[] =\n{vertex};\n"
+    source += "const BakePass bake_passes[] = {\n" + ",\n".join(passes) + "\n};\n"
+    source += f"const int bake_pass_count = {len(passes)};\n"
+    source += "const Material planet_materials[] = {\n" + ",\n".join(materials) + "\n};\n"
+    source += f"const int planet_material_count = {len(materials)};\n"
+    source += f"const ParamUniforms ship_uniforms = {ships};\n"
+    constants = (
+        frame.NEAR,
+        frame.FAR,
+        frame.SUN_DISTANCE,
+        planets.ATMOSPHERE_SHELL,
+        planets.ATMOSPHERE_DEPTH,
+    )
+    source += (
+        "const RenderConstants render_constants = {"
+        + ", ".join(f"{v:.17g}" for v in constants)
+        + f", {planets.STACKS}, {planets.SLICES}, {bake.MEASURE_SIZE[0]}, {bake.MEASURE_SIZE[1]}, "
+        + f"{c_string(bake.MEASURE_UNIFORM)}, {offscreen.DEFAULT_SAMPLES}}};\n"
+    )
+    return DataPart("render", source, out.size)

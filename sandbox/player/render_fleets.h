@@ -1,0 +1,13 @@
+/* Instanced fleets (mirrors sandbox/render/fleets.py): every ship of every visible fleet
+ * grouped by mesh seed, one draw call per distinct seed. */
+#ifndef RENDER_FLEETS_H
+#define RENDER_FLEETS_H
+#include "render_frame.h"
+#include "timeline_state.h"
+
+int fleets_init(void); /* 0 on success */
+/* The ships of `fleets` (visible fleets in scene order); returns the draw calls. */
+int fleets_draw(const Frame *frame, const ObjectState *const *fleets, int count,
+                const WorldState *world);
+void fleets_free(void);
+#endif

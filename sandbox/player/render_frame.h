@@ -1,0 +1,20 @@
+/* What every object's draw code shares in one frame (mirrors sandbox/render/frame.py). */
+#ifndef RENDER_FRAME_H
+#define RENDER_FRAME_H
+#include "gl.h"
+#include "render_camera.h"
+
+typedef struct {
+    Mat4 view, proj;
+    double camera_pos[3];
+    Vec3f light_dir;        /* glm.normalize(glm.vec3(sun.direction)) */
+    double light_color[3];  /* colour × intensity */
+    double ambient_light[3];
+    double time;
+} Frame;
+
+/* Frame.uniforms into the program in use. */
+void frame_uniforms(const Frame *frame, GLuint program);
+/* The baked texture `name`, or frame.py's fallback for a texture that is not baked. */
+GLuint frame_texture(const char *name);
+#endif

@@ -1,0 +1,13 @@
+/* Planets, cloud shells and atmosphere shells (mirrors sandbox/render/planets.py). */
+#ifndef RENDER_PLANETS_H
+#define RENDER_PLANETS_H
+#include "render_frame.h"
+#include "timeline_state.h"
+
+int planets_init(void); /* 0 on success */
+/* Each returns its draw calls; `planets` are the visible planets in scene order. */
+int planets_draw(const Frame *frame, const ObjectState *const *planets, int count);
+int planets_draw_clouds(const Frame *frame, const ObjectState *const *planets, int count);
+int planets_draw_atmospheres(const Frame *frame, const ObjectState *const *planets, int count);
+void planets_free(void);
+#endif

@@ -1,0 +1,93 @@
+/* The scene renderer: draw order and GL state of sandbox/render/scene.py. */
+#include "render_scene.h"
+
+#include "bake.h"
+#include "data_render.h"
+#include "gl.h"
+#include "gl_programs.h"
+#include "gl_textures.h"
+#include "params.h"
+#include "render_fleets.h"
+#include "render_frame.h"
+#include "render_planets.h"
+#include "render_sky.h"
+
+int scene_renderer_init(void) {
+    if (bake_all()) return 1;
+    return sky_init() || planets_init() || fleets_init();
+}
+
+/* SceneRenderer.frame: matrices and light of one frame. */
+static void frame_of(Frame *frame, const WorldState *world, int width, int height) {
+    const CameraState *cam = &world->camera;
+    const RenderConstants *k = &render_constants;
+    view_matrix(frame->view, cam->position, cam->target, cam->up);
+    projection_matrix(frame->proj, cam->fov, (double)width / (height > 1 ? height : 1), k->near,
+                      k->far);
+    vec3f_normalize(frame->light_dir, world->sun.direction);
+    double intensity = param("light.intensity");
+    const double *colour = param_values("light.color"), *ambient = param_values("light.ambient");
+    for (int i = 0; i < 3; ++i) {
+        frame->camera_pos[i] = cam->position[i];
+        frame->light_color[i] = colour[i] * intensity;
+        frame->ambient_light[i] = ambient[i];
+    }
+    frame->time = world->time;
+}
+
+void scene_renderer_draw(const WorldState *world, int width, int height) {
+    Frame frame;
+    frame_of(&frame, world, width, height);
+    const ObjectState *domes[MAX_OBJECTS], *planets[MAX_OBJECTS], *fleets[MAX_OBJECTS];
+    int nd = 0, np = 0, nf = 0;
+    for (int i = 0; i < world->object_count; ++i) {
+        const ObjectState *o = &world->objects[i];
+        if (!o->visible) continue;
+        if (o->type == OBJECT_SKYDOME) domes[nd++] = o;
+        else if (o->type == OBJECT_PLANET) planets[np++] = o;
+        else if (o->type == OBJECT_FLEET) fleets[nf++] = o;
+    }
+    glViewport(0, 0, width, height);
+    glDepthMask(GL_TRUE); /* glClear honours the depth mask */
+    glClearColor(0.0f, 0.0f, 0.0f, 1.0f);
+    glClearDepth(1.0);
+    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+
+    /* skydome: far plane, no depth test or writes */
+    glDisable(GL_DEPTH_TEST);
+    glDisable(GL_CULL_FACE);
+    glDisable(GL_BLEND);
+    glDepthMask(GL_FALSE);
+    for (int i = 0; i < nd; ++i) sky_draw_dome(&frame, domes[i]);
+
+    /* sun: additive, depth-tested */
+    glEnable(GL_DEPTH_TEST);
+    glEnable(GL_BLEND);
+    glBlendFunc(GL_ONE, GL_ONE);
+    sky_draw_sun(&frame, &world->sun);
+
+    /* planets and ships: opaque (blended while fading), depth written */
+    glEnable(GL_CULL_FACE);
+    glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
+    glDepthMask(GL_TRUE);
+    planets_draw(&frame, planets, np);
+    fleets_draw(&frame, fleets, nf, world);
+
+    /* clouds alpha-blended, atmospheres added; neither writes depth */
+    glDepthMask(GL_FALSE);
+    planets_draw_clouds(&frame, planets, np);
+    glBlendFunc(GL_ONE, GL_ONE);
+    planets_draw_atmospheres(&frame, planets, np);
+    glDepthMask(GL_TRUE);
+    glDisable(GL_CULL_FACE);
+    glDisable(GL_BLEND);
+}
+
+void scene_renderer_free(void) {
+    fleets_free();
+    planets_free();
+    sky_free();
+    bake_free();
+    fallback_textures_free();
+    programs_free();
+}
