@@ -1,16 +1,20 @@
 """The window: a moderngl-window WindowConfig that wires the pieces and owns the frame loop.
 
 `sandbox live` (panel=True) and `sandbox play` (panel=False: the finished intro, no panel, exits
-at the end) share it. Each frame: file changes → engine, recovery tick, clock → audio, render the
-intro into the window, then the ImGui panel on top. What any click or key does is in
-`sandbox.workbench`; the panels are in `sandbox.ui`.
+at the end) share it. Each frame: file changes → engine, recovery tick, clock → audio; in `play`
+the intro renders into the window; in `live` the docked panels leave a free area, the intro
+renders into a target of that area's size (`sandbox.ui.view`) drawn there, the panels around it
+(`sandbox.ui.panel_ui`). What any click or key does is in `sandbox.workbench`.
 
 Environment variables (for tests, benchmarks and scripted runs):
 - `SANDBOX_STATUS_FILE=PATH`: every ~0.25 s write a small JSON there atomically: time, playing,
-  fps, frames drawn, the current problems as `path:line: message` strings, reloads, dirty, preset.
+  fps, frames drawn, the current problems as `path:line: message` strings, reloads, dirty, preset,
+  and where the view is in the window (`view`: x, y, width, height in pixels).
 - `SANDBOX_TIME=SECONDS`: start at that time, paused in `live` (a deterministic first picture).
 - `SANDBOX_AUDIO=0`: skip synthesising and playing the music.
 - `SANDBOX_WINDOW=NAME`: moderngl-window's window class (default `pyglet`; `headless` uses EGL).
+- `SANDBOX_UI_SCALE=1.5`: the panels' scale, where the screen's own content scale is wrong.
+- `XDG_CONFIG_HOME`: the panel layout is kept in `$XDG_CONFIG_HOME/intro-sandbox/imgui.ini`.
 """
 
 from __future__ import annotations
@@ -26,24 +30,18 @@ from typing import Any
 
 import moderngl
 import moderngl_window as mglw
-from imgui_bundle import imgui, implot
-from moderngl_window.integrations.imgui_bundle import ModernglWindowRenderer
 from PIL import Image
 
 from sandbox.atomic import write_atomic
 from sandbox.audio.playback import AudioPlayer
 from sandbox.audio.synth import Rendered, render_cached_in_child
-from sandbox.cli import SHORTCUTS
 from sandbox.clock import Clock
 from sandbox.engine import MUSIC_FILE, Engine
 from sandbox.errors import SandboxError
 from sandbox.project import Project
-from sandbox.ui.budget_meter import BudgetMeter
-from sandbox.ui.console import draw_console
-from sandbox.ui.params_panel import ParamsPanel
-from sandbox.ui.stats import StatsPanel
-from sandbox.ui.textures_panel import TexturesPanel
-from sandbox.ui.transport import TransportPanel
+from sandbox.ui.layout import layout_file
+from sandbox.ui.panel_ui import PanelUI
+from sandbox.ui.view import ViewTarget
 from sandbox.watch import ChangeWatcher
 from sandbox.workbench import Workbench, install_recovery_hooks
 
@@ -53,90 +51,13 @@ STATUS_PERIOD_S = 0.25
 PLAY_KEYS = {"escape", "space", "left", "right", "home", "end", "f12"}
 KEY_NAMES = ("space", "left", "right", "home", "end", "l", "f1", "f5", "f12", "c", "escape")
 KEY_NAMES_CTRL = ("s", "z", "y")
+LETTERBOX_COLOUR = (0.05, 0.05, 0.05)  # around the view, where its aspect leaves bars
 
 
 INSTALLED_COPY_WARNING = (
     "this is the bundled intro inside the installed package: a reinstall replaces it and "
     "what is saved here; run `sandbox new DIR` and open DIR to keep your work"
 )
-
-
-class PanelUI:
-    """The ImGui side: context, renderer, the panels and where they first appear (dockable)."""
-
-    def __init__(self, window: Any, ini_path: Path):
-        imgui.create_context()
-        implot.create_context()
-        self.io = imgui.get_io()
-        self.io.config_flags |= imgui.ConfigFlags_.docking_enable
-        ini_path.parent.mkdir(parents=True, exist_ok=True)
-        self.io.set_ini_filename(str(ini_path))  # the layout persists per project, uncommitted
-        self.renderer = ModernglWindowRenderer(window)
-        self.transport = TransportPanel()
-        self.params = ParamsPanel()
-        self.textures = TexturesPanel(self.renderer)
-        self.stats = StatsPanel()
-        self.budget = BudgetMeter()
-        mouse = window.mouse
-        self._buttons = {mouse.left: 0, mouse.right: 1, mouse.middle: 2}
-
-    # ImGui's queued input API: a click shorter than a frame still counts (slow frames on
-    # llvmpipe would lose it if mouse_down were polled, as moderngl-window's mixin does).
-    def key(self, key: Any, action: Any, modifiers: Any) -> None:
-        io = self.io
-        io.add_key_event(imgui.Key.mod_ctrl, bool(modifiers.ctrl))
-        io.add_key_event(imgui.Key.mod_shift, bool(modifiers.shift))
-        io.add_key_event(imgui.Key.mod_alt, bool(modifiers.alt))
-        self.renderer.key_event(key, action, modifiers)
-
-    def mouse_position(self, x: int, y: int) -> None:
-        self.io.add_mouse_pos_event(x, y)
-
-    def mouse_button(self, button: int, down: bool) -> None:
-        index = self._buttons.get(button)
-        if index is not None:
-            self.io.add_mouse_button_event(index, down)
-
-    def scroll(self, x_offset: float, y_offset: float) -> None:
-        self.io.add_mouse_wheel_event(x_offset, y_offset)
-
-    def char(self, char: str) -> None:
-        self.io.add_input_character(ord(char))
-
-    def draw(self, wb: Workbench, engine: Engine, delta_time: float) -> None:
-        """Build and draw one frame of the panel over the picture."""
-        self.io.delta_time = delta_time
-        imgui.new_frame()
-        imgui.dock_space_over_viewport(flags=imgui.DockNodeFlags_.passthru_central_node)
-        width, height = self.io.display_size.x, self.io.display_size.y
-        side = min(420.0, width * 0.4)
-        _place(0, height - 150, width, 150)
-        self.transport.draw(wb, engine.song)
-        _place(width - side, 0, side, height - 150)
-        self.params.draw(wb)
-        _place(0, 0, side, (height - 150) * 0.35)
-        draw_console([*engine.problems(), *engine.warnings()], engine.stats.reloads, wb.notice)
-        _place(0, (height - 150) * 0.35, side, (height - 150) * 0.3)
-        self.stats.draw()
-        _place(0, (height - 150) * 0.65, side, (height - 150) * 0.35)
-        self.textures.draw(engine.bakes.textures)
-        _place(side, 22, 400, 230, collapsed=True)
-        self.budget.draw()
-        _place(side, 0, 0, 0, collapsed=True)
-        if imgui.begin("Shortcuts")[0]:
-            imgui.text_unformatted(SHORTCUTS)
-        imgui.end()
-        imgui.render()
-        self.renderer.render(imgui.get_draw_data())
-
-
-def _place(x: float, y: float, w: float, h: float, collapsed: bool = False) -> None:
-    """Where the next panel appears the first time (later the saved layout wins)."""
-    once = imgui.Cond_.first_use_ever
-    imgui.set_next_window_pos(imgui.ImVec2(x, y), once)
-    if w and h:
-        imgui.set_next_window_size(imgui.ImVec2(w, h), once)
-    imgui.set_next_window_collapsed(collapsed, once)
 
 
 class IntroWindow(mglw.WindowConfig):
@@ -176,8 +97,12 @@ class IntroWindow(mglw.WindowConfig):
         self._frame_seconds = 0.0
         self.watcher: ChangeWatcher | None = None
         self.ui: PanelUI | None = None
+        self.view: ViewTarget | None = None
+        self._orbiting = False  # a left drag that began on the view
+        self._mouse = (0.0, 0.0)
         if self.panel:
-            self.ui = PanelUI(self.wnd, self.project.cache / "imgui.ini")
+            self.ui = PanelUI(self.wnd, layout_file())
+            self.view = ViewTarget(self.ctx)
             self.ui.budget.request(self.engine)
             self.watcher = ChangeWatcher(self.project.watched_folders())
             self.watcher.start()
@@ -213,16 +138,23 @@ class IntroWindow(mglw.WindowConfig):
         self.wb.tick()
         t = self.clock.time
         self._follow_audio(t)
-        self.ctx.enable_only(moderngl.NOTHING)  # the ImGui pass leaves blending on
-        self.wnd.use()
-        stats = self.engine.render(t, self.wnd.buffer_size, self.wb.camera_override())
+        self.ctx.enable_only(moderngl.NOTHING)
+        if self.ui is None or self.view is None:  # play: the intro fills the window
+            self.wnd.use()
+            stats = self.engine.render(t, self.wnd.buffer_size, self.wb.camera_override())
+        else:  # live: the panels say where the view goes; the intro renders at that size
+            rect = self.ui.begin(self.wb, self.engine, max(frame_time, 1e-4), self._panel_shown())
+            self.view.resize((int(rect.width), int(rect.height)))
+            self.view.use()
+            stats = self.engine.render(t, self.view.size, self.wb.camera_override())
         shot = self.wb.take_screenshot_request()
         if shot is not None:
             self._save_screenshot(shot)
-        if self.ui is not None:
+        if self.ui is not None and self.view is not None:
             self.ui.stats.record(self._frame_seconds, stats.draw_calls, len(stats.bakes), now)
-            if self.wb.panel_visible:
-                self.ui.draw(self.wb, self.engine, max(frame_time, 1e-4))
+            self.wnd.use()
+            self.ctx.clear(*LETTERBOX_COLOUR)
+            self.ui.finish(self.view.texture)
         self._frames += 1
         self._write_status(now)
         if self.wb.quit_requested or (not self.panel and self.clock.at_end):
@@ -235,13 +167,16 @@ class IntroWindow(mglw.WindowConfig):
             self.audio.close()
         if self.panel:
             self.wb.flush_recovery()
+        if self.ui is not None and self.view is not None:
+            self.view.release()
+            self.ui.release()
         self._write_status(float("inf"))
 
     # -- events ----------------------------------------------------------------------------
     def on_key_event(self, key: Any, action: Any, modifiers: Any) -> None:
         typing = False
         if self._panel_shown():
-            self.ui.key(key, action, modifiers)
+            self.ui.input.key(key, action, modifiers)
             typing = self.ui.io.want_text_input
         name = self.keys.get(key)
         if action != self.wnd.keys.ACTION_PRESS or name is None or typing:
@@ -253,43 +188,43 @@ class IntroWindow(mglw.WindowConfig):
             return
         self.wb.handle_key(name, shift=bool(modifiers.shift), ctrl=ctrl)
 
+    # Orbit and zoom act on the view only: a drag that began on a panel never turns the camera.
     def on_mouse_position_event(self, x: int, y: int, dx: int, dy: int) -> None:
+        self._mouse = (x, y)
         if self._panel_shown():
-            self.ui.mouse_position(x, y)
+            self.ui.input.mouse_position(x, y)
 
     def on_mouse_drag_event(self, x: int, y: int, dx: int, dy: int) -> None:
+        self._mouse = (x, y)
         if self._panel_shown():
-            self.ui.mouse_position(x, y)
-            if self.ui.io.want_capture_mouse:
-                return
-        if self.panel and self.wnd.mouse_states.left:
+            self.ui.input.mouse_position(x, y)
+        if self._orbiting:
             self.wb.orbit(dx, dy)
 
     def on_mouse_scroll_event(self, x_offset: float, y_offset: float) -> None:
         if self._panel_shown():
-            self.ui.scroll(x_offset, y_offset)
-            if self.ui.io.want_capture_mouse:
-                return
-        if self.panel:
+            self.ui.input.scroll(x_offset, y_offset)
+        if self.ui is not None and self.ui.over_view(*self._mouse):
             self.wb.zoom(y_offset)
 
     def on_mouse_press_event(self, x: int, y: int, button: int) -> None:
+        self._mouse = (x, y)
         if self._panel_shown():
-            self.ui.mouse_position(x, y)
-            self.ui.mouse_button(button, True)
+            self.ui.input.mouse_position(x, y)
+            self.ui.input.mouse_button(button, True)
+        left = button == self.wnd.mouse.left
+        self._orbiting = left and self.ui is not None and self.ui.over_view(x, y)
 
     def on_mouse_release_event(self, x: int, y: int, button: int) -> None:
+        if button == self.wnd.mouse.left:
+            self._orbiting = False
         if self.ui is not None:  # also when hidden: no button may stay down in ImGui
-            self.ui.mouse_position(x, y)
-            self.ui.mouse_button(button, False)
+            self.ui.input.mouse_position(x, y)
+            self.ui.input.mouse_button(button, False)
 
     def on_unicode_char_entered(self, char: str) -> None:
         if self._panel_shown():
-            self.ui.char(char)
-
-    def on_resize(self, width: int, height: int) -> None:
-        if self.ui is not None:
-            self.ui.renderer.resize(width, height)
+            self.ui.input.char(char)
 
     def _panel_shown(self) -> bool:
         return self.ui is not None and self.wb.panel_visible
@@ -317,15 +252,26 @@ class IntroWindow(mglw.WindowConfig):
                 self.wb.notice = message
 
     def _save_screenshot(self, path: Path) -> None:
-        width, height = self.wnd.buffer_size
-        data = self.wnd.fbo.read(viewport=(0, 0, width, height), components=3)
-        image = Image.frombytes("RGB", (width, height), data).transpose(Image.FLIP_TOP_BOTTOM)
+        """The intro as rendered (the view's size in the live window), without the panels."""
+        if self.view is not None:
+            image = self.view.image()
+        else:
+            width, height = self.wnd.buffer_size
+            data = self.wnd.fbo.read(viewport=(0, 0, width, height), components=3)
+            image = Image.frombytes("RGB", (width, height), data).transpose(Image.FLIP_TOP_BOTTOM)
         try:
             path.parent.mkdir(parents=True, exist_ok=True)
             image.save(path)
             self.wb.notice = f"screenshot {self.project.relative(path)}"
         except OSError as exc:
             self.wb.notice = f"screenshot failed: {exc}"
+
+    def _view_pixels(self) -> list[int] | None:
+        """Where the intro is in the window: x, y (from the top left), width, height."""
+        if self.ui is None:
+            return None
+        rect, scale = self.ui.view, self.wnd.pixel_ratio
+        return [round(v * scale) for v in (rect.x, rect.y, rect.width, rect.height)]
 
     def _write_status(self, now: float) -> None:
         if not self._status_path or now < self._status_due:
@@ -342,6 +288,7 @@ class IntroWindow(mglw.WindowConfig):
             "dirty": self.wb.dirty,
             "preset": str(self.engine.preset_path),
             "panel": self._panel_shown(),
+            "view": self._view_pixels(),
             "notice": self.wb.notice,
             "closing": now == float("inf"),
         }

@@ -43,7 +43,8 @@ def test_edit_break_and_fix_a_shader_in_the_running_window(launch, small_intro, 
     deep_space = timeline.scenes[len(timeline.scenes) // 2]
     start = (deep_space.start + deep_space.end) / 2
 
-    app = launch(root, "--size", "640x360", env={"SANDBOX_TIME": f"{start:.3f}"})
+    env = {"SANDBOX_TIME": f"{start:.3f}", "XDG_CONFIG_HOME": str(tmp_path / "config")}
+    app = launch(root, "--size", "640x360", env=env)
     first = app.wait_for(lambda s: s["frames"] >= 3, 90, "the first frames")
     baseline_problems = set(first["problems"])
     assert first["time"] == pytest.approx(start, abs=1e-3) and not first["playing"]

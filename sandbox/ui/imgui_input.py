@@ -1,0 +1,82 @@
+"""moderngl-window's input events fed to Dear ImGui through its queued input API.
+
+Queued events (not polled state, as moderngl-window's own mixin does) keep a click shorter
+than a frame: slow frames on llvmpipe would otherwise lose it.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from imgui_bundle import imgui
+
+# moderngl-window key names -> ImGui keys (the keys text fields and navigation use).
+_NAMED_KEYS = {
+    "TAB": imgui.Key.tab,
+    "LEFT": imgui.Key.left_arrow,
+    "RIGHT": imgui.Key.right_arrow,
+    "UP": imgui.Key.up_arrow,
+    "DOWN": imgui.Key.down_arrow,
+    "PAGE_UP": imgui.Key.page_up,
+    "PAGE_DOWN": imgui.Key.page_down,
+    "HOME": imgui.Key.home,
+    "END": imgui.Key.end,
+    "INSERT": imgui.Key.insert,
+    "DELETE": imgui.Key.delete,
+    "BACKSPACE": imgui.Key.backspace,
+    "SPACE": imgui.Key.space,
+    "ENTER": imgui.Key.enter,
+    "ESCAPE": imgui.Key.escape,
+    "MINUS": imgui.Key.minus,
+    "PERIOD": imgui.Key.period,
+    "COMMA": imgui.Key.comma,
+    "SLASH": imgui.Key.slash,
+    "SEMICOLON": imgui.Key.semicolon,
+    "EQUAL": imgui.Key.equal,
+    "LEFT_BRACKET": imgui.Key.left_bracket,
+    "RIGHT_BRACKET": imgui.Key.right_bracket,
+    "BACKSLASH": imgui.Key.backslash,
+    **{f"F{n}": getattr(imgui.Key, f"f{n}") for n in range(1, 13)},
+    **{f"NUMBER_{n}": getattr(imgui.Key, f"_{n}") for n in range(10)},
+    **{f"NUMPAD_{n}": getattr(imgui.Key, f"keypad{n}") for n in range(10)},
+    **{chr(c): getattr(imgui.Key, chr(c).lower()) for c in range(ord("A"), ord("Z") + 1)},
+}
+
+
+def key_map(keys: Any) -> dict[Any, imgui.Key]:
+    """The window's key codes (`wnd.keys`) that ImGui knows, mapped to ImGui keys."""
+    return {getattr(keys, name): key for name, key in _NAMED_KEYS.items() if hasattr(keys, name)}
+
+
+class ImGuiInput:
+    """Forwards one window's events to ImGui's IO."""
+
+    def __init__(self, window: Any):
+        self.io = imgui.get_io()
+        self._keys = key_map(window.keys)
+        self._press = window.keys.ACTION_PRESS
+        mouse = window.mouse
+        self._buttons = {mouse.left: 0, mouse.right: 1, mouse.middle: 2}
+
+    def key(self, key: Any, action: Any, modifiers: Any) -> None:
+        io = self.io
+        io.add_key_event(imgui.Key.mod_ctrl, bool(modifiers.ctrl))
+        io.add_key_event(imgui.Key.mod_shift, bool(modifiers.shift))
+        io.add_key_event(imgui.Key.mod_alt, bool(modifiers.alt))
+        mapped = self._keys.get(key)
+        if mapped is not None:
+            io.add_key_event(mapped, action == self._press)
+
+    def mouse_position(self, x: float, y: float) -> None:
+        self.io.add_mouse_pos_event(x, y)
+
+    def mouse_button(self, button: int, down: bool) -> None:
+        index = self._buttons.get(button)
+        if index is not None:
+            self.io.add_mouse_button_event(index, down)
+
+    def scroll(self, x_offset: float, y_offset: float) -> None:
+        self.io.add_mouse_wheel_event(x_offset, y_offset)
+
+    def char(self, char: str) -> None:
+        self.io.add_input_character(ord(char))
