@@ -2,9 +2,13 @@
 
 A watchdog Observer watches each root DIRECTORY recursively (never file handles, which editors
 that rename over a file would leave behind). Its callbacks only note "something happened to this
-path at time t" under a lock; `poll()`, on the caller's thread, picks the paths that have been
-quiet for `debounce_s`, reads them and reports those whose content hash changed or that were
-deleted. So every editor's save pattern reduces to the same thing:
+path at time t" under a lock; `poll()`, on the caller's thread, picks the paths that are due,
+reads them and reports those whose content hash changed or that were deleted. A path is due at
+once when its save is complete: closed after writing (inotify's IN_CLOSE_WRITE, watchdog's
+FileClosedEvent) or renamed into place. Other events (a write to a file an editor keeps open, a
+delete) make it due once quiet for `debounce_s`; so do completed saves that follow each other
+within `debounce_s` (a burst of writes is reported at its start and its end, not every time).
+So every editor's save pattern reduces to the same thing:
 - write in place, several writes, truncate then write: one report once quiet;
 - temp file renamed over the target (vim, VS Code, JetBrains safe write): the rename's target is
   noted, the temp file is never reported (see `is_temp_file`);
@@ -42,6 +46,8 @@ from watchdog.observers.api import ObservedWatch
 
 # How long a file may stay empty or missing after its debounce window before it is reported.
 SETTLE_S = 0.15
+# Completed-save times kept before the stale ones (older than the debounce) are dropped.
+_COMPLETED_KEPT = 256
 # How often wait() looks for a watched root that is missing (deleted, or not created yet).
 LOST_ROOT_RECHECK_S = 0.1
 # Editors' temp, backup and swap files: vim (`.x.swp`, `x~`, `4913`), emacs (`.#x`, `#x#`),
@@ -95,8 +101,14 @@ class _Recorder(FileSystemEventHandler):
     def on_any_event(self, event: FileSystemEvent) -> None:
         if event.is_directory and event.event_type == "modified":
             return  # a folder's own mtime: the entries' events say what changed
-        paths = [event.src_path, event.dest_path] if event.dest_path else [event.src_path]
-        self._watcher._note([Path(os.fsdecode(p)) for p in paths])
+        source = Path(os.fsdecode(event.src_path))
+        if isinstance(event, FileClosedEvent):
+            self._watcher._note([], complete=[source])  # the writer is done with it
+        elif isinstance(event, FileMovedEvent):  # renamed into place: its content is whole
+            self._watcher._note([source], complete=[Path(os.fsdecode(event.dest_path))])
+        else:
+            destination = [Path(os.fsdecode(event.dest_path))] if event.dest_path else []
+            self._watcher._note([source, *destination])
         if isinstance(event, DirDeletedEvent):
             self._watcher._lose(Path(os.fsdecode(event.src_path)))
 
@@ -120,6 +132,7 @@ class ChangeWatcher:
         self._ignore = ignore
         self._cond = threading.Condition()
         self._due: dict[Path, float] = {}  # path -> monotonic time it may be checked
+        self._completed: dict[Path, float] = {}  # path -> time of its last completed save
         self._poll_lock = threading.Lock()
         self._hashes: dict[Path, str] = {}
         self._unsettled: dict[Path, float] = {}  # path -> deadline to become non-empty again
@@ -195,12 +208,23 @@ class ChangeWatcher:
                     next_due = min(next_due, now + LOST_ROOT_RECHECK_S)
                 self._cond.wait(max(0.0, min(deadline, next_due) - now))
 
-    def _note(self, paths: list[Path]) -> None:
-        """Called on watchdog's thread: these paths changed just now."""
-        due = time.monotonic() + self.debounce_s
+    def _note(self, paths: list[Path], complete: Sequence[Path] = ()) -> None:
+        """Called on watchdog's thread: these paths changed just now; the `complete` ones were
+        closed after writing or renamed into place, so they are due at once (unless another
+        completed save of the same path came within the debounce: a burst, coalesced)."""
+        now = time.monotonic()
+        due = now + self.debounce_s
         with self._cond:
             for path in paths:
                 self._due[path] = due
+            for path in complete:
+                last = self._completed.get(path, -self.debounce_s)
+                self._due[path] = now if now - last >= self.debounce_s else due
+                self._completed[path] = now
+            if len(self._completed) > _COMPLETED_KEPT:  # temp files' names are new each save
+                for path, when in list(self._completed.items()):
+                    if now - when >= self.debounce_s:
+                        del self._completed[path]
             self._cond.notify_all()
 
     def _lose(self, path: Path) -> None:

@@ -241,3 +241,58 @@ def test_ignore_callable(root: Path) -> None:
 
     with ChangeWatcher([root], ignore=lambda p: p.suffix == ".png") as w:
         assert collect(w, save) == [{target.resolve(): "#version 330\n// seen\n"}]
+
+
+SLOW_DEBOUNCE_S = 2.0  # a report sooner than this came from the close or rename, not the timer
+
+
+def test_close_after_write_is_reported_at_once(root: Path) -> None:
+    target = root / "planet.frag"
+    with ChangeWatcher([root], debounce_s=SLOW_DEBOUNCE_S) as w:
+        target.write_text("#version 330\n// closed\n")
+        assert w.wait(SLOW_DEBOUNCE_S / 2) == {target.resolve()}
+        assert w.wait(SLOW_DEBOUNCE_S + SETTLE_S) == set()  # and only once
+
+
+def test_rename_into_place_is_reported_at_once(root: Path) -> None:
+    target = root / "planet.frag"
+    temp = root / "planet.frag.tmp"
+    with ChangeWatcher([root], debounce_s=SLOW_DEBOUNCE_S) as w:
+        temp.write_text("#version 330\n// renamed\n")
+        os.replace(temp, target)
+        assert w.wait(SLOW_DEBOUNCE_S / 2) == {target.resolve()}
+        assert target.read_text() == "#version 330\n// renamed\n"
+        assert w.wait(SLOW_DEBOUNCE_S + SETTLE_S) == set()
+
+
+def test_write_without_close_waits_for_the_debounce(root: Path) -> None:
+    """An editor that keeps the file open: reported once quiet, not again when it closes."""
+    target = root / "planet.frag"
+    with ChangeWatcher([root], debounce_s=0.4) as w, target.open("w") as f:
+        f.write("#version 330\n// open\n")
+        f.flush()
+        assert w.wait(0.2) == set()  # no close yet: the debounce runs
+        assert w.wait(1.0) == {target.resolve()}
+        assert target.read_text() == "#version 330\n// open\n"
+        f.close()
+        assert collect(w, first_timeout=QUIET_S) == []  # closing changed nothing
+
+
+def test_quick_saves_after_a_close_are_coalesced(root: Path) -> None:
+    """The first save of a burst is reported at once, the rest once the burst is over."""
+    target = root / "planet.frag"
+    with ChangeWatcher([root], debounce_s=0.3) as w:
+
+        def save() -> None:
+            for index in range(5):
+                target.write_text(f"#version 330\n// {index}\n")
+                time.sleep(0.05)
+
+        thread = threading.Thread(target=save)
+        thread.start()
+        reports = [w.wait(1.0)]
+        thread.join()
+        while changed := w.wait(0.3 + QUIET_S):
+            reports.append(changed)
+    assert reports == [{target.resolve()}, {target.resolve()}]
+    assert target.read_text() == "#version 330\n// 4\n"
