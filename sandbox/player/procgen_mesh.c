@@ -56,11 +56,13 @@ int flat_mesh(Mesh *out, const double *corners, const double *uvs, const unsigne
         cross[2] = e1[0] * e2[1] - e1[1] * e2[0];
         double length = sqrt(cross[0] * cross[0] + cross[1] * cross[1] + cross[2] * cross[2]);
         if (length < 1e-30) length = 1e-30; /* a degenerate triangle keeps a zero normal */
+        float normal[3] = {(float)(cross[0] / length), (float)(cross[1] / length),
+                           (float)(cross[2] / length)};
         for (int k = 0; k < 3; k++) {
             int vertex = 3 * t + k;
             for (int d = 0; d < 3; d++) {
                 out->positions[3 * vertex + d] = (float)p[3 * k + d];
-                out->normals[3 * vertex + d] = (float)(cross[d] / length);
+                out->normals[3 * vertex + d] = normal[d];
             }
             out->uvs[2 * vertex] = (float)uvs[6 * t + 2 * k];
             out->uvs[2 * vertex + 1] = (float)uvs[6 * t + 2 * k + 1];
