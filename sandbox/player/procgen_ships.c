@@ -64,8 +64,8 @@ static Section quarter_section(int steps, double exponent) {
 }
 
 static void add(Builder *b, const Stations *s, Section section, int part) {
-    if (!b->failed && loft(s->y, s->rx, s->rz, s->count, &section, (unsigned char)part, &b->quarter))
-        b->failed = 1;
+    if (b->failed) return;
+    b->failed = loft(s->y, s->rx, s->rz, s->count, &section, (unsigned char)part, &b->quarter);
 }
 
 /* Stations (y, rx, rz) along the part, or along the slice start..end of it. */
@@ -236,7 +236,8 @@ static void joint(Builder *b, const Part *part, double height) {
     double t[MAX_RINGS], rib[MAX_RINGS], waist[MAX_RINGS], rx[MAX_RINGS], rz[MAX_RINGS];
     int count = sub_segments(b, part, t, rib);
     double radius = height * draw(b, 0.2, 0.45);
-    double control[4] = {1.0, 0.6, 0.6, 1.0}, weights[4] = {1.0, uniform(b, b->spec->bulge), 1.0, 1.0};
+    double bulge = uniform(b, b->spec->bulge);
+    double control[4] = {1.0, 0.6, 0.6, 1.0}, weights[4] = {1.0, bulge, 1.0, 1.0};
     bezier(control, 4, 1, weights, t, count, waist);
     double wide = radius * draw(b, 0.8, 1.5);
     for (int i = 0; i < count; i++) {
