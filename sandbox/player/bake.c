@@ -19,7 +19,7 @@ static GLuint programs[MAX_PASSES];
 static GLuint quads[MAX_PASSES];
 static BakeTarget measure;
 
-/* BakeTarget.read_floats()[..., 0] flattened: first row at the top (v = 1). */
+/* The measured field flattened as numpy flattens it: first row at the top (v = 1). */
 typedef struct {
     float value;
     int index;
@@ -55,7 +55,7 @@ static double interp(double x, const double *xp, const Sample *fp, int n) {
 
 /* bake.py _distribution + the quantile of _levels: the value above which `share` of the
  * sphere's area lies, rows weighted by cos(latitude). */
-static double level_of(const float *rgba, int width, int height, double share) {
+static double level_of(const float *field, int width, int height, double share) {
     int n = width * height;
     Sample *samples = malloc(sizeof *samples * (size_t)n);
     double *cumulative = malloc(sizeof *cumulative * (size_t)n);
@@ -66,9 +66,8 @@ static double level_of(const float *rgba, int width, int height, double share) {
     }
     for (int row = 0; row < height; ++row) {
         weights[row] = cos((0.5 - (row + 0.5) / height) * M_PI);
-        const float *gl_row = rgba + (size_t)(height - 1 - row) * width * 4; /* GL: bottom up */
-        for (int x = 0; x < width; ++x)
-            samples[row * width + x] = (Sample){gl_row[x * 4], row * width + x};
+        const float *gl_row = field + (size_t)(height - 1 - row) * width; /* GL: bottom up */
+        for (int x = 0; x < width; ++x) samples[row * width + x] = (Sample){gl_row[x], row * width + x};
     }
     qsort(samples, (size_t)n, sizeof *samples, by_value_then_index);
     double sum = 0.0;
@@ -83,6 +82,31 @@ static double level_of(const float *rgba, int width, int height, double share) {
     free(cumulative);
     free(weights);
     return level;
+}
+
+/* bake.py _unpack_field: what `level_field` (shaders/lib/level.glsl) wrote, in float32 as
+ * numpy computes it, field = (round(255 red) + green) / 255, rows as GL stores them. */
+static float *read_field(const BakeTarget *target) {
+    size_t n = (size_t)target->width * (size_t)target->height;
+    float *rgba = malloc(sizeof *rgba * 4 * n), *field = malloc(sizeof *field * n);
+    unsigned char *bytes = malloc(4 * n);
+    if (!rgba || !field || !bytes) {
+        fputs("intro: out of memory measuring a bake level\n", stderr);
+        exit(1);
+    }
+    glBindTexture(GL_TEXTURE_2D, target->texture);
+    glPixelStorei(GL_PACK_ALIGNMENT, 1);
+    if (target->format == FORMAT_RGBA8) { /* BakeTarget.read_floats: bytes / 255 */
+        glGetTexImage(GL_TEXTURE_2D, 0, GL_RGBA, GL_UNSIGNED_BYTE, bytes);
+        for (size_t i = 0; i < 4 * n; ++i) rgba[i] = (float)bytes[i] / 255.0f;
+    } else {
+        glGetTexImage(GL_TEXTURE_2D, 0, GL_RGBA, GL_FLOAT, rgba);
+    }
+    for (size_t i = 0; i < n; ++i)
+        field[i] = (rintf(rgba[4 * i] * 255.0f) + rgba[4 * i + 1]) / 255.0f; /* half to even */
+    free(rgba);
+    free(bytes);
+    return field;
 }
 
 /* The uniforms _bake sets before drawing: size, parameters, samplers. */
@@ -116,17 +140,16 @@ static int bake_pass(int index) {
     pass_uniforms(pass, program, width, height);
     if (pass->level_count) {
         const RenderConstants *k = &render_constants;
-        if (target_ensure(&measure, k->measure_width, k->measure_height, FORMAT_RGBA32F)) {
+        /* in the pass's own format: llvmpipe compiles a program again per target format */
+        if (target_ensure(&measure, k->measure_width, k->measure_height, pass->format)) {
             fputs("intro: the @level measuring target is not complete\n", stderr);
             return 1;
         }
         pass_uniforms(pass, program, k->measure_width, k->measure_height);
         uniform_1i(program, k->measure_uniform, 1);
         target_render(&measure, quads[index], inputs, pass->input_count);
-        float *field = malloc(sizeof *field * 4 * (size_t)(k->measure_width * k->measure_height));
+        float *field = read_field(&measure);
         if (!field) return 1;
-        glBindTexture(GL_TEXTURE_2D, measure.texture);
-        glGetTexImage(GL_TEXTURE_2D, 0, GL_RGBA, GL_FLOAT, field);
         for (int i = 0; i < pass->level_count; ++i) {
             double share = param(pass->level_params[i]);
             double level = level_of(field, k->measure_width, k->measure_height, share);

@@ -56,14 +56,18 @@ class _Writer:
         if not rows:
             return "{0, 0}"
         self.size += sum(len(u) + len(p) + 6 for u, p in pairs)
-        self.lines.append(f"static const ParamUniform {name}[] = {{\n  " + ",\n  ".join(rows) + "\n};")
+        self.lines.append(
+            f"static const ParamUniform {name}[] = {{\n  " + ",\n  ".join(rows) + "\n};"
+        )
         return f"{{{name}, {len(rows)}}}"
 
     def strings(self, name: str, items: list[str]) -> str:
         if not items:
             return "0"
         self.size += sum(len(i) + 1 for i in items)
-        self.lines.append(f"static const char *const {name}[] = {{{', '.join(map(c_string, items))}}};")
+        self.lines.append(
+            f"static const char *const {name}[] = {{{', '.join(map(c_string, items))}}};"
+        )
         return name
 
     def ints(self, name: str, items: list[int]) -> str:
@@ -108,7 +112,9 @@ def part(inputs) -> DataPart:
     materials = []
     for name in planets.MATERIALS:
         pairs = [(s.uniform, s.id) for s in planets.PLANET_PARAMS if s.group == name and s.uniform]
-        materials.append(f"  {{{c_string(name)}, {out.uniforms(f'material_{name}', pairs, registry)}}}")
+        materials.append(
+            f"  {{{c_string(name)}, {out.uniforms(f'material_{name}', pairs, registry)}}}"
+        )
     ship_pairs = [
         (s.uniform, s.id)
         for s in SHIP_PARAMS + SHIP_MATERIAL_PARAMS
