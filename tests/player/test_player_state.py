@@ -10,6 +10,7 @@ to Python alone cannot go untested in C.
 from __future__ import annotations
 
 import random
+import re
 import shutil
 from pathlib import Path
 
@@ -18,7 +19,10 @@ import pytest
 
 from sandbox.audio.midi import load_midi
 from sandbox.engine import MUSIC_FILE
+from sandbox.errors import SandboxError
 from sandbox.project import bundled_project_dir
+from sandbox.release.compile import PLAYER_DIR
+from sandbox.release.data_timeline import MAX_OBJECTS, OPTION_ENUMS, enum, timeline_part
 from sandbox.release.devbuild import build_unpacked
 from sandbox.scenes import load_scenes
 from sandbox.timeline import (
@@ -554,6 +558,34 @@ def test_scene_set_uses_every_action_option_easing_and_formation(tmp_path):
         for name, option in spec.options.items():
             used = {e.options.get(name, option.default) for e in events if e.action == spec.name}
             assert used == set(option.choices), f"{spec.name} {name}: {used}"
+
+
+def test_every_registry_name_has_its_c_enum_constant():
+    """The data names actions, easings, formations and options by these constants: one that
+    the player's headers lack would stop the build, so name it here first."""
+    headers = " ".join(p.read_text() for p in PLAYER_DIR.glob("timeline_*.h"))
+    declared = set(re.findall(r"\b[A-Z][A-Z0-9_]+\b", headers))
+    names = [enum("ACTION", a) for a in ACTIONS] + [enum("EASING", e) for e in EASINGS]
+    names += [enum("FORMATION", k) for k in FORMATION_KINDS]
+    names += [enum("CHANNEL", spec.channel) for spec in ACTIONS.values()]
+    for spec in ACTIONS.values():
+        for option_name, option in spec.options.items():
+            names += [enum(OPTION_ENUMS[option_name], choice) for choice in option.choices]
+    assert [n for n in names if n not in declared] == []
+    state_h = (PLAYER_DIR / "timeline_state.h").read_text()
+    assert re.search(rf"#define MAX_OBJECTS {MAX_OBJECTS}\b", state_h)
+
+
+def test_timeline_data_refuses_what_the_player_cannot_hold():
+    from sandbox.export import ExportObject, ExportScene, build_export
+    from sandbox.params import Registry
+
+    with pytest.raises(SandboxError, match="no scenes"):
+        timeline_part(build_export(Registry(), [], []))
+    domes = tuple(ExportObject(f"d{i}", "skydome") for i in range(MAX_OBJECTS + 1))
+    crowded = build_export(Registry(), [], [], [ExportScene("crowd", 0.0, 1.0, domes)])
+    with pytest.raises(SandboxError, match="crowd has 65 objects"):
+        timeline_part(crowded)
 
 
 def project_timeline_with_bundled_music(scenes: Path) -> Timeline:
