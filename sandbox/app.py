@@ -7,11 +7,14 @@ renders into a target of that area's size (`sandbox.ui.view`) drawn there, the p
 (`sandbox.ui.panel_ui`). What any click or key does is in `sandbox.workbench`.
 
 Environment variables (for tests, benchmarks and scripted runs):
-- `SANDBOX_STATUS_FILE=PATH`: every ~0.25 s write a small JSON there atomically: time, playing,
+- `SANDBOX_STATUS_FILE=PATH`: every ~0.25 s write a small JSON there atomically: time (and the
+  `monotonic` time it was read at), playing,
   fps, frames drawn, the current problems as `path:line: message` strings, reloads, dirty, preset,
   and where the view is in the window (`view`: x, y, width, height in pixels).
 - `SANDBOX_TIME=SECONDS`: start at that time, paused in `live` (a deterministic first picture).
 - `SANDBOX_AUDIO=0`: skip synthesising and playing the music.
+- `SANDBOX_TEST_STALL=AT:SECONDS`: once the clock passes AT, hold the GIL for SECONDS in the frame
+  loop, as moderngl does through a slow shader compile (the sound tests check it plays on).
 - `SANDBOX_WINDOW=NAME`: moderngl-window's window class (default `pyglet`; `headless` uses EGL).
 - `SANDBOX_UI_SCALE=1.5`: the panels' scale, where the screen's own content scale is wrong.
 - `XDG_CONFIG_HOME`: the panel layout is kept in `$XDG_CONFIG_HOME/intro-sandbox/imgui.ini`.
@@ -114,6 +117,8 @@ class IntroWindow(mglw.WindowConfig):
         self.audio: AudioPlayer | None = None
         self._rendered: Rendered | None = None
         self._audio_enabled = os.environ.get("SANDBOX_AUDIO", "1") != "0"
+        stall = os.environ.get("SANDBOX_TEST_STALL")
+        self._stall = tuple(float(v) for v in stall.split(":")) if stall else None
         if self._audio_enabled:
             threading.Thread(target=self._synthesise, daemon=True).start()
         start = os.environ.get("SANDBOX_TIME")
@@ -138,6 +143,7 @@ class IntroWindow(mglw.WindowConfig):
         self.wb.tick()
         t = self.clock.time
         self._follow_audio(t)
+        self._stall_for_test(t)
         self.ctx.enable_only(moderngl.NOTHING)
         if self.ui is None or self.view is None:  # play: the intro fills the window
             self.wnd.use()
@@ -247,9 +253,23 @@ class IntroWindow(mglw.WindowConfig):
             self.audio = AudioPlayer(self._rendered.pcm, self._rendered.rate)
             self._rendered = None
         if self.audio is not None:
-            message = self.audio.update(t, self.clock.playing, self.clock.speed)
+            loop = self.clock.loop
+            region = None if loop is None else (loop.start, loop.end)
+            message = self.audio.update(t, self.clock.playing, self.clock.speed, region)
             if message:
                 self.wb.notice = message
+
+    def _stall_for_test(self, t: float) -> None:
+        """SANDBOX_TEST_STALL: no other thread of this process runs while the loop spins."""
+        if self._stall is None or t < self._stall[0]:
+            return
+        seconds, self._stall = self._stall[1], None
+        interval = sys.getswitchinterval()
+        sys.setswitchinterval(seconds + 1.0)  # a waiting thread may take the GIL only after this
+        end = time.perf_counter() + seconds
+        while time.perf_counter() < end:
+            pass
+        sys.setswitchinterval(interval)
 
     def _save_screenshot(self, path: Path) -> None:
         """The intro as rendered (the view's size in the live window), without the panels."""
@@ -280,6 +300,7 @@ class IntroWindow(mglw.WindowConfig):
         seconds = self._frame_seconds
         status = {
             "time": self.clock.time,
+            "monotonic": time.monotonic(),  # when `time` was read: the same clock in every process
             "playing": self.clock.playing,
             "fps": 1.0 / seconds if seconds > 0 else 0.0,
             "frames": self._frames,

@@ -1,6 +1,7 @@
 """The soundtrack: MIDI loading with a tempo map, a numpy synthesiser, clock-following playback.
 
-Pure numpy and mido: nothing here imports GL; pyglet is imported only when an output is opened.
+Pure numpy and mido: nothing here imports GL; the sound output runs in a process of its own
+(output_process.py, miniaudio).
 """
 
 from sandbox.audio.midi import GridLine, Song, TempoMap, TimeSignature, load_midi, parse_midi

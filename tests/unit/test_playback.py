@@ -1,14 +1,17 @@
-"""Clock-following playback, with a fake device that plays in whole buffers."""
+"""Clock-following playback, with a fake device that plays in whole buffers; the output
+process's stream logic (where a buffer is read from) and its failure reports, without a device."""
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
+import time
 
 import numpy as np
 import pytest
 
-from sandbox.audio import playback
+from sandbox.audio import output_process, playback
 from sandbox.audio.playback import AudioPlayer, SilentBackend
 
 RATE = 44100
@@ -39,6 +42,8 @@ class FakeDevice:
         self.base = 0.0
         self.since: float | None = None
         self.seeks: list[float] = []
+        self.loops: list[tuple[float, float] | None] = []
+        self.fails: str | None = None
         self.closed = False
 
     def _exact(self) -> float:
@@ -61,6 +66,13 @@ class FakeDevice:
 
     def position(self) -> float:
         return float(np.floor(self._exact() / self.buffer_s) * self.buffer_s)
+
+    def set_loop(self, region: tuple[float, float] | None) -> None:
+        self.loops.append(region)
+
+    def failure(self) -> str | None:
+        failure, self.fails = self.fails, None
+        return failure
 
     def close(self) -> None:
         self.closed = True
@@ -185,21 +197,191 @@ def test_silent_backend_tracks_time():
     assert b.position() == pytest.approx(1.25)
 
 
-def test_open_backend_without_a_sound_card_is_silent_and_does_not_crash():
-    # A subprocess, because opening pyglet's audio sets pyglet options for the whole process.
+def test_the_loop_region_is_passed_on_once_per_change():
+    player, device, now = make()
+    player.update(1.0, True, 1.0)
+    for region in [(0.0, 4.0), (0.0, 4.0), None, None, (2.0, 3.0)]:
+        now.now += FRAME
+        player.update(1.0, True, 1.0, region)
+    assert device.loops == [(0.0, 4.0), None, (2.0, 3.0)]
+
+
+def test_an_output_that_fails_later_falls_back_to_silence_once():
+    player, device, now = make()
+    player.update(2.0, True, 1.0)
+    device.fails = "audio: no sound device found, playing silently"
+    now.now += FRAME
+    assert player.update(2.0 + FRAME, True, 1.0) == device.fails or player.message
+    assert player.silent and device.closed
+    assert player.position == pytest.approx(2.0 + FRAME)  # restarted at the clock
+    messages = [player.update(clock, True, 1.0) for clock in run(player, now, 2.0 + FRAME, 1.0)]
+    assert all(m is None for m in messages)
+    assert player.position == pytest.approx(3.0 + FRAME, abs=0.02)
+
+
+def _no_device_env() -> dict[str, str]:
+    """No sound server to be found, whatever runs on this machine (no card on CI anyway)."""
+    return {
+        **os.environ,
+        "PULSE_SERVER": "unix:/nonexistent/pulse",
+        "XDG_RUNTIME_DIR": "/nonexistent",
+    }
+
+
+def test_no_sound_device_is_reported_once_and_plays_silently():
+    # A subprocess: the environment that hides any sound server is the process's own.
     code = (
-        "import numpy as np\n"
+        "import time, numpy as np\n"
         "from sandbox.audio.playback import AudioPlayer\n"
         "p = AudioPlayer(np.zeros((4410, 2), np.float32), 44100)\n"
-        "print(p.backend.name, '|', p.update(0.0, True, 1.0), '|', p.update(0.02, True, 1.0))\n"
+        "print(p.backend.name)\n"
+        "messages, end = [], time.monotonic() + 20\n"
+        "while not p.silent and time.monotonic() < end:\n"
+        "    messages.append(p.update(0.01, True, 1.0)); time.sleep(0.02)\n"
+        "messages += [p.update(0.05, True, 1.0) for _ in range(3)]\n"
+        "print(p.backend.name, [m for m in messages if m])\n"
         "p.close()\n"
     )
-    out = subprocess.run(
-        [sys.executable, "-c", code], capture_output=True, text=True, timeout=60, check=True
-    ).stdout.strip()
-    name, first, second = (part.strip() for part in out.split("|"))
-    if name == "silent":  # the usual case on CI and on these machines
-        assert first.startswith("audio:") and "silent" in first
-    else:
-        assert first == "None"
-    assert second == "None"
+    result = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, timeout=60,
+        env=_no_device_env(),
+    )  # fmt: skip
+    assert result.returncode == 0, result.stderr
+    first, last = result.stdout.strip().splitlines()
+    assert first == "miniaudio"  # the output process was started, and found no device
+    assert last.startswith("silent ['audio: no sound device found (miniaudio: ")
+    assert "libpulse0" in last and last.endswith("playing silently']")
+    assert "ALSA lib" not in result.stderr  # ALSA's screenful is summed up in that one line
+
+
+def test_without_the_miniaudio_package_the_message_says_what_to_install(monkeypatch):
+    monkeypatch.setattr(playback.importlib.util, "find_spec", lambda name: None)
+    backend, message = playback.open_backend(np.zeros((10, 2), np.float32), RATE)
+    assert isinstance(backend, SilentBackend)
+    assert (
+        message
+        == "audio: the miniaudio package is missing (`pip install miniaudio`), playing silently"
+    )
+
+
+@pytest.mark.parametrize(
+    ("script", "expected"),
+    [
+        ("print('error missing: No module named miniaudio')", "`pip install miniaudio`"),
+        ("import sys; sys.exit(3)", "the sound output stopped (status 3)"),
+    ],
+)
+def test_the_output_process_failures_become_one_line(monkeypatch, tmp_path, script, expected):
+    fake = tmp_path / "output_process.py"
+    fake.write_text(script + "\n")
+    monkeypatch.setattr(playback, "OUTPUT_PROCESS", fake)
+    backend = playback.ProcessBackend(np.zeros((100, 2), np.float32), RATE)
+    backend.play()
+    deadline = time.monotonic() + 20
+    failure = None
+    while failure is None and time.monotonic() < deadline:
+        failure = backend.failure()
+        time.sleep(0.01)
+    assert failure is not None and expected in failure and failure.endswith("playing silently")
+    assert backend.failure() is None  # once
+    backend.close()
+    assert not list(tmp_path.glob("sandbox-pcm-*"))
+
+
+# -- the output process's stream: what each device buffer is read from --------------------------
+
+
+class Requests:
+    """A device asking for `frames` every frames/RATE seconds, some requests late."""
+
+    def __init__(self, stream: output_process.Stream, frames: int = 441, start: float = 50.0):
+        self.stream, self.frames, self.now = stream, frames, start
+
+    def next(self, late: float = 0.0) -> np.ndarray:
+        out = self.stream.render(self.frames, self.now + late)
+        self.now += self.frames / RATE
+        return out
+
+
+def ramp_stream(seconds: float = 10.0) -> output_process.Stream:
+    """PCM whose left sample is its frame index (mod 2**15): a buffer says where it is from."""
+    frames = int(seconds * RATE)
+    left = (np.arange(frames) % 32768).astype("<i2")
+    pcm = np.stack([left, -left], axis=1)
+    return output_process.Stream(pcm, RATE, output_process.HeardClock(RATE))
+
+
+def frame_of(buffer: np.ndarray) -> int:
+    return int(buffer[0, 0])
+
+
+def test_stream_is_silent_until_told_to_play_and_after_pause():
+    stream = ramp_stream()
+    device = Requests(stream)
+    device.next()  # the pre-fill
+    assert not device.next().any()
+    stream.command(f"play 2.0 {device.now!r}")
+    assert frame_of(device.next()) == 2 * RATE % 32768
+    stream.command("pause")
+    assert not device.next().any()
+
+
+def test_stream_plays_continuously_through_late_requests():
+    stream = ramp_stream()
+    device = Requests(stream)
+    device.next()
+    stream.command(f"play 1.0 {device.now!r}")
+    buffers = [device.next(late=0.004 * (i % 3)) for i in range(200)]
+    starts = [frame_of(b) for b in buffers]
+    assert starts[0] == RATE % 32768
+    assert np.all(np.diff(starts) % 32768 == 441)  # every buffer follows the last: no jump
+
+
+def test_stream_seeks_at_the_next_buffer_and_ignores_a_resend_of_where_it_is():
+    stream = ramp_stream()
+    device = Requests(stream)
+    device.next()
+    stream.command(f"play 0.5 {device.now!r}")
+    device.next()
+    stream.command(f"play 4.0 {device.now!r}")  # a seek
+    assert frame_of(device.next()) == 4 * RATE % 32768
+    expected = 4 * RATE + 441
+    stream.command(
+        f"play {4.0 + 441 / RATE + 0.001!r} {device.now!r}"
+    )  # 1 ms off: the app's resync
+    assert frame_of(device.next()) == expected % 32768
+
+
+def test_stream_wraps_inside_a_buffer_at_the_loop_end():
+    stream = ramp_stream()
+    device = Requests(stream)
+    device.next()
+    stream.command("loop 1.0 1.05")  # 2205 frames, not a whole number of buffers
+    stream.command(f"play 1.0 {device.now!r}")
+    left = np.concatenate([device.next()[:, 0] for _ in range(12)]).astype(np.int64)
+    expected = RATE + np.arange(len(left)) % 2205
+    assert np.array_equal(left, expected % 32768)
+    stream.command("loop -")
+    assert frame_of(device.next()) == (RATE + len(left) % 2205) % 32768
+
+
+def test_stream_is_silent_outside_the_pcm():
+    stream = ramp_stream(seconds=1.0)
+    device = Requests(stream)
+    device.next()
+    stream.command(f"play {1.0 - 200 / RATE!r} {device.now!r}")
+    buffer = device.next()
+    assert buffer[:200, 0].tolist() == [(RATE - 200 + i) % 32768 for i in range(200)]
+    assert not buffer[200:].any()
+
+
+def test_heard_clock_follows_a_device_that_was_held_up():
+    clock = output_process.HeardClock(RATE)
+    now, frames = 10.0, 441
+    assert clock.request(now, frames) is None  # the pre-fill says nothing about time
+    heard = []
+    for i in range(300):
+        now += frames / RATE + (0.2 if i == 100 else 0.0)  # an underrun: 200 ms later from then on
+        heard.append(clock.request(now + 0.003 * (i % 2), frames) - now)
+    assert max(abs(h) for h in heard[:100]) < 1e-9  # the earliest request of each window
+    assert heard[-1] == pytest.approx(0.0, abs=1e-9)  # caught up within the window
