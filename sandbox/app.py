@@ -10,7 +10,7 @@ Environment variables (for tests, benchmarks and scripted runs):
 - `SANDBOX_STATUS_FILE=PATH`: every ~0.25 s write a small JSON there atomically: time (and the
   `monotonic` time it was read at), playing,
   fps, frames drawn, the current problems as `path:line: message` strings, reloads, dirty, preset,
-  and where the view is in the window (`view`: x, y, width, height in pixels).
+  where the view is in the window (`view`: x, y, width, height in pixels), `free_camera`.
 - `SANDBOX_TIME=SECONDS`: start at that time, paused in `live` (a deterministic first picture).
 - `SANDBOX_AUDIO=0`: skip synthesising and playing the music.
 - `SANDBOX_TEST_STALL=AT:SECONDS`: once the clock passes AT, hold the GIL for SECONDS in the frame
@@ -310,6 +310,7 @@ class IntroWindow(mglw.WindowConfig):
             "preset": str(self.engine.preset_path),
             "panel": self._panel_shown(),
             "view": self._view_pixels(),
+            "free_camera": self.wb.camera.active,
             "notice": self.wb.notice,
             "closing": now == float("inf"),
         }
