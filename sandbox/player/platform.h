@@ -15,6 +15,8 @@ int platform_open_window(int *width, int *height);
 /* Present the frame; returns 0 when the person asked to quit (Esc, window closed). */
 int platform_swap(void);
 void platform_close_window(void);
+/* The window's drawable size now (a window manager may have resized it). */
+void platform_drawable_size(int *width, int *height);
 
 /* Seconds on a monotonic clock. */
 double platform_seconds(void);
@@ -23,8 +25,9 @@ double platform_seconds(void);
  * the buffer must stay alive until platform_audio_stop. 0 on success; on failure the intro
  * plays silently (a message says why). */
 int platform_audio_start(const float *samples, int frames, int channels, int rate);
-/* Seconds of audio the device has played so far (the intro's clock while music plays), or
- * a negative number when no audio is playing. */
+/* Seconds of audio the device has played so far: frames written minus the device's delay
+ * (the intro's clock while music plays; past the last sample it goes on by the monotonic
+ * clock), or a negative number when no audio is playing. */
 double platform_audio_position(void);
 void platform_audio_stop(void);
 #endif
