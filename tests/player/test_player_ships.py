@@ -27,7 +27,25 @@ from tests.player.conftest import SANITIZER_ENV, run_player
 # The OBJ's 6 decimals round by 5e-7; parity by construction leaves at most a last float32 bit.
 TOLERANCE = 1e-5
 SEEDS = range(1, 51)
-TUNED = "ships.sides=8"  # rounder sections: every ship gets more triangles
+# Rounder sections, and enough parts and weight that necks, wings and engines show up: the
+# release's own values (one or two parts) never make a neck.
+TUNED = {
+    "ships.sides": 8,
+    "ships.parts_max": 6,
+    "ships.weight_joint": 2.0,
+    "ships.weight_wing": 2.0,
+    "ships.weight_engine": 2.0,
+}
+# Parts, sub-segments and rings at their upper bounds: the C generator's fixed buffers, under
+# ASan (one side per quarter keeps the mesh small; sections are allocated to size).
+LIMITS = {
+    "ships.parts_min": 12,
+    "ships.parts_max": 12,
+    "ships.segments_min": 8,
+    "ships.segments_max": 8,
+    "ships.rings": 8,
+    "ships.sides": 1,
+}
 
 
 @pytest.fixture(scope="module")
@@ -76,21 +94,37 @@ def test_player_obj_text_is_pythons(checked_player: Path, ship_values: dict, tmp
     assert all(len(a) == len(b) for a, b in zip(c_lines, py_lines, strict=True))
 
 
-def test_tuned_ship_parameter_changes_both_alike(
+def _tuned(values: dict, tuned: dict, tmp_path_factory: pytest.TempPathFactory):
+    """A checked player built with `--set` for each of `tuned`, and the same values for Python."""
+    sets = [f"{param_id}={value}" for param_id, value in tuned.items()]
+    player = build_unpacked(tmp_path_factory.mktemp("tuned") / "intro", sets=sets, checked=True)
+    python = {**values, **{param_id.split(".", 1)[1]: v for param_id, v in tuned.items()}}
+    return player, python
+
+
+def test_tuned_ship_parameters_change_both_alike(
     ship_values: dict, tmp_path_factory: pytest.TempPathFactory
 ):
-    """A `--set ships.sides=8` build makes the ships Python makes with sides = 8."""
-    tuned_player = build_unpacked(
-        tmp_path_factory.mktemp("tuned") / "intro", sets=[TUNED], checked=True
-    )
-    name, value = TUNED.split("=")
-    tuned = {**ship_values, name.split(".", 1)[1]: int(value)}
-    assert tuned["sides"] != ship_values["sides"]
+    """A `--set ships.sides=8 ...` build makes the ships Python makes with those values."""
+    player, tuned = _tuned(ship_values, TUNED, tmp_path_factory)
     work = tmp_path_factory.mktemp("tuned_obj")
-    for seed in (1, 2, 3, 17):
-        got = _assert_same_ship(tuned_player, seed, tuned, work)
+    groups = set()
+    for seed in range(1, 9):
+        got = _assert_same_ship(player, seed, tuned, work)
         default = generate_ship(ship_spec_from_params(ship_values, seed=seed))
-        assert got.triangle_count > default.triangle_count
+        assert got.triangle_count != default.triangle_count, f"seed {seed}: no change"
+        groups |= {line for line in _faces_and_groups((work / f"c_{seed}.obj").read_text())
+                   if line.startswith("g ")}  # fmt: skip
+    labels = {line.rsplit("_", 1)[1] for line in groups}
+    assert labels == {"hull", "engine", "joint", "wing", "dome"}
+
+
+def test_ship_parameters_at_their_bounds(
+    ship_values: dict, tmp_path_factory: pytest.TempPathFactory
+):
+    """12 parts of 8 sub-segments of 8 rings each: the same ship in C and Python."""
+    player, limits = _tuned(ship_values, LIMITS, tmp_path_factory)
+    _assert_same_ship(player, 1, limits, tmp_path_factory.mktemp("limits_obj"))
 
 
 SPHERE_DRIVER = r"""
