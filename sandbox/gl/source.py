@@ -41,6 +41,9 @@ _INCLUDE_ARG_RE = re.compile(r'^\s*"([^"]+)"\s*$')
 _VERSION_RE = re.compile(r"^\s*#\s*version\b")
 _IDENT_RE = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 _COMMENT_TOKEN_RE = re.compile(r"//|/\*|\*/")
+_BRACKETS = {"{": "}", "(": ")"}
+_CONDITIONAL_RE = re.compile(r"^\s*#\s*(if|ifdef|ifndef|elif|else)\b")
+_CLOSERS = {"}": "{", ")": "("}
 
 
 @dataclass(frozen=True)
@@ -223,8 +226,10 @@ class _Expander:
         self.stack.append(path)
         self.out.append(f"#line {encode_line(file_id, first)} {file_id}")
         in_block = False
+        brackets = _Brackets()
         for number, text in enumerate(lines, start=first):
             code, in_block_after = strip_comments(text, in_block)
+            brackets.feed(code, number, starts_in_comment=in_block)
             # A line that starts inside a block comment is not at the start of a logical line.
             directive = None if in_block else _INCLUDE_RE.match(code)
             if directive is None:
@@ -249,7 +254,41 @@ class _Expander:
             raise ShaderSourceError(
                 "unterminated /* comment at the end of the file", path, len(lines)
             )
+        if brackets.open and not brackets.conditional and len(self.stack) > 1:
+            # An included file cut short: the compiler would only stumble in the including file.
+            unclosed = " and ".join(f"'{b}' (line {n})" for b, n in brackets.open[-3:])
+            last = max(n for n, text in enumerate(lines, start=first) if text.strip())
+            raise ShaderSourceError(
+                f"the file ends with {unclosed} never closed: is it cut short?", path, last
+            )
         self.stack.pop()
+
+
+class _Brackets:
+    """The `{` and `(` still open, with their lines, over the code of one file.
+
+    Preprocessor lines (and their continuations) are left out: a macro may hold half a pair.
+    A closer that does not match is left to the compiler, which reports it where it is. A file
+    with `#if`/`#else` may open a `{` in each branch, so there the count proves nothing.
+    """
+
+    def __init__(self) -> None:
+        self.open: list[tuple[str, int]] = []
+        self.conditional = False
+        self._directive = False
+
+    def feed(self, code: str, number: int, starts_in_comment: bool) -> None:
+        """Account for one line's code (comments already removed)."""
+        continued, self._directive = self._directive, False
+        if continued or (not starts_in_comment and code.lstrip().startswith("#")):
+            self._directive = code.rstrip().endswith("\\")
+            self.conditional = self.conditional or bool(_CONDITIONAL_RE.match(code))
+            return
+        for char in code:
+            if char in _BRACKETS:
+                self.open.append((char, number))
+            elif char in _CLOSERS and self.open and self.open[-1][0] == _CLOSERS[char]:
+                self.open.pop()
 
 
 def _split_version(path: Path, lines: list[str]) -> tuple[str, int]:

@@ -311,3 +311,51 @@ def test_crlf_and_bom(project: Path) -> None:
     assert src.text.startswith("#version 330\n") and "\r" not in src.text
     assert where(src, "LIB_MARK") == ((project / "shaders/lib.glsl").resolve(), 2)
     assert where(src, "ROOT_MARK") == (root.resolve(), 3)
+
+
+def test_a_library_file_cut_short_is_reported_in_that_file(project: Path) -> None:
+    lib = write(
+        project / "shaders/lib/noise.glsl",
+        "// noise\n"
+        "float hash(vec2 p) {\n"
+        "    return fract(sin(dot(p, vec2(12.9, 78.2))) * 43758.5);\n"
+        "}\n"
+        "float noise(vec2 p) {\n"
+        "    vec2 i = floor(p);\n"
+        "    return mix(hash(i), hash(i + vec2(1.0, 0.0)),\n",
+    )
+    root = write(
+        project / "shaders/planet.vert",
+        '#version 330\n#include "lib/noise.glsl"\n'
+        "void main() { gl_Position = vec4(noise(vec2(0.0))); }\n",
+    )
+    with pytest.raises(ShaderSourceError) as info:
+        expand(root, project)
+    error = info.value
+    assert (error.path, error.line) == (str(lib.resolve()), 7)  # the cut file's last line
+    assert error.message == (
+        "the file ends with '{' (line 5) and '(' (line 7) never closed: is it cut short?"
+    )
+    lib.write_text("float f() {\n    return 1.0;\n")
+    with pytest.raises(ShaderSourceError, match=r"ends with '\{' \(line 1\) never closed") as info:
+        expand(root, project)
+    assert (info.value.path, info.value.line) == (str(lib.resolve()), 2)
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        "float f() { return (1.0); }\n// a comment with ( and {\n/* { ( */\n",
+        "#define WRAP(x) ((x)\nfloat g() { return 1.0; }\n",  # a macro may hold half a pair
+        "#ifdef FAST\nfloat f() {\n#else\nfloat f() {\n#endif\n    return 1.0;\n}\n",
+    ],
+)
+def test_balanced_or_conditional_library_files_pass(project: Path, text: str) -> None:
+    write(project / "shaders/lib.glsl", text)
+    root = write(project / "shaders/r.frag", '#version 330\n#include "lib.glsl"\nvoid main() {}\n')
+    assert "float" in expand(root, project).text
+
+
+def test_the_root_file_is_left_to_the_compiler(project: Path) -> None:
+    root = write(project / "shaders/r.frag", "#version 330\nvoid main() {\n")
+    assert "void main() {" in expand(root, project).text  # the compiler reports it, at r.frag
