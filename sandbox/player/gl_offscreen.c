@@ -31,6 +31,46 @@ static GLuint framebuffer(GLuint colour, GLuint depth) {
     return fb;
 }
 
+int offscreen_create(Offscreen *target, int width, int height) {
+    GLint max_samples = 0;
+    glGetIntegerv(GL_MAX_SAMPLES, &max_samples);
+    int samples = render_constants.samples < max_samples ? render_constants.samples : max_samples;
+    target->width = width;
+    target->height = height;
+    target->colour = renderbuffer(GL_RGBA8, samples, width, height);
+    target->depth = renderbuffer(GL_DEPTH_COMPONENT24, samples, width, height);
+    target->msaa = framebuffer(target->colour, target->depth);
+    GLenum msaa_status = glCheckFramebufferStatus(GL_FRAMEBUFFER);
+    target->plain = renderbuffer(GL_RGBA8, 0, width, height);
+    target->resolved = framebuffer(target->plain, 0);
+    if (msaa_status != GL_FRAMEBUFFER_COMPLETE ||
+        glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
+        fprintf(stderr, "intro: the %dx%d offscreen target is not complete\n", width, height);
+        return 1;
+    }
+    return 0;
+}
+
+void offscreen_use(const Offscreen *target) { glBindFramebuffer(GL_FRAMEBUFFER, target->msaa); }
+
+void offscreen_read(const Offscreen *target, unsigned char *rgb) {
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, target->msaa);
+    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, target->resolved);
+    glBlitFramebuffer(0, 0, target->width, target->height, 0, 0, target->width, target->height,
+                      GL_COLOR_BUFFER_BIT, GL_NEAREST);
+    glBindFramebuffer(GL_FRAMEBUFFER, target->resolved);
+    glPixelStorei(GL_PACK_ALIGNMENT, 1);
+    glReadPixels(0, 0, target->width, target->height, GL_RGB, GL_UNSIGNED_BYTE, rgb);
+}
+
+void offscreen_free(Offscreen *target) {
+    GLuint framebuffers[] = {target->msaa, target->resolved};
+    GLuint renderbuffers[] = {target->colour, target->depth, target->plain};
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    glDeleteFramebuffers(2, framebuffers);
+    glDeleteRenderbuffers(3, renderbuffers);
+}
+
 static int write_ppm(const char *path, const unsigned char *rgb, int width, int height) {
     FILE *out = fopen(path, "wb");
     if (!out) {
@@ -51,32 +91,20 @@ int offscreen_still(double t, int width, int height, const char *path) {
     static WorldState world;
     calendar_init();
     calendar_evaluate(t, &world);
-    GLint max_samples = 0;
-    glGetIntegerv(GL_MAX_SAMPLES, &max_samples);
-    int samples = render_constants.samples < max_samples ? render_constants.samples : max_samples;
-    GLuint colour = renderbuffer(GL_RGBA8, samples, width, height);
-    GLuint depth = renderbuffer(GL_DEPTH_COMPONENT24, samples, width, height);
-    GLuint msaa = framebuffer(colour, depth);
-    GLuint plain = renderbuffer(GL_RGBA8, 0, width, height);
-    GLuint resolved = framebuffer(plain, 0);
-    if (scene_renderer_init()) return 1;
-    glBindFramebuffer(GL_FRAMEBUFFER, msaa);
-    scene_renderer_draw(&world, width, height);
-    glBindFramebuffer(GL_READ_FRAMEBUFFER, msaa);
-    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, resolved);
-    glBlitFramebuffer(0, 0, width, height, 0, 0, width, height, GL_COLOR_BUFFER_BIT, GL_NEAREST);
-    glBindFramebuffer(GL_FRAMEBUFFER, resolved);
+    Offscreen target;
     unsigned char *rgb = malloc((size_t)width * height * 3);
-    if (!rgb) return 1;
-    glPixelStorei(GL_PACK_ALIGNMENT, 1);
-    glReadPixels(0, 0, width, height, GL_RGB, GL_UNSIGNED_BYTE, rgb);
+    if (!rgb || offscreen_create(&target, width, height) || scene_renderer_init()) {
+        free(rgb);
+        return 1;
+    }
+    offscreen_use(&target);
+    scene_renderer_draw(&world, width, height);
+    offscreen_read(&target, rgb);
     GLenum error = glGetError();
     int rc = error ? (fprintf(stderr, "intro: GL error 0x%x\n", error), 1)
                    : write_ppm(path, rgb, width, height);
     free(rgb);
     scene_renderer_free();
-    GLuint fbs[] = {msaa, resolved}, rbs[] = {colour, depth, plain};
-    glDeleteFramebuffers(2, fbs);
-    glDeleteRenderbuffers(3, rbs);
+    offscreen_free(&target);
     return rc;
 }
