@@ -4,25 +4,32 @@ A process killed mid-save leaves its temp file (`.<name>.XXXXXXXX.tmp`) behind; 
 it (it does not end in the target's suffix, and the watcher ignores `*.tmp`), and the next
 successful save of the same file removes those older than STALE_TEMP_S (a younger one may be
 another process's save in progress).
+
+The temp file is created with mode 0666 for the kernel to apply the umask, as `open()` would
+(`tempfile.mkstemp` makes it 0600, and the rename would carry that over); a file that already
+exists keeps its own mode.
 """
 
 from __future__ import annotations
 
 import contextlib
 import os
+import random
 import re
-import tempfile
+import stat
 import time
 from pathlib import Path
 
 STALE_TEMP_S = 60.0
+_TEMP_CHARS = "abcdefghijklmnopqrstuvwxyz0123456789_"  # the characters mkstemp names use
+_RANDOM = random.SystemRandom()
 
 
 def write_atomic(path: Path, data: bytes | str) -> None:
     """Write `data` to `path` via a temp file in the same folder, fsync, rename, fsync folder."""
     payload = data.encode("utf-8") if isinstance(data, str) else data
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, temp_name = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    fd, temp_name = _create_temp(path)
     try:
         with os.fdopen(fd, "wb") as handle:
             handle.write(payload)
@@ -40,6 +47,28 @@ def write_atomic(path: Path, data: bytes | str) -> None:
         finally:
             os.close(dir_fd)
     remove_stale_temps(path)
+
+
+def _create_temp(path: Path) -> tuple[int, str]:
+    """A new `.<name>.XXXXXXXX.tmp` beside `path`, open for writing, with the mode `path` has
+    (or the umask gives a new file)."""
+    for _ in range(100):
+        suffix = "".join(_RANDOM.choices(_TEMP_CHARS, k=8))
+        name = str(path.parent / f".{path.name}.{suffix}.tmp")
+        try:
+            fd = os.open(name, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
+        except FileExistsError:
+            continue
+        try:
+            os.fchmod(fd, stat.S_IMODE(path.stat().st_mode))
+        except FileNotFoundError:
+            pass
+        except OSError:
+            os.close(fd)
+            os.unlink(name)
+            raise
+        return fd, name
+    raise FileExistsError(f"no free temporary name beside {path}")
 
 
 def remove_stale_temps(path: Path, max_age_s: float = STALE_TEMP_S) -> list[Path]:
