@@ -102,6 +102,7 @@ class IntroWindow(mglw.WindowConfig):
         self.ui: PanelUI | None = None
         self.view: ViewTarget | None = None
         self._orbiting = False  # a left drag that began on the view
+        self._direct = False  # the intro drew straight into the window this frame
         self._mouse = (0.0, 0.0)
         if self.panel:
             self.ui = PanelUI(self.wnd, layout_file())
@@ -150,17 +151,22 @@ class IntroWindow(mglw.WindowConfig):
             stats = self.engine.render(t, self.wnd.buffer_size, self.wb.camera_override())
         else:  # live: the panels say where the view goes; the intro renders at that size
             rect = self.ui.begin(self.wb, self.engine, max(frame_time, 1e-4), self._panel_shown())
-            self.view.resize((int(rect.width), int(rect.height)))
-            self.view.use()
-            stats = self.engine.render(t, self.view.size, self.wb.camera_override())
+            size = (int(rect.width), int(rect.height))
+            # The view is the whole window (F1, a window of the intro's shape): draw straight in.
+            self._direct = (rect.x, rect.y) == (0, 0) and size == tuple(self.wnd.buffer_size)
+            if not self._direct:
+                self.view.resize(size)
+            (self.wnd if self._direct else self.view).use()
+            stats = self.engine.render(t, size, self.wb.camera_override())
         shot = self.wb.take_screenshot_request()
         if shot is not None:
             self._save_screenshot(shot)
         if self.ui is not None and self.view is not None:
             self.ui.stats.record(self._frame_seconds, stats.draw_calls, len(stats.bakes), now)
             self.wnd.use()
-            self.ctx.clear(*LETTERBOX_COLOUR)
-            self.ui.finish(self.view.texture)
+            if not self._direct:
+                self.ctx.clear(*LETTERBOX_COLOUR)
+            self.ui.finish(None if self._direct else self.view.texture)
         self._frames += 1
         self._write_status(now)
         if self.wb.quit_requested or (not self.panel and self.clock.at_end):
@@ -273,7 +279,7 @@ class IntroWindow(mglw.WindowConfig):
 
     def _save_screenshot(self, path: Path) -> None:
         """The intro as rendered (the view's size in the live window), without the panels."""
-        if self.view is not None:
+        if self.view is not None and not self._direct:
             image = self.view.image()
         else:
             width, height = self.wnd.buffer_size

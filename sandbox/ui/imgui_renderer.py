@@ -128,6 +128,7 @@ class ImGuiRenderer:
             moderngl.ONE_MINUS_SRC_ALPHA,
         )
         opaque = self.program["u_opaque"]
+        opaque.value = blending_off = False
         try:
             for commands in draw_data.cmd_lists:
                 self._upload(commands)
@@ -139,7 +140,10 @@ class ImGuiRenderer:
                         continue
                     texture, is_opaque = self._texture(command.get_tex_id())
                     texture.use(0)
-                    opaque.value = is_opaque
+                    if is_opaque != blending_off:  # an opaque image needs no blending (cheaper)
+                        blending_off = is_opaque
+                        opaque.value = is_opaque
+                        (ctx.disable if is_opaque else ctx.enable)(moderngl.BLEND)
                     ctx.scissor = (
                         int(left),
                         int(fb_height - bottom),

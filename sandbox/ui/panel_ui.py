@@ -88,16 +88,18 @@ class PanelUI:
         )
         return pixels
 
-    def finish(self, view: moderngl.Texture) -> None:
-        """Draw the intro's `view` texture and the panels into the bound framebuffer."""
-        rect = self.view
-        imgui.get_background_draw_list().add_image(
-            self.renderer.texture_ref(view, opaque=True),
-            imgui.ImVec2(rect.x, rect.y),
-            imgui.ImVec2(rect.x + rect.width, rect.y + rect.height),
-            imgui.ImVec2(0, 1),  # GL's rows start at the bottom
-            imgui.ImVec2(1, 0),
-        )
+    def finish(self, view: moderngl.Texture | None) -> None:
+        """Draw the intro's `view` texture (None: the intro is in the framebuffer already) and
+        the panels into the bound framebuffer."""
+        if view is not None:
+            rect = self.view
+            imgui.get_background_draw_list().add_image(
+                self.renderer.texture_ref(view, opaque=True),
+                imgui.ImVec2(rect.x, rect.y),
+                imgui.ImVec2(rect.x + rect.width, rect.y + rect.height),
+                imgui.ImVec2(0, 1),  # GL's rows start at the bottom
+                imgui.ImVec2(1, 0),
+            )
         imgui.render()
         self.renderer.render(imgui.get_draw_data())
 

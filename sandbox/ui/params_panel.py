@@ -73,7 +73,7 @@ class ParamsPanel:
         if imgui.button("Reroll seeds"):
             wb.reroll_all()
         imgui.set_item_tooltip("new random values for every unlocked seed")
-        imgui.set_next_item_width(160)
+        imgui.set_next_item_width(160 * imgui.get_style().font_scale_dpi)
         _, self.save_as_name = imgui.input_text("##saveas", self.save_as_name)
         imgui.same_line()
         if imgui.button("Save as") and self.save_as_name.strip():
@@ -83,7 +83,7 @@ class ParamsPanel:
             for p in wb.engine.project.presets.glob("*.toml")
             if not p.name.endswith(".recovery.toml")
         )
-        imgui.set_next_item_width(160)
+        imgui.set_next_item_width(160 * imgui.get_style().font_scale_dpi)
         if imgui.begin_combo("load", wb.preset_path.name):
             for path in presets:
                 if imgui.selectable(path.name, path == wb.preset_path)[0]:
@@ -165,7 +165,7 @@ def _speed(spec: ParamSpec) -> float:
 
 def _seed_widgets(wb: Workbench, spec: ParamSpec, value: Value) -> None:
     locked = wb.is_locked(spec.id)
-    imgui.set_next_item_width(120)
+    imgui.set_next_item_width(120 * imgui.get_style().font_scale_dpi)
     imgui.begin_disabled(locked)
     changed, new = imgui.input_int(spec.display_label, int(value))
     if changed:

@@ -49,7 +49,7 @@ class TransportPanel:
             f"{t:7.2f} s / {clock.duration:.2f} s   frame {round(t * FRAME_RATE)}"
             f" / {round(clock.duration * FRAME_RATE)}"
         )
-        imgui.set_next_item_width(180)
+        imgui.set_next_item_width(180 * imgui.get_style().font_scale_dpi)
         changed, speed = imgui.slider_float(
             "speed", clock.speed, *SPEED_RANGE, "%.2fx", imgui.SliderFlags_.logarithmic
         )
@@ -84,7 +84,8 @@ class TransportPanel:
         origin = imgui.get_cursor_screen_pos()
         width = max(imgui.get_content_region_avail().x, 50.0)
         flags = imgui.ButtonFlags_.mouse_button_left | imgui.ButtonFlags_.mouse_button_right
-        imgui.invisible_button("scrub", imgui.ImVec2(width, BAR_HEIGHT), flags)
+        height = BAR_HEIGHT * imgui.get_style().font_scale_dpi
+        imgui.invisible_button("scrub", imgui.ImVec2(width, height), flags)
         mouse_t = (imgui.get_mouse_pos().x - origin.x) / width * duration if duration else 0.0
         mouse_t = min(max(mouse_t, 0.0), duration)
         if imgui.is_item_activated():
@@ -115,7 +116,8 @@ class TransportPanel:
         duration: float,
     ) -> None:
         draw = imgui.get_window_draw_list()
-        y1 = y0 + BAR_HEIGHT
+        scale = imgui.get_style().font_scale_dpi  # sizes below are at 96 dpi
+        y1 = y0 + BAR_HEIGHT * scale
 
         def x_at(t: float) -> float:
             return x0 + (t / duration * width if duration else 0.0)
@@ -124,14 +126,15 @@ class TransportPanel:
         for scene in wb.scenes():
             left, right = x_at(scene.start), x_at(scene.end)
             colour = _SCENE_A if scene.index % 2 == 0 else _SCENE_B
-            draw.add_rect_filled(imgui.ImVec2(left, y0), imgui.ImVec2(right, y0 + 16), colour)
+            strip = imgui.ImVec2(right, y0 + 16 * scale)
+            draw.add_rect_filled(imgui.ImVec2(left, y0), strip, colour)
             draw.add_line(imgui.ImVec2(left, y0), imgui.ImVec2(left, y1), _SCENE_LINE)
-            draw.add_text(imgui.ImVec2(left + 3, y0 + 1), _TEXT, scene.name)
+            draw.add_text(imgui.ImVec2(left + 3 * scale, y0 + scale), _TEXT, scene.name)
         ticks = self._ticks(song, duration)
         beat_px = width / max(len(ticks), 1)
         for t, is_bar in ticks:
             if is_bar or beat_px >= MIN_BEAT_SPACING_PX:
-                top = y1 - (14 if is_bar else 6)
+                top = y1 - (14 if is_bar else 6) * scale
                 colour = _BAR_TICK if is_bar else _BEAT_TICK
                 draw.add_line(imgui.ImVec2(x_at(t), top), imgui.ImVec2(x_at(t), y1), colour)
         loop = wb.clock.loop
@@ -140,7 +143,7 @@ class TransportPanel:
                 imgui.ImVec2(x_at(loop.start), y0), imgui.ImVec2(x_at(loop.end), y1), _LOOP
             )
         head = x_at(wb.clock.time)
-        draw.add_line(imgui.ImVec2(head, y0), imgui.ImVec2(head, y1), _PLAYHEAD, 2.0)
+        draw.add_line(imgui.ImVec2(head, y0), imgui.ImVec2(head, y1), _PLAYHEAD, 2.0 * scale)
 
     def _ticks(self, song: object | None, duration: float) -> list[tuple[float, bool]]:
         """(time, starts a bar) of every beat, recomputed only when the song or span changes."""
