@@ -1,9 +1,9 @@
-"""Offline render speed (720p and 1080p, headless), export and budget times.
+"""Offline render speed (720p and 1080p, headless) and export time.
 
 Renders `--frames` frames of the bundled intro through `EngineFrames` at each size and reports
 frames/s for drawing + readback alone, for the H.264 video writer, and for the PNG writer; then
-times `build_export` + the three export writers and `compute_budget` (the panel's save-time
-recompute), median of `--repeat` runs.
+times `build_export` + the three export writers, median of `--repeat` runs. (The budget is a
+real release build now: bench_release.py times it.)
 
     python bench/bench_export.py [--frames 30] [--repeat 20] [--sizes 1280x720,1920x1080] [--json]
 """
@@ -20,7 +20,6 @@ from benchlib import median_seconds, parse_size
 
 from sandbox.engine import Engine
 from sandbox.export import build_export, events_from_timeline, seeds_from_timeline
-from sandbox.export.budget import compute_budget
 from sandbox.export.json_export import write_export
 from sandbox.gl.context import headless_context, renderer_name
 from sandbox.offline import EngineFrames, render_video, write_png_sequence
@@ -86,9 +85,6 @@ def main() -> None:
             lambda: write_export(build_export(engine.registry, events, seeds), Path(temp)),
             args.repeat,
         )
-    results["budget_ms"] = _median_ms(
-        lambda: compute_budget(project, engine.registry, events, seeds), args.repeat
-    )
     results["events"], results["params"] = len(events), len(engine.registry)
     if args.json:
         print(json.dumps(results, indent=2))
@@ -98,7 +94,7 @@ def main() -> None:
         print(f"  {row['size']:>9}: draw+readback {row['draw_readback_fps']:7.1f} fps   "
               f"H.264 {row['video_fps']:6.1f} fps   PNG {row['png_fps']:6.1f} fps")  # fmt: skip
     print(f"export ({results['params']} params, {results['events']} events): "
-          f"{results['export_ms']} ms;  budget: {results['budget_ms']} ms")  # fmt: skip
+          f"{results['export_ms']} ms")  # fmt: skip
 
 
 if __name__ == "__main__":

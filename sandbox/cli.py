@@ -112,7 +112,13 @@ def build_parser() -> argparse.ArgumentParser:
 
     export = command("export", "write intro_params.h, intro_params.glsl and intro_params.json")
     export.add_argument("--out", default="export", help="output folder (export/)")
-    command("budget", "report the compressed release payload against 64 KiB")
+    command("budget", "build the release in a temporary folder; its packed size, part by part")
+    release = command(
+        "release", "build the final intro: DIR/intro (packed, at most 64 KiB) and DIR/intro.elf"
+    )
+    release.add_argument("--out", required=True, metavar="DIR", help="output folder")
+    # Tests build against a tiny limit to see the over-limit path.
+    release.add_argument("--limit", type=int, help=argparse.SUPPRESS)
 
     render = command("render", "render the intro offline to a video with its music")
     render.add_argument("--out", default="intro.mp4", help="output video (intro.mp4)")

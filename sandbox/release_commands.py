@@ -1,8 +1,9 @@
-"""The commands that turn the tuned project into the release: export, budget, render."""
+"""The commands that turn the tuned project into the release: export, budget, release, render."""
 
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 
 from sandbox.commands import _engine, _fail_on_problems
@@ -32,13 +33,40 @@ def cmd_export(args: argparse.Namespace) -> int:
 
 
 def cmd_budget(args: argparse.Namespace) -> int:
-    from sandbox.export.budget import compute_budget, format_budget
+    from sandbox.export.budget import measure_release
 
-    engine = _engine(args)
-    events, seeds = _timeline_data(engine)
-    budget = compute_budget(engine.project, engine.registry, events, seeds)
-    print(format_budget(budget))
-    return 1 if budget.over_budget else 0
+    return _report(lambda: measure_release(args.project, args.preset, args.set, _progress))
+
+
+def cmd_release(args: argparse.Namespace) -> int:
+    from sandbox.release.build import build_release
+    from sandbox.release.sizes import LIMIT
+
+    limit = LIMIT if args.limit is None else args.limit
+    out = Path(args.out)
+    sets = args.set
+    return _report(lambda: build_release(out, args.project, args.preset, sets, limit, _progress))
+
+
+def _report(build) -> int:
+    """Run a release build and print its size table: 1 when over the limit, or when the project
+    is refused (with the same `path:line: message` lines as `sandbox check`)."""
+    from sandbox.commands import _print_problems
+    from sandbox.release.inputs import ProjectRefused
+    from sandbox.release.sizes import format_table
+
+    try:
+        table = build()
+    except ProjectRefused as refused:
+        _print_problems(refused.problems)
+        print(f"error: {refused}", file=sys.stderr)
+        return 1
+    print(format_table(table))
+    return 1 if table.over_limit else 0
+
+
+def _progress(line: str) -> None:
+    print(line, file=sys.stderr, flush=True)
 
 
 def cmd_render(args: argparse.Namespace) -> int:
@@ -68,4 +96,9 @@ def cmd_render(args: argparse.Namespace) -> int:
     return 0
 
 
-COMMANDS = {"export": cmd_export, "budget": cmd_budget, "render": cmd_render}
+COMMANDS = {
+    "export": cmd_export,
+    "budget": cmd_budget,
+    "release": cmd_release,
+    "render": cmd_render,
+}

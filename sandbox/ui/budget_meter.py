@@ -1,26 +1,33 @@
-"""Budget panel: the compressed release payload against 64 KiB, recomputed after each save.
+"""Budget panel: the packed size of a real release build against 64 KiB, rebuilt after each save.
 
-The measurement (minify + LZMA) never touches GL, so it runs on a worker thread and the panel
-shows the last finished result; a save during a measurement queues exactly one more.
+The build (`python -m sandbox.export.budget`) runs in a child process with the panel's current
+values written to a temporary preset: it loads the project on a GL context of its own and
+compiles with gcc, which would starve the frame loop on a thread (moderngl holds the GIL
+through GL calls). A thread only waits for the child; the panel shows the last finished table,
+and a save during a build queues exactly one more.
 """
 
 from __future__ import annotations
 
+import json
+import subprocess
+import sys
+import tempfile
 import threading
+from pathlib import Path
 from typing import Any
 
 from imgui_bundle import imgui
 
-from sandbox.errors import SandboxError
-from sandbox.export import events_from_timeline, seeds_from_timeline
-from sandbox.export.budget import Budget, compute_budget
+from sandbox.presets import save_preset
+from sandbox.release.sizes import SizeTable
 
 
 class BudgetMeter:
-    """Holds the latest Budget; `request(engine)` after a change, `draw()` each frame."""
+    """Holds the latest SizeTable; `request(engine)` after a change, `draw()` each frame."""
 
     def __init__(self) -> None:
-        self.budget: Budget | None = None
+        self.table: SizeTable | None = None
         self.error: str | None = None
         self._lock = threading.Lock()
         self._running = False
@@ -29,7 +36,7 @@ class BudgetMeter:
         self._idle.set()
 
     def request(self, engine: Any) -> None:
-        """Measure again soon (now, or right after the measurement in progress)."""
+        """Measure again soon (now, or right after the build in progress)."""
         with self._lock:
             if self._running:
                 self._again = True
@@ -38,20 +45,13 @@ class BudgetMeter:
             self._idle.clear()
         threading.Thread(target=self._measure, args=(engine,), daemon=True).start()
 
-    def wait(self, timeout: float = 10.0) -> bool:
-        """Block until no measurement is running (tests and benchmarks); False on timeout."""
+    def wait(self, timeout: float = 120.0) -> bool:
+        """Block until no build is running (tests and benchmarks); False on timeout."""
         return self._idle.wait(timeout)
 
     def _measure(self, engine: Any) -> None:
         while True:
-            try:
-                timeline = engine.timeline
-                events = events_from_timeline(timeline) if timeline else []
-                seeds = seeds_from_timeline(timeline) if timeline else []
-                budget = compute_budget(engine.project, engine.registry, events, seeds)
-                self.budget, self.error = budget, None
-            except SandboxError as exc:  # a broken shader: keep the last figure, say why
-                self.error = str(exc)
+            self._build(engine)
             with self._lock:
                 if not self._again:
                     self._running = False
@@ -59,29 +59,48 @@ class BudgetMeter:
                     return
                 self._again = False
 
+    def _build(self, engine: Any) -> None:
+        with tempfile.TemporaryDirectory(prefix="sandbox-budget-") as folder:
+            preset = Path(folder) / "values.toml"
+            save_preset(preset, engine.registry)  # the values as tuned now, saved or not
+            command = [sys.executable, "-m", "sandbox.export.budget", str(engine.project.root)]
+            result = subprocess.run(
+                [*command, "--preset", str(preset)], capture_output=True, text=True
+            )
+        try:
+            answer = json.loads(result.stdout.strip().splitlines()[-1])
+        except (IndexError, ValueError):
+            tail = result.stderr.strip().splitlines()[-1:] or ["no output"]
+            answer = {"error": f"the budget build failed: {tail[0]}"}
+        if "error" in answer:  # a broken shader: keep the last figure, say why
+            self.error = answer["error"]
+        else:
+            self.table, self.error = SizeTable.from_json(answer), None
+
     def draw(self) -> None:
         # The title carries the figure, so even the collapsed window is a meter ("###" keeps
         # the window's identity, and so its saved place, while the text changes).
-        budget = self.budget
-        figure = "" if budget is None else f" {budget.fraction:.0%} of 64 KiB"
-        warning = " OVER" if budget is not None and budget.over_budget else ""
+        table = self.table
+        figure = "" if table is None else f" {table.fraction:.0%} of 64 KiB"
+        warning = " OVER" if table is not None and table.over_limit else ""
         if imgui.begin(f"Budget{figure}{warning}###Budget")[0]:
             self._body()
         imgui.end()
 
     def _body(self) -> None:
-        budget = self.budget
-        if budget is None:
-            imgui.text_unformatted(self.error or "measuring…")
+        table = self.table
+        if table is None:
+            imgui.text_unformatted(self.error or "building the release…")
             return
-        label = f"{budget.used:,} of {budget.limit:,} bytes ({budget.fraction:.0%})"
-        colour = (0.85, 0.2, 0.2, 1.0) if budget.over_budget else (0.25, 0.65, 0.3, 1.0)
+        label = f"{table.total:,} of {table.limit:,} bytes ({table.fraction:.0%})"
+        colour = (0.85, 0.2, 0.2, 1.0) if table.over_limit else (0.25, 0.65, 0.3, 1.0)
         imgui.push_style_color(imgui.Col_.plot_histogram, imgui.ImVec4(*colour))
-        imgui.progress_bar(min(budget.fraction, 1.0), imgui.ImVec2(-1, 0), label)
+        imgui.progress_bar(min(table.fraction, 1.0), imgui.ImVec2(-1, 0), label)
         imgui.pop_style_color()
-        verdict = "OVER BUDGET by" if budget.over_budget else "headroom"
-        imgui.text(f"{verdict} {abs(budget.headroom):,} bytes; player code {budget.allowance:,}")
-        for part in budget.parts:
-            imgui.text(f"{part.name:<22} {part.compressed:>7,} B packed  ({part.raw:,} raw)")
+        verdict = "OVER THE LIMIT by" if table.over_limit else "headroom"
+        imgui.text(f"{verdict} {abs(table.headroom):,} bytes (packed release build)")
+        for row in table.rows:
+            imgui.text(f"{row.name:<12} {row.packed:>7,} B packed  ({row.raw:,} in ELF)")
+        imgui.text(f"{'dropper':<12} {table.dropper:>7,} B")
         if self.error:
             imgui.text_colored(imgui.ImVec4(1.0, 0.5, 0.3, 1.0), self.error)

@@ -1,5 +1,6 @@
-"""The release commands end to end on a copy of the bundled intro: audio, export, budget,
-render (video with its music, and a PNG sequence)."""
+"""The release commands end to end on a copy of the bundled intro: audio, export, budget (a
+real release build; `sandbox release` itself is tested in tests/player), render (video with
+its music, and a PNG sequence)."""
 
 import json
 from pathlib import Path
@@ -61,10 +62,12 @@ def test_export_writes_header_glsl_and_json(project, tmp_path):
     assert "#define EARTH_FRACTION 0.3" in (out / "intro_params.glsl").read_text()
 
 
-def test_budget_reports_against_64_kib(project, capsys):
-    assert main(["budget", str(project)]) == 0
+def test_budget_reports_a_real_build_against_64_kib(project, capsys):
+    assert main(["budget", str(project), *FAST]) == 0
     out = capsys.readouterr().out
-    assert "of 65,536" in out and "headroom" in out and "music (MIDI)" in out
+    assert "of 65,536" in out and "headroom" in out
+    for part in ("code + ELF", "params", "timeline", "audio", "render", "dropper"):
+        assert part in out
 
 
 def test_render_a_range_to_video_with_music(project, tmp_path):

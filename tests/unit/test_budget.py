@@ -1,104 +1,104 @@
-"""Budget: parts measured from the real payload, LZMA sizes, headroom and the over-budget flag."""
+"""Budget pieces without GL: the size table's arithmetic and text, the packer's dropper and
+LZMA stream, the per-part bytes read from an object file, gcc's errors explained. The real
+build is measured in tests/player/test_release.py."""
 
 import lzma
-import os
+import subprocess
 
-from sandbox.export import ExportEvent, build_export, pack_events, pack_params
-from sandbox.export.budget import (
+import pytest
+
+from sandbox.release.compile import explain_compiler_error
+from sandbox.release.data import DataPart, c_bytes
+from sandbox.release.pack import DROPPER, lzma_alone, pack, smallest_stream
+from sandbox.release.sizes import (
     LIMIT,
-    PLAYER_ALLOWANCE,
-    compressed_size,
-    compute_budget,
-    format_budget,
+    SizeRow,
+    SizeTable,
+    format_table,
+    object_data,
+    part_bytes,
 )
-from sandbox.export.minify import minify
-from sandbox.params import ParamSpec, Registry
-from sandbox.project import Project, bundled_project_dir
 
-LIB = "// noise\nfloat hash(float x) { return fract(sin(x) * 43758.5453); }\n" * 20
-FRAG = (
-    '#version 330\n#include "lib/noise.glsl"\nout vec4 c;\nvoid main() { c = vec4(hash(1.0)); }\n'
+
+def table(payload: int, limit: int = LIMIT) -> SizeTable:
+    rows = (SizeRow("code + ELF", 50_000, payload - 3_000), SizeRow("params", 4_000, 3_000))
+    return SizeTable(rows, 54_000, payload, len(DROPPER), "lzma1 preset 9e, lc=1 lp=0 pb=0", limit)
+
+
+def test_limit_is_64_kib_and_the_table_adds_up():
+    assert LIMIT == 65_536
+    sizes = table(30_000)
+    assert sizes.total == 30_000 + len(DROPPER) == sum(r.packed for r in sizes.rows) + len(DROPPER)
+    assert sizes.headroom == LIMIT - sizes.total and not sizes.over_limit
+    text = format_table(sizes)
+    assert "of 65,536" in text and f"headroom {sizes.headroom:,}" in text and "params" in text
+    over = table(70_000)
+    assert over.over_limit and over.fraction > 1.0
+    assert "OVER THE LIMIT by" in format_table(over)
+
+
+def test_table_survives_json():
+    sizes = table(30_000, limit=1234)
+    assert SizeTable.from_json(sizes.to_json()) == sizes
+
+
+def test_dropper_is_a_shebang_and_one_line_that_runs_the_payload():
+    lines = DROPPER.decode().splitlines()
+    assert lines[0] == "#!/bin/sh" and len(lines) == 2
+    assert 'sed 1,2d "$0"|xzcat' in lines[1] and '"$@"' in lines[1] and "exit $r" in lines[1]
+
+
+def test_packed_file_runs_and_passes_arguments_and_status(tmp_path):
+    program = tmp_path / "prog"
+    program.write_text('#!/bin/sh\necho "args: $*"\nexit 7\n')
+    packed = pack(program, tmp_path / "packed")
+    assert packed.total == (tmp_path / "packed").stat().st_size
+    result = subprocess.run([str(tmp_path / "packed"), "a", "b c"], capture_output=True, text=True)
+    assert result.returncode == 7 and result.stdout == "args: a b c\n"
+
+
+def test_smallest_stream_is_the_best_of_the_grid_and_round_trips():
+    data = bytes(range(256)) * 40 + b"float noise(vec3 p) { return p.x; }" * 50
+    stream, options = smallest_stream(data)
+    assert lzma.decompress(stream, format=lzma.FORMAT_ALONE) == data
+    assert len(stream) <= len(lzma_alone(data, 3, 0, 2))  # the liblzma default is in the grid
+    assert "lc=" in options and len(stream) < len(data) / 10
+
+
+def test_part_bytes_are_what_its_definitions_put_into_an_object(tmp_path):
+    blob = bytes(range(200))
+    part = DataPart("audio", c_bytes("intro_midi", blob), len(blob))
+    raw = part_bytes(part)
+    assert blob in raw and len(raw) < len(blob) + 16  # the bytes and their size word
+    assert part_bytes(DataPart("empty", "", 0)) == b""
+
+
+def test_object_data_skips_code(tmp_path):
+    source = tmp_path / "f.c"
+    source.write_text("int f(int x) { return x * 3; }\nconst char t[] = \"marker-text\";\n")
+    obj = tmp_path / "f.o"
+    subprocess.run(["gcc", "-Os", "-c", str(source), "-o", str(obj)], check=True)
+    assert object_data(obj).rstrip(b"\0") == b"marker-text"
+
+
+@pytest.mark.parametrize(
+    "stderr, package",
+    [
+        ("a.c:3:10: fatal error: alsa/asoundlib.h: No such file or directory", "libasound2-dev"),
+        ("a.c:1:10: fatal error: EGL/egl.h: No such file or directory", "libegl-dev"),
+        ("a.c:1:10: fatal error: X11/Xlib.h: No such file or directory", "libx11-dev"),
+        ("a.c:1:10: fatal error: GL/glcorearb.h: No such file or directory", "libgl-dev"),
+        ("a.c:1:10: fatal error: stdio.h: No such file or directory", "libc6-dev"),
+        ("/usr/bin/ld: cannot find -lasound: No such file or directory", "libasound2-dev"),
+        ("/usr/bin/ld: cannot find -lX11", "libx11-dev"),
+    ],
 )
-EVENTS = [
-    ExportEvent(float(i), float(i) + 2.0, "camera", "move", (1.0, 2.0, 3.0)) for i in range(40)
-]
+def test_missing_header_or_library_names_the_debian_package(stderr, package):
+    message = explain_compiler_error(stderr)
+    assert f"install the Debian package {package}" in message.splitlines()[0]
+    assert stderr in message
 
 
-def project(tmp_path) -> Project:
-    for folder in ("lib", "objects", "textures"):
-        (tmp_path / "shaders" / folder).mkdir(parents=True)
-    (tmp_path / "shaders" / "lib" / "noise.glsl").write_text(LIB)
-    (tmp_path / "shaders" / "objects" / "planet.frag").write_text(FRAG)
-    (tmp_path / "shaders" / "textures" / "earth.glsl").write_text(FRAG.replace("c =", "c = 0.5 *"))
-    (tmp_path / "music").mkdir()
-    (tmp_path / "music" / "theme.mid").write_bytes(b"MThd" + os.urandom(300))
-    return Project(tmp_path)
-
-
-def registry() -> Registry:
-    reg = Registry()
-    reg.declare_all(
-        [
-            ParamSpec("earth.fraction", "float", 0.45),
-            ParamSpec("earth.sea", "color", (0.1, 0.2, 0.3)),
-        ]
-    )
-    return reg
-
-
-def test_parts_are_the_real_payload(tmp_path):
-    proj = project(tmp_path)
-    budget = compute_budget(proj, registry(), EVENTS, [1, 2, 3])
-    parts = {p.name: p for p in budget.parts}
-    assert parts["shaders/lib"].raw == len(minify(LIB).encode())
-    assert parts["shaders/lib"].files == ("shaders/lib/noise.glsl",)
-    assert parts["shaders/objects"].raw == len(minify(FRAG).encode())
-    data = build_export(registry(), EVENTS, [1, 2, 3])
-    assert parts["calendar + seeds"].raw == len(pack_events(data))
-    assert parts["parameters"].raw == len(pack_params(data)) == 16
-    assert parts["music (MIDI)"].raw == 304
-    assert parts["shaders/other"].raw == 0 and parts["shaders/other"].compressed == 0
-    # Repetitive text and records pack well; random MIDI bytes do not.
-    assert parts["shaders/lib"].compressed < parts["shaders/lib"].raw / 5
-    assert parts["calendar + seeds"].compressed < parts["calendar + seeds"].raw / 3
-    assert parts["music (MIDI)"].compressed >= 300
-    assert budget.total_raw == sum(p.raw for p in budget.parts)
-    # One stream shares matches across parts: never worse than a few bytes over the sum.
-    assert budget.total_compressed <= sum(p.compressed for p in budget.parts) + 8
-
-
-def test_headroom_and_flag(tmp_path):
-    proj = project(tmp_path)
-    budget = compute_budget(proj, registry(), EVENTS)
-    assert budget.limit == LIMIT == 65536 and budget.allowance == PLAYER_ALLOWANCE
-    assert budget.headroom == LIMIT - PLAYER_ALLOWANCE - budget.total_compressed
-    assert not budget.over_budget
-    text = format_budget(budget)
-    assert "headroom" in text and f"{budget.headroom:,}" in text
-    tight = compute_budget(proj, registry(), EVENTS, allowance=LIMIT - 10)
-    assert tight.over_budget and tight.headroom < 0 and tight.fraction > 1.0
-    assert "OVER BUDGET" in format_budget(tight)
-
-
-def test_editing_a_shader_changes_the_budget(tmp_path):
-    proj = project(tmp_path)
-    before = compute_budget(proj, registry(), [])
-    noisy = "".join(
-        f"float f{i}(float x) {{ return x * {i * 7919 % 1000}.{i}; }}\n" for i in range(200)
-    )
-    (tmp_path / "shaders" / "lib" / "extra.glsl").write_text(noisy)
-    after = compute_budget(proj, registry(), [])
-    assert after.total_compressed > before.total_compressed + 500
-
-
-def test_compressed_size_is_raw_lzma():
-    data = b"abc" * 1000
-    lzma2 = {"id": lzma.FILTER_LZMA2, "preset": 9 | lzma.PRESET_EXTREME}
-    raw = lzma.compress(data, format=lzma.FORMAT_RAW, filters=[lzma2])
-    assert compressed_size(data) == len(raw) < 60
-    assert compressed_size(b"") == 0
-
-
-def test_bundled_project_budget():
-    budget = compute_budget(Project(bundled_project_dir()), Registry(), [])
-    assert sum(p.raw for p in budget.parts if p.name.startswith("shaders/")) > 0
+def test_other_compiler_errors_are_passed_on():
+    message = explain_compiler_error("a.c:5:1: error: expected ';'")
+    assert message.startswith("the player did not compile") and "expected ';'" in message

@@ -1,31 +1,51 @@
-"""The panel's budget meter measures on a worker thread and follows shader edits."""
+"""The panel's budget meter builds the release in a child process and follows shader edits."""
 
 from pathlib import Path
 from types import SimpleNamespace
 
-from sandbox.params import Registry
+from sandbox.params import ParamSpec, Registry
 from sandbox.project import new_project
 from sandbox.ui.budget_meter import BudgetMeter
+
+PASSES = ("stars", "milkyway", "sky", "mars", "earth", "clouds", "sun")
+
+
+def small_bakes() -> Registry:
+    """The panel's values: every texture at 64 texels, so the child's build bakes quickly."""
+    registry = Registry()
+    registry.declare_all([ParamSpec(f"{name}.resolution", "int", 64) for name in PASSES])
+    return registry
 
 
 def test_meter_measures_and_follows_a_shader_edit(tmp_path: Path):
     project = new_project(tmp_path / "intro")
-    engine = SimpleNamespace(project=project, registry=Registry(), timeline=None)
+    engine = SimpleNamespace(project=project, registry=small_bakes(), timeline=None)
     meter = BudgetMeter()
     meter.request(engine)
-    assert meter.wait(30)
-    before = meter.budget
+    assert meter.wait(180)
+    before = meter.table
     assert before is not None and meter.error is None
     assert 0 < before.fraction < 1
+    assert before.total == sum(r.packed for r in before.rows) + before.dropper
 
     noise = project.shaders / "lib" / "noise.glsl"
     # Incompressible-ish extra code: a table of distinct constants.
     extra = "".join(f"const float K{i} = {i * 0.7310585:.7f};\n" for i in range(400))
     noise.write_text(noise.read_text() + extra)
     meter.request(engine)
-    meter.request(engine)  # a second save during the measurement queues one more, not two
-    assert meter.wait(30)
-    after = meter.budget
-    lib = {p.name: p.compressed for p in after.parts}["shaders/lib"]
-    assert lib > {p.name: p.compressed for p in before.parts}["shaders/lib"] + 1000
-    assert after.used > before.used
+    meter.request(engine)  # a second save during the build queues one more, not two
+    assert meter._again and meter.wait(360)
+    after = meter.table
+    render = {r.name: r.packed for r in after.rows}["render"]
+    assert render > {r.name: r.packed for r in before.rows}["render"] + 1000
+    assert after.total > before.total + 1000
+
+
+def test_meter_keeps_the_last_figure_and_says_why_on_a_broken_shader(tmp_path: Path):
+    project = new_project(tmp_path / "intro")
+    engine = SimpleNamespace(project=project, registry=small_bakes(), timeline=None)
+    (project.shaders / "lib" / "noise.glsl").write_text("this is not GLSL\n")
+    meter = BudgetMeter()
+    meter.request(engine)
+    assert meter.wait(180)
+    assert meter.table is None and "noise.glsl" in (meter.error or "")
