@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from PIL import Image
 
 from sandbox.scenes import load_scenes
 
@@ -94,6 +95,13 @@ def test_the_intro_has_half_the_window_and_never_goes_under_a_panel(
     # The panels are drawn with text from the dynamic font atlas: glyph pixels beside the view.
     right_column = shot[:, x + width + 4 :]
     assert np.all(right_column == TEXT, axis=-1).sum() > 500
+    # F12 saves the intro as rendered: the view's size, none of the panels.
+    app.key("F12")
+    app.wait_for(lambda s: "screenshot" in s["notice"], 10, "F12 screenshot")
+    (saved,) = (project / "screenshots").glob("*.png")
+    image = np.asarray(Image.open(saved).convert("RGB"))
+    assert image.shape[:2] == (height, width)
+    assert magenta(image).mean() > 0.5
 
     app.key("F1")  # the panels go, the view takes the whole (16:9) window
     status = app.wait_for(lambda s: not s["panel"], 10, "F1 to hide the panels")

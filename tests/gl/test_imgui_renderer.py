@@ -36,10 +36,11 @@ class Frames:
         self.renderer = ImGuiRenderer(ctx)
         self.target = ctx.framebuffer([ctx.texture(SIZE, 4)])
 
-    def draw(self, build: Callable[[], None]) -> np.ndarray:
+    def draw(self, build: Callable[[], None], pixels_per_point: float = 1.0) -> np.ndarray:
         """One frame of `build()`; the target's pixels as (H, W, 3), top row first."""
         io = imgui.get_io()
-        io.display_size = imgui.ImVec2(*SIZE)
+        io.display_size = imgui.ImVec2(SIZE[0] / pixels_per_point, SIZE[1] / pixels_per_point)
+        io.display_framebuffer_scale = imgui.ImVec2(pixels_per_point, pixels_per_point)
         io.delta_time = 1 / 60
         imgui.new_frame()
         build()
@@ -77,7 +78,7 @@ def baked(gl_session_context: moderngl.Context) -> Iterator[BakeCache]:
 def bare_window(name: str = "w") -> None:
     """A window filling the target with no title, padding or background (known positions)."""
     imgui.set_next_window_pos(imgui.ImVec2(0, 0))
-    imgui.set_next_window_size(imgui.ImVec2(*SIZE))
+    imgui.set_next_window_size(imgui.get_io().display_size)
     imgui.push_style_var(imgui.StyleVar_.window_padding, imgui.ImVec2(0, 0))
     imgui.push_style_var(imgui.StyleVar_.window_border_size, 0.0)
     imgui.begin(name, None, BARE)
@@ -143,19 +144,22 @@ def test_release_frees_every_texture(ctx: moderngl.Context):
     assert names and not any(gl_is_texture(name) for name in names)
 
 
-def test_fonts_are_rasterised_at_the_content_scale_not_stretched(frames: Frames):
-    """At font_scale_dpi 2 the glyphs are twice as tall and as crisp as at 1: ImGui rasterises
-    them at that size (a stretched atlas would blur every edge into grey)."""
+@pytest.mark.parametrize("how", ["content scale", "framebuffer scale"])
+def test_fonts_are_rasterised_at_the_scale_they_are_shown_at(frames: Frames, how: str):
+    """At content scale 2 (font_scale_dpi: a 192 dpi screen) or 2 framebuffer pixels per point
+    (Retina) the glyphs are twice as tall and as crisp as at 1: ImGui rasterises them at that
+    size (a stretched atlas would blur every edge into grey)."""
 
     def at(scale: float) -> np.ndarray:
-        imgui.get_style().font_scale_dpi = scale
+        imgui.get_style().font_scale_dpi = scale if how == "content scale" else 1.0
 
         def build() -> None:
             bare_window()
             imgui.text("HHHH EEEE")
             imgui.end()
 
-        return frames.draw(build)[..., 0]
+        density = scale if how == "framebuffer scale" else 1.0
+        return frames.draw(build, pixels_per_point=density)[..., 0]
 
     small, large = at(1.0), at(2.0)
     rows = [np.flatnonzero(image.max(axis=1) > 128) for image in (small, large)]
