@@ -213,15 +213,59 @@ def parse_midi(data: bytes, path: str | Path = "<bytes>") -> Song:
     """Parse MIDI bytes; `path` only names the source in errors."""
     if not data:
         raise MidiError("empty file, not a MIDI file", path)
+    stream = io.BytesIO(data)
     try:
-        mid = mido.MidiFile(file=io.BytesIO(data))
+        mid = mido.MidiFile(file=stream)
     # mido has no error type of its own: truncation, bad headers and bad data bytes surface as
     # OSError, EOFError, ValueError, KeyError, IndexError or struct.error, so catch them all.
     except Exception as exc:
-        raise MidiError(f"not a valid MIDI file: {exc or type(exc).__name__}", path) from exc
+        reason = _cut_short(data) or _bad_data(data, exc, stream.tell())
+        raise MidiError(f"not a valid MIDI file: {reason}", path) from exc
     if mid.ticks_per_beat <= 0:
         raise MidiError("SMPTE time division is not supported (ticks per beat <= 0)", path)
     return _song_from(mid, str(path))
+
+
+def _chunks(data: bytes) -> list[tuple[int, bytes, int]]:
+    """(byte offset, name, declared length) of each chunk header in the file, in order."""
+    chunks, offset = [], 0
+    while offset + 8 <= len(data):
+        length = int.from_bytes(data[offset + 4 : offset + 8], "big")
+        chunks.append((offset, data[offset : offset + 4], length))
+        offset += 8 + length
+    return chunks
+
+
+def _cut_short(data: bytes) -> str | None:
+    """Where the file ends before its chunks say it should, in words; None if it does not."""
+    if not data.startswith(b"MThd"):
+        return None  # not a MIDI file at all: mido says so
+    if len(data) < 14:
+        return f"the header is cut short ({len(data)} of 14 bytes)"
+    chunks = _chunks(data)
+    tracks = int.from_bytes(data[10:12], "big")
+    for index, (offset, _, length) in enumerate(chunks[1:], start=1):
+        if offset + 8 + length > len(data):
+            got = len(data) - offset - 8
+            return (
+                f"the file is cut short in track {index} of {tracks}: its chunk at byte offset "
+                f"{offset} declares {length} bytes, the file ends after {got} of them (at byte "
+                f"offset {len(data)})"
+            )
+    if len(chunks) - 1 < tracks:
+        return (
+            f"the file is cut short before track {len(chunks)} of {tracks} (it ends at byte "
+            f"offset {len(data)})"
+        )
+    return None
+
+
+def _bad_data(data: bytes, exc: Exception, offset: int) -> str:
+    """mido's complaint with where it was reading: which track, at which byte offset."""
+    what = str(exc) or type(exc).__name__
+    starts = [start for start, _, _ in _chunks(data) if start < offset]
+    where = f"track {len(starts) - 1}, " if len(starts) > 1 else ""
+    return f"{what} ({where}byte offset {offset})"
 
 
 def _song_from(mid: mido.MidiFile, path: str) -> Song:
