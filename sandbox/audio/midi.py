@@ -226,12 +226,12 @@ def parse_midi(data: bytes, path: str | Path = "<bytes>") -> Song:
     return _song_from(mid, str(path))
 
 
-def _chunks(data: bytes) -> list[tuple[int, bytes, int]]:
-    """(byte offset, name, declared length) of each chunk header in the file, in order."""
+def _chunks(data: bytes) -> list[tuple[int, int]]:
+    """(byte offset, declared length) of each chunk header in the file, in order."""
     chunks, offset = [], 0
     while offset + 8 <= len(data):
         length = int.from_bytes(data[offset + 4 : offset + 8], "big")
-        chunks.append((offset, data[offset : offset + 4], length))
+        chunks.append((offset, length))
         offset += 8 + length
     return chunks
 
@@ -244,7 +244,7 @@ def _cut_short(data: bytes) -> str | None:
         return f"the header is cut short ({len(data)} of 14 bytes)"
     chunks = _chunks(data)
     tracks = int.from_bytes(data[10:12], "big")
-    for index, (offset, _, length) in enumerate(chunks[1:], start=1):
+    for index, (offset, length) in enumerate(chunks[1:], start=1):
         if offset + 8 + length > len(data):
             got = len(data) - offset - 8
             return (
@@ -263,7 +263,7 @@ def _cut_short(data: bytes) -> str | None:
 def _bad_data(data: bytes, exc: Exception, offset: int) -> str:
     """mido's complaint with where it was reading: which track, at which byte offset."""
     what = str(exc) or type(exc).__name__
-    starts = [start for start, _, _ in _chunks(data) if start < offset]
+    starts = [start for start, _ in _chunks(data) if start < offset]
     where = f"track {len(starts) - 1}, " if len(starts) > 1 else ""
     return f"{what} ({where}byte offset {offset})"
 
