@@ -1,0 +1,148 @@
+"""Frame time of the C player against the sandbox, for the same frames of the bundled intro.
+
+Both draw the same world (one time per scene) into the same kind of offscreen target
+(multisampled colour + depth) and wait for the GPU (`glFinish` / `ctx.finish()`): the sandbox
+with `Engine.render`, the player with `calendar_evaluate` + `scene_renderer_draw` in a small
+driver built from the player's own sources with the release's size flags. Textures are baked
+once beforehand on both sides and the first draw of each frame (llvmpipe compiles shader
+variants then) is not timed. Medians of `--repeats` draws.
+
+Usage: python bench/bench_player_frames.py [--sizes 480x270 1280x720] [--repeats N] [--json]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import subprocess
+import tempfile
+from pathlib import Path
+
+from benchlib import median_seconds, parse_size
+
+from sandbox.gl.offscreen import Offscreen
+from sandbox.release.compile import LIBS, PLAYER_DIR, SIZE_FLAGS, WARNINGS, find_gcc
+from sandbox.release.data import generate_parts, write_data
+from sandbox.release.inputs import load_inputs
+
+TIMES = (12.0, 30.0, 47.0, 65.0)  # one per scene: sunrise, departure, deep space, Earth
+
+DRIVER = r"""
+#include <stdio.h>
+#include <stdlib.h>
+#include <time.h>
+#include "gl.h"
+#include "gl_offscreen.h"
+#include "platform.h"
+#include "render_scene.h"
+#include "timeline_calendar.h"
+static double now(void) {
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return ts.tv_sec + ts.tv_nsec * 1e-9;
+}
+static int by_value(const void *a, const void *b) {
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+int main(int argc, char **argv) {  /* W H REPEATS T... : one "T SECONDS" line per time */
+    int width = atoi(argv[1]), height = atoi(argv[2]), repeats = atoi(argv[3]);
+    static WorldState world;
+    static double seconds[1000];
+    Offscreen target;
+    if (repeats < 1 || repeats > 1000 || platform_headless_gl()) return 1;
+    calendar_init();
+    if (offscreen_create(&target, width, height) || scene_renderer_init()) return 1;
+    offscreen_use(&target);
+    for (int i = 4; i < argc; i++) {
+        double t = atof(argv[i]);
+        for (int r = -1; r < repeats; r++) {  /* r = -1: the untimed first draw */
+            double start = now();
+            calendar_evaluate(t, &world);
+            scene_renderer_draw(&world, width, height);
+            glFinish();
+            if (r >= 0) seconds[r] = now() - start;
+        }
+        qsort(seconds, repeats, sizeof *seconds, by_value);
+        double median = repeats % 2 ? seconds[repeats / 2]
+                                    : 0.5 * (seconds[repeats / 2 - 1] + seconds[repeats / 2]);
+        printf("%.17g %.9f\n", t, median);
+    }
+    scene_renderer_free();
+    offscreen_free(&target);
+    return 0;
+}
+"""
+
+
+def build_driver(folder: Path, inputs) -> Path:
+    """The frame driver: the player's sources but main.c, the release's data, size flags."""
+    data_c = write_data(generate_parts(inputs), folder)
+    (folder / "bench_frames.c").write_text(DRIVER)
+    sources = [p for p in sorted(PLAYER_DIR.glob("*.c")) if p.name != "main.c"]
+    out = folder / "bench_frames"
+    command = [find_gcc(), *WARNINGS, *SIZE_FLAGS, f"-I{PLAYER_DIR}", *map(str, sources)]
+    command += [str(data_c), str(folder / "bench_frames.c"), "-o", str(out), *LIBS]
+    subprocess.run(command, check=True)
+    return out
+
+
+def player_seconds(driver: Path, size: tuple[int, int], repeats: int) -> dict[float, float]:
+    args = [str(driver), str(size[0]), str(size[1]), str(repeats), *map(repr, TIMES)]
+    lines = subprocess.run(args, check=True, capture_output=True, text=True).stdout.splitlines()
+    return {float(t): float(s) for t, s in (line.split() for line in lines)}
+
+
+def sandbox_seconds(engine, size: tuple[int, int], repeats: int) -> dict[float, float]:
+    target = Offscreen(engine.ctx, size)
+    target.use()
+    out = {}
+    for t in TIMES:
+
+        def frame(t=t) -> None:
+            engine.render(t, size)
+            engine.ctx.finish()
+
+        out[t] = median_seconds(frame, repeats, warmup=True)
+    target.release()
+    return out
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--sizes", nargs="+", type=parse_size, default=[(480, 270), (1280, 720)])
+    parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--json", action="store_true")
+    args = parser.parse_args()
+    inputs = load_inputs(None)  # its engine is loaded and baked: the sandbox side
+    scenes = {t: inputs.engine.world(t).scene.name for t in TIMES}
+    rows = []
+    with tempfile.TemporaryDirectory() as tmp:
+        driver = build_driver(Path(tmp), inputs)
+        for size in args.sizes:
+            sandbox = sandbox_seconds(inputs.engine, size, args.repeats)
+            player = player_seconds(driver, size, args.repeats)
+            for t in TIMES:
+                rows.append(
+                    {
+                        "size": f"{size[0]}x{size[1]}",
+                        "time": t,
+                        "scene": scenes[t],
+                        "sandbox_ms": 1000 * sandbox[t],
+                        "player_ms": 1000 * player[t],
+                        "player/sandbox": player[t] / sandbox[t],
+                    }
+                )
+    if args.json:
+        print(json.dumps(rows, indent=2))
+        return
+    print(f"{'size':>9} {'t':>5} {'scene':<11} {'sandbox ms':>10} {'player ms':>10} {'ratio':>6}")
+    for row in rows:
+        print(
+            f"{row['size']:>9} {row['time']:>5.1f} {row['scene']:<11} {row['sandbox_ms']:>10.2f} "
+            f"{row['player_ms']:>10.2f} {row['player/sandbox']:>6.2f}"
+        )
+
+
+if __name__ == "__main__":
+    main()
