@@ -134,7 +134,12 @@ static int bake_pass(int index) {
     if (!program) return 1;
     quads[index] = fullscreen_quad(glGetAttribLocation(program, "in_position"));
     GLuint inputs[MAX_INPUTS];
-    for (int i = 0; i < pass->input_count && i < MAX_INPUTS; ++i)
+    if (pass->input_count > MAX_INPUTS) {
+        fprintf(stderr, "intro: bake pass %s samples more than %d passes\n", pass->name,
+                MAX_INPUTS);
+        return 1;
+    }
+    for (int i = 0; i < pass->input_count; ++i)
         inputs[i] = targets[pass->input_passes[i]].texture;
     glUseProgram(program);
     pass_uniforms(pass, program, width, height);
