@@ -1,4 +1,5 @@
-"""moderngl-window's input events fed to Dear ImGui through its queued input API.
+"""moderngl-window's input events fed to Dear ImGui through its queued input API, and ImGui's
+mouse cursor shown on pyglet's window (the resize arrows tell where a dock splitter is).
 
 Queued events (not polled state, as moderngl-window's own mixin does) keep a click shorter
 than a frame: slow frames on llvmpipe would otherwise lose it.
@@ -43,6 +44,22 @@ _NAMED_KEYS = {
 }
 
 
+# ImGui's cursors -> pyglet's names (None: pyglet's default arrow).
+_CURSORS = {
+    imgui.MouseCursor_.arrow: None,
+    imgui.MouseCursor_.text_input: "text",
+    imgui.MouseCursor_.resize_all: "size",
+    imgui.MouseCursor_.resize_ns: "size_up_down",
+    imgui.MouseCursor_.resize_ew: "size_left_right",
+    imgui.MouseCursor_.resize_nesw: "size_up_right",
+    imgui.MouseCursor_.resize_nwse: "size_up_left",
+    imgui.MouseCursor_.hand: "hand",
+    imgui.MouseCursor_.wait: "wait",
+    imgui.MouseCursor_.progress: "wait_arrow",
+    imgui.MouseCursor_.not_allowed: "no",
+}
+
+
 def key_map(keys: Any) -> dict[Any, imgui.Key]:
     """The window's key codes (`wnd.keys`) that ImGui knows, mapped to ImGui keys."""
     return {getattr(keys, name): key for name, key in _NAMED_KEYS.items() if hasattr(keys, name)}
@@ -57,6 +74,21 @@ class ImGuiInput:
         self._press = window.keys.ACTION_PRESS
         mouse = window.mouse
         self._buttons = {mouse.left: 0, mouse.right: 1, mouse.middle: 2}
+        # pyglet's own window, where there is one (not in the headless window).
+        self._native = getattr(window, "_window", None)
+        self._cursor: int | None = None
+        if hasattr(self._native, "set_mouse_cursor"):
+            self.io.backend_flags |= imgui.BackendFlags_.has_mouse_cursors
+
+    def update_cursor(self) -> None:
+        """Show the cursor ImGui asks for this frame (after the panels were built)."""
+        cursor = imgui.get_mouse_cursor()
+        if cursor == self._cursor or not hasattr(self._native, "set_mouse_cursor"):
+            return
+        self._cursor = cursor
+        name = _CURSORS.get(cursor)
+        native = self._native
+        native.set_mouse_cursor(None if name is None else native.get_system_mouse_cursor(name))
 
     def key(self, key: Any, action: Any, modifiers: Any) -> None:
         io = self.io

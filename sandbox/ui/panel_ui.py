@@ -100,6 +100,7 @@ class PanelUI:
                 imgui.ImVec2(0, 1),  # GL's rows start at the bottom
                 imgui.ImVec2(1, 0),
             )
+        self.input.update_cursor()
         imgui.render()
         self.renderer.render(imgui.get_draw_data())
 
