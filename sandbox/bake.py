@@ -53,6 +53,7 @@ from sandbox.errors import ParamError, Problem, SandboxError
 from sandbox.gl.annotations import parse_annotations
 from sandbox.gl.programs import ProgramSlot, error_program
 from sandbox.gl.textures import FORMATS, BakeTarget, fullscreen_quad
+from sandbox.gl.timings import FrameTimer
 from sandbox.params import ParamSpec, Registry
 from sandbox.project import Project
 
@@ -209,10 +210,17 @@ class BakeCache:
     pass. All methods run on the GL thread.
     """
 
-    def __init__(self, ctx: moderngl.Context, project: Project, registry: Registry | None = None):
+    def __init__(
+        self,
+        ctx: moderngl.Context,
+        project: Project,
+        registry: Registry | None = None,
+        timer: FrameTimer | None = None,
+    ):
         self.ctx = ctx
         self.project = project
         self.registry = registry if registry is not None else Registry()
+        self.timer = timer or FrameTimer()  # each bake is its section `bake <name>`
         self.folder = (project.shaders / PASS_FOLDER).resolve()
         self.vertex = project.shaders / VERTEX_SHADER
         self.bakes: Counter[str] = Counter()
@@ -299,7 +307,8 @@ class BakeCache:
                 if rebuilt and item.measure is not None:
                     item.measure.seen = None
             if rebuilt or item.serial == 0 or self._stale(item):
-                self._bake(item)
+                with self.timer.section(f"bake {name}"):
+                    self._bake(item)
                 baked.append(name)
         return baked
 

@@ -90,6 +90,11 @@ def build_parser() -> argparse.ArgumentParser:
     still.add_argument("--time", type=float, default=0.0, metavar="T", help="intro time in seconds")
     still.add_argument("--size", type=_size, default=(1280, 720), help="image size (1280x720)")
     still.add_argument("--out", default="frame.png", help="output PNG (frame.png)")
+    still.add_argument(
+        "--timings",
+        action="store_true",
+        help="print GPU and CPU time per pass (this first frame bakes every texture)",
+    )
 
     info = command("info", "summarise the project: scenes and spans, parameters, textures, music")
     info.add_argument("--json", action="store_true", help="machine-readable output")

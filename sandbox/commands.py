@@ -87,8 +87,13 @@ def cmd_still(args: argparse.Namespace) -> int:
     target = Offscreen(engine.ctx, args.size)
     target.use()
     engine.render(args.time, args.size)
+    timing = engine.timings.wait() if args.timings else None
     save_image(Image.fromarray(target.read()), args.out)
     print(f"wrote {args.out} ({args.size[0]}x{args.size[1]}, t={args.time:.2f} s)")
+    if args.timings:
+        from sandbox.gl.timings import format_timings
+
+        print(format_timings(timing, engine.timings.missing))
     return 0
 
 

@@ -19,6 +19,7 @@ from sandbox.audio.midi import Song, load_midi
 from sandbox.bake import BakeCache
 from sandbox.errors import MidiError, Problem, SandboxError, SceneError
 from sandbox.gl.offscreen import Offscreen
+from sandbox.gl.timings import FrameTimer
 from sandbox.params import Registry, parse_assignment
 from sandbox.presets import Preset, apply_preset, load_preset, save_preset
 from sandbox.project import Project
@@ -53,8 +54,12 @@ class Engine:
         self.ctx = ctx
         self.project = project
         self.registry = Registry()
-        self.bakes = BakeCache(ctx, project, self.registry)
-        self.renderer = SceneRenderer(ctx, project, self.registry, lambda: self.bakes.textures)
+        # Per-pass times of every frame (`render` begins one); the window adds its panel.
+        self.timings = FrameTimer.for_context(ctx)
+        self.bakes = BakeCache(ctx, project, self.registry, self.timings)
+        self.renderer = SceneRenderer(
+            ctx, project, self.registry, lambda: self.bakes.textures, self.timings
+        )
         self.preset_path = preset or project.default_preset
         self.preset = Preset()
         self.preset_problems: list[Problem] = []
@@ -191,6 +196,7 @@ class Engine:
         """Free every GL object the engine made (textures, programs, meshes)."""
         self.bakes.release()
         self.renderer.release()
+        self.timings.release()
 
     # -- frames ----------------------------------------------------------------------------
     @property
@@ -203,7 +209,10 @@ class Engine:
     def render(
         self, t: float, size: tuple[int, int], camera: CameraState | None = None
     ) -> FrameStats:
-        """Bake what is dirty, then draw time t into the bound framebuffer (viewport = size)."""
+        """Bake what is dirty, then draw time t into the bound framebuffer (viewport = size).
+
+        Begins a frame of `timings`: its sections run until the next `render`."""
+        self.timings.begin_frame()
         self.stats.bakes = self.bakes.update()
         world = self.world(t)
         self.ctx.viewport = (0, 0, *size)

@@ -4,7 +4,8 @@ Draw order: skydome (far plane, no depth) → sun (additive, depth-tested, no de
 planets (opaque, Phong) → ships (instanced) → cloud shells (alpha-blended, no depth writes) →
 atmosphere shells (additive, no depth writes).
 Everything drawn is a function of the WorldState and the registry's values: the same world
-gives the same pixels.
+gives the same pixels. Each step of the draw order is a section of the renderer's `timer`
+(sky, sun, planets, ships, clouds, atmosphere), for the stats' per-pass times.
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ import moderngl
 from pyglm import glm
 
 from sandbox.errors import Problem
+from sandbox.gl.timings import FrameTimer
 from sandbox.params import ParamSpec, Registry
 from sandbox.procgen.ships import SHIP_PARAMS
 from sandbox.project import Project
@@ -52,8 +54,10 @@ class SceneRenderer:
         project: Project,
         registry: Registry,
         textures: TextureMap | Callable[[], TextureMap],
+        timer: FrameTimer | None = None,
     ):
         self.ctx = ctx
+        self.timer = timer or FrameTimer()
         self.project = project
         self.registry = registry
         for spec in self.param_specs():  # keep a registry without them usable (tests, tools)
@@ -122,26 +126,33 @@ class SceneRenderer:
         fbo.depth_mask = True  # glClear honours the depth mask
         ctx.clear(0.0, 0.0, 0.0, 1.0, depth=1.0)
         calls = 0
+        timed = self.timer.section
 
         ctx.enable_only(moderngl.NOTHING)
         fbo.depth_mask = False
-        for dome in domes:
-            calls += self.sky.draw_dome(frame, dome)
+        with timed("sky"):
+            for dome in domes:
+                calls += self.sky.draw_dome(frame, dome)
 
         ctx.enable_only(moderngl.DEPTH_TEST | moderngl.BLEND)
         ctx.blend_func = moderngl.ONE, moderngl.ONE
-        calls += self.sky.draw_sun(frame, world.sun)
+        with timed("sun"):
+            calls += self.sky.draw_sun(frame, world.sun)
 
         ctx.enable_only(moderngl.DEPTH_TEST | moderngl.CULL_FACE | moderngl.BLEND)
         ctx.blend_func = moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA
         fbo.depth_mask = True
-        calls += self.planets.draw_planets(frame, planets)
-        calls += self.fleets.draw(frame, fleets, world.objects)
+        with timed("planets"):
+            calls += self.planets.draw_planets(frame, planets)
+        with timed("ships"):
+            calls += self.fleets.draw(frame, fleets, world.objects)
 
         fbo.depth_mask = False
-        calls += self.planets.draw_clouds(frame, planets)
+        with timed("clouds"):
+            calls += self.planets.draw_clouds(frame, planets)
         ctx.blend_func = moderngl.ONE, moderngl.ONE
-        calls += self.planets.draw_atmospheres(frame, planets)
+        with timed("atmosphere"):
+            calls += self.planets.draw_atmospheres(frame, planets)
         fbo.depth_mask = True
         ctx.enable_only(moderngl.DEPTH_TEST)
 

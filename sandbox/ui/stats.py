@@ -1,4 +1,5 @@
-"""Stats panel: frame-time graph (implot), draw calls, and how many bakes ran in the last second."""
+"""Stats panel: frame-time graph (implot), draw calls, how many bakes ran in the last second, and
+the per-pass GPU/CPU timings table (`draw_timings`)."""
 
 from __future__ import annotations
 
@@ -6,6 +7,8 @@ from collections import deque
 
 import numpy as np
 from imgui_bundle import imgui, implot
+
+from sandbox.gl.timings import FrameTimer, section_row, timings_table
 
 HISTORY = 300  # frames in the graph
 SETTLING_FRAMES = 30  # frames after the start that the graph's scale ignores
@@ -33,9 +36,12 @@ class StatsPanel:
     def bakes_last_second(self) -> int:
         return len(self._bakes)
 
-    def draw(self) -> None:
+    def draw(self, timer: FrameTimer | None = None) -> None:
+        """The panel; with `timer` (the engine's `timings`), its per-pass table below."""
         if imgui.begin("Stats")[0]:
             self._body()
+            if timer is not None:
+                draw_timings(timer)
         imgui.end()
 
     def _body(self) -> None:
@@ -55,3 +61,29 @@ class StatsPanel:
             implot.setup_axis_limits(implot.ImAxis_.y1, 0, top or 50.0, implot.Cond_.always)
             implot.plot_line("ms", self.frame_ms)
             implot.end_plot()
+
+
+def draw_timings(timer: FrameTimer) -> None:
+    """The table `sandbox still --timings` prints, for the newest frame whose GPU results
+    arrived; bake passes that did not run in it keep their last time, marked `(last)`."""
+    if timer.missing:
+        imgui.text_wrapped(timer.missing)
+    if timer.latest is None:
+        imgui.text("timings: waiting for the first frame's results")
+        return
+    rows = timings_table(timer.latest)
+    shown = {row[0] for row in rows}
+    earlier = [t for name, t in sorted(timer.last_seen.items()) if name not in shown]
+    flags = imgui.TableFlags_.row_bg | imgui.TableFlags_.sizing_fixed_fit
+    if not imgui.begin_table("timings", 3, flags):
+        return
+    for label in rows[0]:
+        imgui.table_setup_column(label)
+    imgui.table_headers_row()
+    body = rows[1:-1] + [section_row(t, " (last)") for t in earlier] + rows[-1:]
+    for row in body:
+        imgui.table_next_row()
+        for cell in row:
+            imgui.table_next_column()
+            imgui.text(cell)
+    imgui.end_table()
