@@ -9,7 +9,7 @@ import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
-from sandbox.release.compile import PLAYER_DIR, compile_player, strip_elf
+from sandbox.release.compile import PLAYER_DIR, compile_player, find_gcc, find_tool, strip_elf
 from sandbox.release.data import generate_parts, write_data
 from sandbox.release.inputs import load_inputs
 from sandbox.release.pack import pack
@@ -32,6 +32,7 @@ def build_release(
     def step(text: str) -> None:
         progress(f"[{time.perf_counter() - started:5.1f} s] {text}")
 
+    find_gcc(), find_tool("strip", "binutils")  # before a minute of work, not after
     step("loading and checking the project…")
     inputs = load_inputs(project, preset, sets)
     out_dir.mkdir(parents=True, exist_ok=True)

@@ -1,0 +1,163 @@
+"""`sandbox release`: the bundled intro built, stripped, packed and measured; the packed file
+runs the same player as the ELF beside it; a broken project is refused with `sandbox check`'s
+lines before anything is compiled; over the limit exits 1 with the table; a missing compiler
+or header names the Debian package."""
+
+from __future__ import annotations
+
+import lzma
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from sandbox.cli import main
+from sandbox.errors import SandboxError
+from sandbox.project import new_project
+from sandbox.release import build
+from sandbox.release.compile import PLAYER_DIR, compile_player
+from sandbox.release.pack import DROPPER
+from sandbox.release.sizes import LIMIT
+
+pytestmark = pytest.mark.gl
+
+
+@pytest.fixture(scope="module")
+def release(tmp_path_factory) -> tuple[Path, subprocess.CompletedProcess]:
+    """The bundled intro released as the person would: `sandbox release --out DIR`."""
+    out = tmp_path_factory.mktemp("release") / "dist"
+    result = subprocess.run(
+        [sys.executable, "-m", "sandbox", "release", "--out", str(out)],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+    assert result.returncode == 0, result.stderr
+    return out, result
+
+
+def table_rows(text: str) -> dict[str, list[int]]:
+    """The size table's rows: name -> its numbers."""
+    rows = {}
+    for line in text.splitlines():
+        numbers = [int(w.replace(",", "")) for w in line[22:].split() if w[0].isdigit()]
+        if numbers:
+            rows[line[:22].strip()] = numbers
+    return rows
+
+
+def test_release_builds_prints_the_table_and_fits_64_kib(release):
+    out, result = release
+    packed, elf = out / "intro", out / "intro.elf"
+    rows = table_rows(result.stdout)
+    for part in ("code + ELF", "params", "timeline", "audio", "render", "dropper"):
+        assert part in rows, result.stdout
+    size = packed.stat().st_size
+    assert size <= LIMIT
+    assert rows["total (intro)"][0] == size and f"of {LIMIT:,}" in result.stdout
+    assert rows["payload (one stream)"][0] == elf.stat().st_size
+    part_rows = [v[1] for k, v in rows.items() if k in ("code + ELF", "params", "timeline")]
+    assert all(p > 0 for p in part_rows)
+    # A progress line per step, on stderr.
+    for step in ("loading", "writing the data", "compiling", "stripping", "packing"):
+        assert step in result.stderr
+    # The packed file is the dropper and the stripped ELF, LZMA-packed.
+    blob = packed.read_bytes()
+    assert blob.startswith(DROPPER) and os.access(packed, os.X_OK)
+    assert lzma.decompress(blob[len(DROPPER) :], format=lzma.FORMAT_ALONE) == elf.read_bytes()
+    sections = subprocess.run(["readelf", "-S", "-W", str(elf)], capture_output=True, text=True)
+    assert ".symtab" not in sections.stdout and ".comment" not in sections.stdout
+
+
+def test_packed_intro_runs_the_same_face_as_the_elf(release):
+    out, _ = release
+    before = set(Path("/tmp").glob("I*"))
+    packed = subprocess.run([str(out / "intro"), "--state", "1"], capture_output=True, text=True)
+    elf = subprocess.run([str(out / "intro.elf"), "--state", "1"], capture_output=True, text=True)
+    assert packed.returncode == elf.returncode == 0, packed.stderr
+    assert packed.stdout == elf.stdout and "camera.position" in packed.stdout
+    assert set(Path("/tmp").glob("I*")) == before, "the dropper removes what it unpacked"
+    usage = subprocess.run([str(out / "intro"), "--no-such-face"], capture_output=True, text=True)
+    assert usage.returncode == 2 and "usage: intro" in usage.stderr, "status passed through"
+
+
+def _break_shader(root: Path) -> None:
+    sun = root / "shaders" / "objects" / "sun.frag"
+    sun.write_text(sun.read_text().replace("void main() {", "void main() {\n    nonsense;", 1))
+
+
+def _break_scene(root: Path) -> None:
+    scene = root / "scenes" / "02_departure.toml"
+    scene.write_text(scene.read_text() + "\n[[objects]\n")
+
+
+def _break_preset(root: Path) -> None:
+    preset = root / "presets" / "default.toml"
+    preset.write_text(preset.read_text().replace("fraction = 0.3", 'fraction = "lots"', 1))
+
+
+@pytest.mark.parametrize("breaks", [_break_shader, _break_scene, _break_preset])
+def test_a_broken_project_is_refused_with_checks_lines_before_compiling(
+    breaks, tmp_path, capsys, monkeypatch
+):
+    root = new_project(tmp_path / "intro").root
+    breaks(root)
+    assert main(["check", str(root), "--quiet"]) == 1
+    check_lines = capsys.readouterr().err.splitlines()
+    assert check_lines and all(": " in line for line in check_lines[:1])
+
+    def no_compiling(*args, **kwargs):
+        raise AssertionError("compiled a refused project")
+
+    monkeypatch.setattr(build, "compile_player", no_compiling)
+    out = tmp_path / "dist"
+    assert main(["release", str(root), "--out", str(out)]) == 1
+    err = capsys.readouterr().err.splitlines()
+    assert err[-1].startswith("error: ") and "nothing was compiled" in err[-1]
+    refused = [line for line in err if not line.startswith(("[", "error: "))]
+    assert refused == check_lines
+    assert not (out / "intro").exists() and not (out / "intro.elf").exists()
+
+
+def test_over_the_limit_exits_1_with_the_table(tmp_path):
+    out = tmp_path / "dist"
+    command = [sys.executable, "-m", "sandbox", "release", "--out", str(out), "--limit", "4096"]
+    result = subprocess.run(command, capture_output=True, text=True, timeout=600)
+    assert result.returncode == 1, result.stderr
+    assert "OVER THE LIMIT by" in result.stdout and "of 4,096" in result.stdout
+    rows = table_rows(result.stdout)
+    assert rows["total (intro)"][0] == (out / "intro").stat().st_size > 4096
+    assert "render" in rows and "code + ELF" in rows
+
+
+def test_missing_compiler_names_the_package(tmp_path, capsys, monkeypatch):
+    bare = tmp_path / "bin"  # a PATH with the shell tools but no gcc
+    bare.mkdir()
+    for tool in ("sh", "strip", "xzcat"):
+        (bare / tool).symlink_to(shutil.which(tool))
+    monkeypatch.setenv("PATH", str(bare))
+    assert main(["release", "--out", str(tmp_path / "dist")]) == 2
+    err = capsys.readouterr().err
+    assert "gcc not found: install the Debian package gcc" in err and "Traceback" not in err
+
+
+def test_missing_header_names_the_package(tmp_path):
+    player = tmp_path / "player"
+    player.mkdir()
+    for header in PLAYER_DIR.glob("*.h"):
+        shutil.copy(header, player)
+    source = (PLAYER_DIR / "platform_linux.c").read_text()
+    # As on a machine without libasound2-dev: its header is not there.
+    missing = source.replace("<alsa/asoundlib.h>", "<alsa/asoundlib_not_installed.h>")
+    assert missing != source
+    (player / "platform_linux.c").write_text(missing)
+    data = tmp_path / "intro_data.c"
+    data.write_text('#include "data.h"\n')
+    with pytest.raises(SandboxError) as caught:
+        compile_player(data, tmp_path / "intro", player_dir=player)
+    message = str(caught.value)
+    assert message.startswith("alsa/asoundlib_not_installed.h is missing: install the Debian "
+                              "package libasound2-dev")  # fmt: skip
