@@ -18,6 +18,7 @@ from imgui_bundle import imgui, implot
 from sandbox.cli import SHORTCUTS
 from sandbox.engine import Engine
 from sandbox.errors import SandboxError
+from sandbox.gl.timings import FrameTimer
 from sandbox.ui.budget_meter import BudgetMeter
 from sandbox.ui.console import draw_console
 from sandbox.ui.imgui_input import ImGuiInput
@@ -58,10 +59,12 @@ class PanelUI:
         self.stats = StatsPanel()
         self.budget = BudgetMeter()
         self.view = Rect(0, 0, 0, 0)  # where the intro was shown last frame (points)
+        self._timer = FrameTimer()  # the engine's, from `begin`: `finish` times the panel
 
     def begin(self, wb: Workbench, engine: Engine, delta_time: float, panels: bool) -> Rect:
         """Start a frame: the dock space and (with `panels`) every panel. Returns the view's
         rectangle in framebuffer pixels, whole pixels, at the intro's aspect ratio."""
+        self._timer = engine.timings
         io = self.io
         width, height = self.window.size
         buffer_width, buffer_height = self.window.buffer_size
@@ -101,8 +104,9 @@ class PanelUI:
                 imgui.ImVec2(1, 0),
             )
         self.input.update_cursor()
-        imgui.render()
-        self.renderer.render(imgui.get_draw_data())
+        with self._timer.section("panel"):
+            imgui.render()
+            self.renderer.render(imgui.get_draw_data())
 
     def over_view(self, x: float, y: float) -> bool:
         """Is the window point (x, y) on the intro, not on a panel?"""
@@ -116,7 +120,7 @@ class PanelUI:
         self.transport.draw(wb, engine.song)
         self.params.draw(wb)
         draw_console([*engine.problems(), *engine.warnings()], engine.stats.reloads, wb.notice)
-        self.stats.draw()
+        self.stats.draw(engine.timings)
         self.textures.draw(engine.bakes.textures, engine.bakes.passes)
         self.budget.draw()
         if imgui.begin("Shortcuts")[0]:
