@@ -154,7 +154,6 @@ static int bake_pass(int index) {
         uniform_1i(program, k->measure_uniform, 1);
         target_render(&measure, quads[index], inputs, pass->input_count);
         float *field = read_field(&measure);
-        if (!field) return 1;
         for (int i = 0; i < pass->level_count; ++i) {
             double share = param(pass->level_params[i]);
             double level = level_of(field, k->measure_width, k->measure_height, share);

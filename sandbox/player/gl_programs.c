@@ -49,10 +49,11 @@ GLuint program_build(const char *name, const char *vertex, const char *fragment)
     return program;
 }
 
-static GLuint built[16];
+#define MAX_PROGRAMS 16
+static GLuint built[MAX_PROGRAMS];
 
 GLuint program_named(const char *name) {
-    for (int i = 0; i < render_program_count && i < 16; ++i) {
+    for (int i = 0; i < render_program_count && i < MAX_PROGRAMS; ++i) {
         if (strcmp(render_programs[i].name, name)) continue;
         if (!built[i])
             built[i] = program_build(name, render_programs[i].vertex, render_programs[i].fragment);
@@ -63,7 +64,7 @@ GLuint program_named(const char *name) {
 }
 
 void programs_free(void) {
-    for (int i = 0; i < 16; ++i) {
+    for (int i = 0; i < MAX_PROGRAMS; ++i) {
         if (built[i]) glDeleteProgram(built[i]);
         built[i] = 0;
     }
