@@ -27,6 +27,7 @@ TAIL_S = 1.5  # rendered after the song's last event so releases and the reverb 
 MASTER_GAIN = 0.32
 LIMIT_KNEE = 0.7
 _KEY_LEN = 24
+REVERB_STREAM = 0x5EB
 
 
 @dataclass(frozen=True)
@@ -56,8 +57,8 @@ def render_song(song: Song, settings: SynthSettings = SynthSettings()) -> np.nda
             continue
         level = (note["velocity"] / 127.0) ** 1.5 * (note["volume"] / 127.0)
         if note["channel"] == DRUM_CHANNEL:
-            rng = np.random.default_rng([settings.seed, index])
-            hit, pan = voices.drum(int(note["pitch"]), rng, rate)
+            noise = voices.LcgNoise(noise_seed(settings.seed, index))
+            hit, pan = voices.drum(int(note["pitch"]), noise, rate)
             pan = 0.5 * pan + 0.5 * (note["pan"] / 127.0)
             left = hit * np.cos(pan * np.pi / 2)
             right = hit * np.sin(pan * np.pi / 2)
@@ -81,15 +82,21 @@ def render_song(song: Song, settings: SynthSettings = SynthSettings()) -> np.nda
     return soft_limit(mix * MASTER_GAIN).astype(np.float32)
 
 
+def noise_seed(seed: int, stream: int) -> int:
+    """The LCG seed of one noise stream: a drum hit's is its note index, the reverb's
+    REVERB_STREAM (the same (seed, stream) pairs as the numpy generators this replaced)."""
+    return (seed << 16) + stream
+
+
 def reverb(send: np.ndarray, settings: SynthSettings) -> np.ndarray:
     """Stereo wet signal: `send` convolved with two decorrelated, decaying noise responses."""
     rate = settings.rate
-    rng = np.random.default_rng([settings.seed, 0x5EB])
+    noise = voices.LcgNoise(noise_seed(settings.seed, REVERB_STREAM))
     length = int(settings.reverb_s * rate)
     t = np.arange(length) / rate
     decay = np.exp(-t * (6.91 / settings.reverb_s))  # -60 dB at reverb_s
     predelay = int(0.025 * rate)
-    ir = rng.standard_normal((2, length)) * decay
+    ir = noise.standard_normal(2 * length).reshape(2, length) * decay
     # Darken the tail: a moving average removes the fizz of white noise.
     kernel = np.ones(6) / 6
     ir = np.stack([np.convolve(ch, kernel, mode="same") for ch in ir])

@@ -6,10 +6,14 @@ notes can be summed into the mix without clicks. Nothing here loops over samples
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from functools import lru_cache
+from typing import Protocol
 
 import numpy as np
+
+from sandbox.procgen import lcg
 
 TABLE_SIZE = 2048
 
@@ -139,6 +143,54 @@ def tone(pitch: int, gate: float, voice: Voice, rate: int) -> tuple[np.ndarray, 
     return left * scale, right * scale
 
 
+# -- noise -----------------------------------------------------------------------------------------
+
+
+class NoiseSource(Protocol):
+    """What the drums draw their noise from: LcgNoise, or any numpy Generator in tests."""
+
+    def standard_normal(self, size: int) -> np.ndarray: ...
+
+
+_LCG_MASK = np.uint64(lcg.M - 1)
+_lcg_steps: tuple[np.ndarray, np.ndarray] = (np.ones(0, np.uint64), np.zeros(0, np.uint64))
+
+
+def _lcg_jumps(n: int) -> tuple[np.ndarray, np.ndarray]:
+    """(a_k, c_k) for k = 1..n with X(k) = a_k·X(0) + c_k (mod 2^32), so n LCG steps are one
+    vectorised expression; uint64 wraps modulo 2^64, a multiple of 2^32. Grown and kept."""
+    global _lcg_steps
+    if len(_lcg_steps[0]) < n:
+        size = 1 << max(16, (n - 1).bit_length())
+        a_k = np.cumprod(np.full(size, lcg.A, dtype=np.uint64))
+        powers = np.concatenate(([np.uint64(1)], a_k[:-1]))  # a^0 .. a^(k-1)
+        c_k = np.uint64(lcg.C) * np.cumsum(powers, dtype=np.uint64)
+        _lcg_steps = (a_k & _LCG_MASK, c_k & _LCG_MASK)
+    return _lcg_steps[0][:n], _lcg_steps[1][:n]
+
+
+class LcgNoise:
+    """Near-Gaussian white noise from the thesis's LCG (sandbox/procgen/lcg.py), so that the C
+    player draws the very same values: each value is the sum of four uniform draws (the high 24
+    bits of a step, exact in float64), centred and scaled to unit variance."""
+
+    DRAWS = 4
+
+    def __init__(self, seed: int) -> None:
+        self.state = lcg.Lcg(seed).state
+
+    def standard_normal(self, size: int) -> np.ndarray:
+        """The next `size` values of the stream."""
+        if size <= 0:
+            return np.zeros(0)
+        a_k, c_k = _lcg_jumps(size * self.DRAWS)
+        states = (a_k * np.uint64(self.state) + c_k) & _LCG_MASK
+        self.state = int(states[-1])
+        uniform = (states >> np.uint64(8)).astype(np.float64) / float(1 << 24)
+        # Variance of a sum of four U(0, 1) is 1/3; the sums are exact in any order.
+        return (uniform.reshape(size, self.DRAWS).sum(axis=1) - 2.0) * math.sqrt(3.0)
+
+
 # -- drums (General MIDI percussion key map, channel 10) -------------------------------------------
 
 
@@ -161,7 +213,7 @@ def _smooth(x: np.ndarray, width: int) -> np.ndarray:
     return np.convolve(x, np.ones(width) / width, mode="same")
 
 
-def drum(pitch: int, rng: np.random.Generator, rate: int) -> tuple[np.ndarray, float]:
+def drum(pitch: int, rng: NoiseSource, rate: int) -> tuple[np.ndarray, float]:
     """(mono samples, pan 0..1) of one percussion hit for a General MIDI drum key."""
 
     def env(length: float, tau: float) -> tuple[np.ndarray, np.ndarray]:
