@@ -2,8 +2,12 @@
 
 Runs the real WindowConfig in moderngl-window's `headless` window (EGL, no display needed) on
 the bundled intro, paused at --time so every frame draws the same picture, and times each frame
-(render + panel + glFinish). Shown and hidden runs alternate in blocks so that machine noise hits
-both alike. Prints markdown table rows (median and interquartile range), or JSON with --json.
+(render + panel + glFinish), in wall time and in the process's CPU time (llvmpipe's threads
+included: steadier than wall time on a busy machine). Shown: the docked panels around the view
+(the intro rendered at the view's size, 930x524 in a 1280x720 window); hidden (F1): the view
+alone, the whole window. Shown and hidden runs alternate in blocks so that machine noise hits
+both alike. The default layout is used (a fresh config folder), not the person's. Prints
+markdown table rows (median and interquartile range), or JSON with --json.
 Run: python bench/bench_panel.py [--frames 120] [--size 1280x720] [--time 40] [--json]
 """
 
@@ -13,6 +17,7 @@ import argparse
 import json
 import os
 import statistics
+import tempfile
 import time
 
 from benchlib import parse_size
@@ -27,9 +32,12 @@ def measure(frames: int, size: tuple[int, int], at: float) -> dict[str, dict[str
     """Frame times in ms per mode ("panel shown", "panel hidden")."""
     os.environ["SANDBOX_AUDIO"] = "0"
     os.environ["SANDBOX_TIME"] = str(at)
+    os.environ["XDG_CONFIG_HOME"] = tempfile.mkdtemp(prefix="bench-panel-")
     options = argparse.Namespace(preset=None, set=[], size=size)
     app = create_window(open_project(None), options, panel=True, window="headless")
     times: dict[str, list[float]] = {"panel shown": [], "panel hidden": []}
+    cpu: dict[str, list[float]] = {mode: [] for mode in times}
+    sizes: dict[str, tuple[int, int]] = {}
     draw = 0.0
     for _ in range(10):  # warm-up: bakes, shader compiles, ImGui's first layouts
         draw = _frame(app, draw)
@@ -39,12 +47,18 @@ def measure(frames: int, size: tuple[int, int], at: float) -> dict[str, dict[str
             app.wb.panel_visible = visible
             _frame(app, draw)  # the first frame after a switch lays out again
             for _ in range(per_block):
-                start = time.perf_counter()
+                start, start_cpu = time.perf_counter(), time.process_time()
                 draw = _frame(app, draw)
                 times[mode].append((time.perf_counter() - start) * 1e3)
+                cpu[mode].append((time.process_time() - start_cpu) * 1e3)
+            view = app.ui.view  # points; the headless window has one pixel per point
+            sizes[mode] = (round(view.width), round(view.height))
     app.on_close()
     app.wnd.destroy()
-    return {mode: _summary(values) for mode, values in times.items()}
+    return {
+        mode: {**_summary(values), "cpu_ms": statistics.median(cpu[mode]), "view": sizes[mode]}
+        for mode, values in times.items()
+    }
 
 
 def _frame(app, last: float) -> float:
@@ -72,12 +86,19 @@ def main(argv: list[str] | None = None) -> int:
     if args.json:
         print(json.dumps({"window": "headless (EGL)", "size": args.size, **results}, indent=1))
         return 0
-    print(f"| mode ({args.size}, headless EGL, t={args.time:g} s) | median ms | IQR ms | min ms |")
-    print("|---|---|---|---|")
+    head = f"| mode ({args.size}, headless EGL, t={args.time:g} s) | intro drawn at"
+    print(f"{head} | median ms | IQR ms | min ms | CPU ms |")
+    print("|---|---|---|---|---|---|")
     for mode, row in results.items():
-        print(f"| {mode} | {row['median_ms']:.2f} | {row['iqr_ms']:.2f} | {row['min_ms']:.2f} |")
-    shown, hidden = results["panel shown"]["median_ms"], results["panel hidden"]["median_ms"]
-    print(f"| panel cost | {shown - hidden:+.2f} | | |")
+        view = "x".join(map(str, row["view"]))
+        numbers = " | ".join(f"{row[k]:.2f}" for k in ("median_ms", "iqr_ms", "min_ms", "cpu_ms"))
+        print(f"| {mode} | {view} | {numbers} |")
+    shown, hidden = results["panel shown"], results["panel hidden"]
+    wall = shown["median_ms"] - hidden["median_ms"]
+    print(
+        f"| panel cost (and the smaller view) | | {wall:+.2f} | | | "
+        f"{shown['cpu_ms'] - hidden['cpu_ms']:+.2f} |"
+    )
     return 0
 
 
