@@ -94,7 +94,8 @@ class ImGuiRenderer:
 
     # -- a frame ---------------------------------------------------------------------------
     def render(self, draw_data: imgui.ImDrawData) -> None:
-        """Serve the texture requests, then draw every command list (one pass, blended)."""
+        """Serve the texture requests, then draw every command list (alpha-blended; opaque
+        images without blending)."""
         if draw_data.textures is not None:
             for tex in draw_data.textures:
                 if tex.status != imgui.ImTextureStatus.ok:
