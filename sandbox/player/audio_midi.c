@@ -43,11 +43,16 @@ static int invalid(const char *why) {
     return 1;
 }
 
+static int out_of_memory(void) {
+    fputs("intro: out of memory reading the embedded MIDI\n", stderr);
+    return 1;
+}
+
 static int grow(void **items, int *cap, int count, size_t size) {
     if (count < *cap) return 0;
     int wanted = *cap ? *cap * 2 : 64;
     void *bigger = realloc(*items, (size_t)wanted * size);
-    if (!bigger) return invalid("out of memory");
+    if (!bigger) return out_of_memory();
     *items = bigger;
     *cap = wanted;
     return 0;
@@ -159,10 +164,11 @@ static int parse_track(Reader *r, Parsed *out) {
     return 0;
 }
 
-/* A stable merge sort of 0..n-1 by keys (numpy's kind="stable"); order gets the permutation. */
+/* A stable merge sort of 0..n-1 by keys (numpy's kind="stable"); order gets the permutation.
+ * 1 when out of memory (the caller says so). */
 static int stable_order(const double *keys, int n, int *order) {
     int *scratch = malloc(sizeof(int) * (size_t)(n ? n : 1));
-    if (!scratch) return invalid("out of memory");
+    if (!scratch) return 1;
     for (int i = 0; i < n; i++) order[i] = i;
     for (int width = 1; width < n; width *= 2) {
         for (int lo = 0; lo < n; lo += 2 * width) {
@@ -190,13 +196,13 @@ static int tempo_map_build(const Parsed *parsed, int ticks_per_beat, TempoMap *m
     map->seconds = malloc(sizeof(double) * (size_t)(n + 1));
     int *tempo = malloc(sizeof(int) * (size_t)(n + 1));
     int failed = !keys || !order || !map->ticks || !map->sec_per_tick || !map->seconds || !tempo;
-    if (failed) {
-        invalid("out of memory");
-    } else {
+    if (!failed) {
         for (int i = 0; i < n; i++) keys[i] = parsed->tempos[i].tick;
         failed = stable_order(keys, n, order);
     }
-    if (!failed) {
+    if (failed) {
+        out_of_memory();
+    } else {
         map->count = 1;
         map->ticks[0] = 0.0;
         tempo[0] = DEFAULT_TEMPO;
@@ -292,7 +298,7 @@ fail:
     free(keys);
     free(rows);
     free(done);
-    return invalid("out of memory");
+    return out_of_memory();
 }
 
 static int build_song(const Parsed *parsed, const TempoMap *map, MidiSong *song) {
@@ -304,7 +310,6 @@ static int build_song(const Parsed *parsed, const TempoMap *map, MidiSong *song)
     int *order = malloc(sizeof(int) * (size_t)(count + 1));
     song->notes = malloc(sizeof(MidiNote) * (size_t)(count + 1));
     int failed = !paired || !starts || !order || !song->notes;
-    if (failed) invalid("out of memory");
     for (int i = 0; !failed && i < count; i++) {
         const NoteRow *row = &rows[done[i]];
         paired[i] = (MidiNote){ticks_to_seconds(map, row->on), ticks_to_seconds(map, row->off),
@@ -313,7 +318,9 @@ static int build_song(const Parsed *parsed, const TempoMap *map, MidiSong *song)
         starts[i] = paired[i].start_s;
     }
     if (!failed) failed = stable_order(starts, count, order);
-    if (!failed) {
+    if (failed) {
+        out_of_memory();
+    } else {
         song->duration = ticks_to_seconds(map, parsed->length_ticks);
         for (int i = 0; i < count; i++) {
             song->notes[i] = paired[order[i]];
