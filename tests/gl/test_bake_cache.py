@@ -155,20 +155,28 @@ def land_share(cache: BakeCache) -> float:
     return float(((1.0 - water) * weights).sum() / weights.sum())
 
 
-def test_a_save_builds_one_program_and_measures_with_it(cache: BakeCache, project: Project) -> None:
-    """@level measures with the pass's own program (u_measure = 1): one compile per save, and
-    a save that changes the field re-measures it."""
+def test_a_save_builds_one_program_and_measures_with_it(
+    cache: BakeCache, project: Project, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """@level measures with the pass's own program (u_measure = 1): one driver build per save,
+    and a save that changes the field re-measures it."""
     earth = project.shaders / "textures" / "earth.glsl"
     cache.registry.set("earth.cap_size", 0.0)
     cache.registry.set("earth.resolution", 256)
     cache.update()
-    slot = cache._passes["earth"].slot
-    compiles = slot.compiles
+    builds: list[str] = []
+    program = moderngl.Context.program
+
+    def counted(self: moderngl.Context, *args: object, **kwargs: str) -> moderngl.Program:
+        builds.append(kwargs["fragment_shader"])
+        return program(self, *args, **kwargs)
+
+    monkeypatch.setattr(moderngl.Context, "program", counted)
     # Halve the field: the old level would leave no land at all.
     edit(earth, "        sigma);\n    if (u_measure", "        sigma) * 0.5;\n    if (u_measure")
     cache.files_changed({earth})
     assert cache.update() == ["earth"]
-    assert slot.compiles == compiles + 1
+    assert len(builds) == 1 and "sigma) * 0.5;" in builds[0]
     assert land_share(cache) == pytest.approx(0.32, abs=0.005)
     assert cache.problems() == []
 
