@@ -1,0 +1,195 @@
+"""The released intro in a real window under Xvfb: `--window 480x270` and the default
+fullscreen at the screen's size draw the intro, Esc quits, and it exits by itself at the end.
+
+The release is built from a copy of the bundled intro whose scene and event times are scaled
+down (the whole intro in a few seconds) and whose textures bake at 64 texels.
+"""
+
+from __future__ import annotations
+
+import re
+import subprocess
+import sys
+import time
+import tomllib
+from collections.abc import Iterator
+from pathlib import Path
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from sandbox.presets import flatten, preset_text
+from sandbox.project import new_project
+
+LOW_RESOLUTION = 64  # texels: bakes in milliseconds on llvmpipe
+TIME_SCALE = 0.15  # the bundled intro's 75 s in about 11 s
+TIME_KEY = re.compile(r"^(start|end) = ([0-9.]+)$", re.MULTILINE)
+TITLE = "intro"
+
+
+def _scale_times(text: str) -> str:
+    """The scene with its span and event times scaled; events timed in bars and beats
+    (`"24:1"`) are dropped, as they would not scale with it."""
+    head, *events = text.split("\n[[events]]")
+    kept = [e for e in events if not re.search(r'^(start|end) = "', e, re.MULTILINE)]
+    text = "\n[[events]]".join([head, *kept])
+    return TIME_KEY.sub(lambda m: f"{m[1]} = {float(m[2]) * TIME_SCALE:.4f}", text)
+
+
+@pytest.fixture(scope="module")
+def short_intro(tmp_path_factory) -> tuple[Path, float]:
+    """DIR/intro of a short, low-resolution copy of the bundled intro, and its length."""
+    folder = tmp_path_factory.mktemp("short")
+    project = new_project(folder / "intro")
+    length = 0.0
+    for scene in sorted(project.scenes.glob("*.toml")):
+        scene.write_text(_scale_times(scene.read_text()))
+        length = max(length, tomllib.loads(scene.read_text())["scene"]["end"])
+    values = flatten(tomllib.loads(project.default_preset.read_text()))
+    values.pop("schema", None)
+    for bake in sorted((project.shaders / "textures").glob("*.glsl")):
+        values[f"{bake.stem}.resolution"] = LOW_RESOLUTION
+    project.default_preset.write_text(preset_text(values))
+    out = folder / "dist"
+    result = subprocess.run(
+        [sys.executable, "-m", "sandbox", "release", str(project.root), "--out", str(out)],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+    assert result.returncode == 0, result.stderr
+    return out / "intro", length
+
+
+class Intro:
+    """The packed intro running in the Xvfb display."""
+
+    def __init__(self, intro: Path, display: str, log: Path, *args: str):
+        self.env = {"DISPLAY": display, "PATH": "/usr/bin:/bin"}
+        self.log = log
+        with log.open("wb") as out:
+            self.process = subprocess.Popen(
+                [str(intro), *args], env=self.env, stdout=out, stderr=subprocess.STDOUT
+            )
+        self.window = self._wait_for_window()
+        self.shown_at = time.monotonic()
+
+    def _wait_for_window(self, timeout: float = 120.0) -> str:
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            if self.process.poll() is not None:
+                pytest.fail(f"the intro exited ({self.process.returncode}):\n{self.output()}")
+            found = subprocess.run(
+                ["xdotool", "search", "--onlyvisible", "--name", f"^{TITLE}$"],
+                env=self.env,
+                capture_output=True,
+                text=True,
+            )
+            if found.stdout.split():
+                return found.stdout.split()[-1]
+            time.sleep(0.1)
+        pytest.fail(f"no intro window after {timeout} s:\n{self.output()}")
+
+    def output(self) -> str:
+        return self.log.read_text(errors="replace")
+
+    def geometry(self, window: str | None = None) -> tuple[int, int]:
+        """The size of the intro's window (or of the root window: `-root`)."""
+        which = ["-root"] if window == "root" else ["-id", self.window]
+        info = subprocess.run(
+            ["xwininfo", *which], env=self.env, capture_output=True, text=True
+        ).stdout
+        width = int(re.search(r"Width: (\d+)", info)[1])
+        height = int(re.search(r"Height: (\d+)", info)[1])
+        return width, height
+
+    def screenshot(self, path: Path) -> np.ndarray:
+        subprocess.run(["import", "-window", "root", str(path)], env=self.env, check=True)
+        return np.asarray(Image.open(path).convert("RGB"))
+
+    def picture(self, path: Path, width: int, height: int, timeout: float = 60.0) -> np.ndarray:
+        """The first screenshot with something drawn in the intro's area (the window is black
+        while the textures bake and every scene is drawn once); `playing_at` notes when."""
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            image = self.screenshot(path)
+            if (image[:height, :width].max(axis=2) > 24).mean() > 0.01:
+                self.playing_at = time.monotonic()
+                return image
+            time.sleep(0.25)
+        pytest.fail(f"the window stayed black for {timeout} s:\n{self.output()}")
+
+    def key(self, key: str) -> None:
+        subprocess.run(
+            ["xdotool", "windowfocus", "--sync", self.window, "key", key],
+            env=self.env,
+            check=True,
+            timeout=10,
+        )
+
+    def wait(self, timeout: float) -> int:
+        try:
+            return self.process.wait(timeout=timeout)
+        except subprocess.TimeoutExpired:
+            pytest.fail(f"the intro still runs after {timeout} s:\n{self.output()}")
+
+    def stop(self) -> None:
+        if self.process.poll() is None:
+            self.process.kill()
+            self.process.wait()
+
+
+@pytest.fixture
+def start(xvfb: str, short_intro: tuple[Path, float], tmp_path: Path) -> Iterator:
+    started: list[Intro] = []
+
+    def run(*args: str) -> Intro:
+        intro = Intro(short_intro[0], xvfb, tmp_path / f"intro-{len(started)}.log", *args)
+        started.append(intro)
+        return intro
+
+    yield run
+    for intro in started:
+        intro.stop()
+
+
+def assert_draws_the_intro(image: np.ndarray, width: int, height: int) -> None:
+    """Not black, not one colour: stars, a planet, a sky."""
+    view = image[:height, :width].astype(np.int32)
+    assert view.std() > 8 and len(np.unique(view.reshape(-1, 3), axis=0)) > 200, "uniform"
+
+
+def test_window_draws_and_esc_quits(start, tmp_path):
+    intro = start("--window", "480x270")
+    assert intro.geometry() == (480, 270)
+    image = intro.picture(tmp_path / "window.png", 480, 270)
+    time.sleep(1.0)
+    image = intro.screenshot(tmp_path / "window.png")
+    assert_draws_the_intro(image, 480, 270)
+    assert image[300:, 500:].max() == 0, "nothing drawn outside the window"
+    intro.key("Escape")
+    assert intro.wait(20) == 0
+    assert time.monotonic() - intro.playing_at < 6, "Esc quit it before the end"
+
+
+def test_fullscreen_at_the_screen_size_to_the_end(start, tmp_path):
+    intro = start()
+    width, height = intro.geometry("root")
+    assert intro.geometry() == (width, height)
+    intro.picture(tmp_path / "full.png", width, height)
+    assert_draws_the_intro(intro.screenshot(tmp_path / "full.png"), width, height)
+    assert intro.wait(120) == 0, intro.output()
+
+
+def test_exits_by_itself_at_the_end(start, short_intro, tmp_path):
+    intro = start("--window", "480x270")
+    length = short_intro[1]
+    intro.picture(tmp_path / "end.png", 480, 270)
+    assert intro.wait(length + 60) == 0, intro.output()
+    played = time.monotonic() - intro.playing_at
+    assert 0.8 * length < played < length + 10, (
+        f"it ended after {played:.1f} s of a {length:.1f} s intro"
+    )
+    assert "playing silently" in intro.output(), "no sound device here: says so, plays on"
+    assert intro.output().count("no sound") == 1
