@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import statistics
 import subprocess
 import tempfile
 from pathlib import Path
@@ -37,23 +38,20 @@ double param(const char *id) {  /* "ID=VALUE" arguments stand in for the release
 }
 const double *param_values(const char *id) { value = param(id); return &value; }
 int main(int argc, char **argv) {
-    int ships = atoi(argv[1]), repeats = atoi(argv[2]);
-    pairs = argv + 3, pair_count = argc - 3;
+    int ships = atoi(argv[1]);
+    pairs = argv + 2, pair_count = argc - 2;
     long triangles = 0;
-    for (int r = 0; r < repeats; r++) {
-        struct timespec start, end;
-        clock_gettime(CLOCK_MONOTONIC, &start);
-        triangles = 0;
-        for (int seed = 1; seed <= ships; seed++) {
-            Mesh mesh;
-            if (ship_mesh(seed, &mesh)) return 1;
-            triangles += mesh.triangle_count;
-            mesh_free(&mesh);
-        }
-        clock_gettime(CLOCK_MONOTONIC, &end);
-        printf("%.9f\n", (end.tv_sec - start.tv_sec) + 1e-9 * (end.tv_nsec - start.tv_nsec));
+    struct timespec start, end;
+    clock_gettime(CLOCK_MONOTONIC, &start);
+    for (int seed = 1; seed <= ships; seed++) {
+        Mesh mesh;
+        if (ship_mesh(seed, &mesh)) return 1;
+        triangles += mesh.triangle_count;
+        mesh_free(&mesh);
     }
-    printf("%ld\n", triangles);
+    clock_gettime(CLOCK_MONOTONIC, &end);
+    printf("%.9f %ld\n", (end.tv_sec - start.tv_sec) + 1e-9 * (end.tv_nsec - start.tv_nsec),
+           triangles);
     return 0;
 }
 """
@@ -68,24 +66,32 @@ def release_values() -> dict:
     return load_inputs(None).engine.registry.group("ships")
 
 
-def c_timings(values: dict, ships: int, repeats: int) -> tuple[list[float], int]:
-    """Seconds of each repeat of `ships` C generations, and the triangles of one repeat."""
-    with tempfile.TemporaryDirectory() as work:
-        driver, exe = Path(work) / "bench_driver.c", Path(work) / "bench_driver"
-        driver.write_text(DRIVER)
-        sources = [str(PLAYER_DIR / name) for name in SOURCES]
-        command = [find_gcc(), *WARNINGS, *SIZE_FLAGS, f"-I{PLAYER_DIR}", str(driver), *sources]
-        subprocess.run([*command, "-lm", "-o", str(exe)], check=True)
-        ids = [s.id for s in SHIP_PARAMS if s.kind == "bake"]
-        pairs = [f"{i}={float(values[i.split('.', 1)[1]])!r}" for i in ids]
-        out = subprocess.run(
-            [str(exe), str(ships), str(repeats), *pairs], capture_output=True, text=True, check=True
-        ).stdout.split()
-    return [float(s) for s in out[:-1]], int(out[-1])
+def build_driver(work: Path) -> Path:
+    """The C driver, compiled like the release's player."""
+    driver, exe = work / "bench_driver.c", work / "bench_driver"
+    driver.write_text(DRIVER)
+    sources = [str(PLAYER_DIR / name) for name in SOURCES]
+    command = [find_gcc(), *WARNINGS, *SIZE_FLAGS, f"-I{PLAYER_DIR}", str(driver), *sources]
+    subprocess.run([*command, "-lm", "-o", str(exe)], check=True)
+    return exe
+
+
+def c_fleet(exe: Path, values: dict, ships: int) -> tuple[float, int]:
+    """Seconds the driver takes for `ships` ships (timed inside it), and their triangles."""
+    ids = [s.id for s in SHIP_PARAMS if s.kind == "bake"]
+    pairs = [f"{i}={float(values[i.split('.', 1)[1]])!r}" for i in ids]
+    command = [str(exe), str(ships), *pairs]
+    seconds, triangles = subprocess.run(
+        command, capture_output=True, text=True, check=True
+    ).stdout.split()
+    return float(seconds), int(triangles)
 
 
 def run(ships: int, repeats: int) -> dict[str, float]:
-    """Median seconds for `ships` ships in C and in Python, their ratio and triangle totals."""
+    """Median seconds for `ships` ships in C and in Python, their ratio and triangle totals.
+
+    The two alternate, one fleet each per repeat, so that a busy machine slows both alike.
+    """
     values = release_values()
 
     def python_fleet() -> int:
@@ -94,10 +100,15 @@ def run(ships: int, repeats: int) -> dict[str, float]:
             for seed in range(1, ships + 1)
         )
 
-    python_triangles = python_fleet()
-    python_s = median_seconds(python_fleet, repeats)
-    c_samples, c_triangles = c_timings(values, ships, repeats)
-    c_s = sorted(c_samples)[len(c_samples) // 2]
+    python_triangles = python_fleet()  # warm numpy and the loft template cache
+    python_samples, c_samples = [], []
+    with tempfile.TemporaryDirectory() as work:
+        exe = build_driver(Path(work))
+        for _ in range(repeats):
+            python_samples.append(median_seconds(python_fleet, 1))
+            seconds, c_triangles = c_fleet(exe, values, ships)
+            c_samples.append(seconds)
+    python_s, c_s = statistics.median(python_samples), statistics.median(c_samples)
     return {
         "ships": ships,
         "python_s": python_s,
