@@ -5,7 +5,8 @@ Both draw the same world (one time per scene) into the same kind of offscreen ta
 with `Engine.render`, the player with `calendar_evaluate` + `scene_renderer_draw` in a small
 driver built from the player's own sources with the release's size flags. Textures are baked
 once beforehand on both sides and the first draw of each frame (llvmpipe compiles shader
-variants then) is not timed. Medians of `--repeats` draws.
+variants then) is not timed. The two sides alternate, one draw of every frame per round, so a
+busy machine slows both alike; medians over `--repeats` rounds.
 
 Usage: python bench/bench_player_frames.py [--sizes 480x270 1280x720] [--repeats N] [--json]
 """
@@ -14,6 +15,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import statistics
 import subprocess
 import tempfile
 from pathlib import Path
@@ -87,14 +89,15 @@ def build_driver(folder: Path, inputs) -> Path:
     return out
 
 
-def player_seconds(driver: Path, size: tuple[int, int], repeats: int) -> dict[float, float]:
-    args = [str(driver), str(size[0]), str(size[1]), str(repeats), *map(repr, TIMES)]
+def player_seconds(driver: Path, size: tuple[int, int]) -> dict[float, float]:
+    """One timed draw of every frame (after its untimed first draw) in a fresh player."""
+    args = [str(driver), str(size[0]), str(size[1]), "1", *map(repr, TIMES)]
     lines = subprocess.run(args, check=True, capture_output=True, text=True).stdout.splitlines()
     return {float(t): float(s) for t, s in (line.split() for line in lines)}
 
 
-def sandbox_seconds(engine, size: tuple[int, int], repeats: int) -> dict[float, float]:
-    target = Offscreen(engine.ctx, size)
+def sandbox_seconds(engine, target: Offscreen, size: tuple[int, int]) -> dict[float, float]:
+    """One timed draw of every frame into `target`."""
     target.use()
     out = {}
     for t in TIMES:
@@ -103,9 +106,24 @@ def sandbox_seconds(engine, size: tuple[int, int], repeats: int) -> dict[float, 
             engine.render(t, size)
             engine.ctx.finish()
 
-        out[t] = median_seconds(frame, repeats, warmup=True)
-    target.release()
+        out[t] = median_seconds(frame, 1)
     return out
+
+
+def alternating(engine, driver: Path, size: tuple[int, int], rounds: int):
+    """Median seconds per frame of the sandbox and of the player, the two taking turns."""
+    target = Offscreen(engine.ctx, size)
+    sandbox_seconds(engine, target, size)  # first draws: llvmpipe compiles shader variants
+    sandbox: dict[float, list[float]] = {t: [] for t in TIMES}
+    player: dict[float, list[float]] = {t: [] for t in TIMES}
+    for _ in range(rounds):
+        for t, seconds in sandbox_seconds(engine, target, size).items():
+            sandbox[t].append(seconds)
+        for t, seconds in player_seconds(driver, size).items():
+            player[t].append(seconds)
+    target.release()
+    medians = ({t: statistics.median(v) for t, v in side.items()} for side in (sandbox, player))
+    return tuple(medians)
 
 
 def main() -> None:
@@ -120,8 +138,7 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         driver = build_driver(Path(tmp), inputs)
         for size in args.sizes:
-            sandbox = sandbox_seconds(inputs.engine, size, args.repeats)
-            player = player_seconds(driver, size, args.repeats)
+            sandbox, player = alternating(inputs.engine, driver, size, args.repeats)
             for t in TIMES:
                 rows.append(
                     {
