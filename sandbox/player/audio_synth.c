@@ -55,7 +55,8 @@ static void twiddles(Spectrum tw, int n) {
 }
 
 /* Two doubles in one SSE register (GCC vector extension): the size build (-Os) does not
- * vectorise loops itself, and the FFTs are most of the reverb's time. */
+ * vectorise loops itself. Each lane rounds as the scalar operation would. The FFTs use it, and
+ * the mix, whose interleaved frames are (left, right) pairs. */
 typedef double Pair __attribute__((vector_size(16), may_alias));
 
 /* Forward FFT, decimation in frequency: natural order in, bit-reversed order out. */
@@ -225,11 +226,9 @@ static int add_drum(double *mix, int frames, int start, const MidiNote *note, do
     double *hit = drum(note->pitch, &noise, settings->rate, &n, &pan);
     if (!hit) return out_of_memory();
     pan = 0.5 * pan + 0.5 * (note->pan / 127.0);
-    double to_left = cos(pan * M_PI / 2), to_right = sin(pan * M_PI / 2);
-    for (int j = 0; j < n && j < frames - start; j++) {
-        mix[2 * (start + j)] += level * (hit[j] * to_left);
-        mix[2 * (start + j) + 1] += level * (hit[j] * to_right);
-    }
+    Pair gains = {cos(pan * M_PI / 2), sin(pan * M_PI / 2)}, *out = (Pair *)mix + start;
+    for (int j = 0; j < n && j < frames - start; j++)
+        out[j] += level * ((Pair){hit[j], hit[j]} * gains);
     free(hit);
     return 0;
 }
@@ -262,11 +261,10 @@ static int add_tone(double *mix, int frames, int start, const MidiNote *note, do
         return out_of_memory();
     /* Equal-power pan scaled so the centre keeps unity gain on each side. */
     double pan = note->pan / 127.0, root2 = sqrt(2.0);
-    double to_left = cos(pan * M_PI / 2), to_right = sin(pan * M_PI / 2);
-    for (int j = 0; j < n && j < frames - start; j++) {
-        mix[2 * (start + j)] += level * ((double)buffer->left[j] * to_left * root2);
-        mix[2 * (start + j) + 1] += level * ((double)buffer->right[j] * to_right * root2);
-    }
+    Pair gains = {cos(pan * M_PI / 2), sin(pan * M_PI / 2)}, *out = (Pair *)mix + start;
+    const float *left = buffer->left, *right = buffer->right;
+    for (int j = 0; j < n && j < frames - start; j++)
+        out[j] += level * ((Pair){left[j], right[j]} * gains * root2);
     return 0;
 }
 

@@ -151,17 +151,6 @@ static const VoiceCurves *curves_for(const Voice *voice, int rate, int n) {
     return c;
 }
 
-void voice_caches_free(void) {
-    for (size_t i = 0; i < sizeof voice_curves / sizeof voice_curves[0]; i++) {
-        free(voice_curves[i].vibrato);
-        free(voice_curves[i].held);
-    }
-    memset(voice_curves, 0, sizeof voice_curves);
-    for (int i = 0; i < CACHED_TABLES; i++) free(table_cache[i]);
-    memset(table_cache, 0, sizeof table_cache);
-    table_cache_next = 0;
-}
-
 /* One unison copy, detuned by `ratio`, added into left/right with its (float32) pan gains.
  * Not inlined: inside tone() the loop's pointers would spill to the stack. */
 __attribute__((noinline)) static void add_copy(const double *restrict cycles, int n,
@@ -228,20 +217,23 @@ int tone(int pitch, double gate, const Voice *voice, int rate, float *left, floa
     double r = voice->release > 5e-3 ? voice->release : 5e-3;
     double level_at_gate = gate < a ? gate / a : s + (1.0 - s) * exp(-(gate - a) * (3.0 / d));
     double gain = voice->gain / sqrt((double)copies);
-    for (int j = 0; j < n; j++) {
-        double t = (double)j / rate, env;
-        if (j == n - 1) {
-            env = 0.0;
-        } else if (t < gate) {
+    int released = (int)(gate * rate); /* the first sample with t >= gate */
+    while (released > 0 && (double)(released - 1) / rate >= gate) released--;
+    while (released < n && (double)released / rate < gate) released++;
+    for (int j = 0; j < n - 1; j++) {
+        double env;
+        if (j < released) {
             env = curves->held[j];
         } else {
-            double fall = clip01(1.0 - (t - gate) / r);
+            double fall = clip01(1.0 - ((double)j / rate - gate) / r);
             env = level_at_gate * (fall * fall);
         }
         float scale = (float)(env * gain);
         left[j] *= scale;
         right[j] *= scale;
     }
+    left[n - 1] *= 0.0f; /* env[-1] = 0: every note ends at zero */
+    right[n - 1] *= 0.0f;
     return 0;
 }
 
@@ -258,29 +250,80 @@ double noise_standard_normal(Lcg *noise) {
 
 /* -- drums (General MIDI percussion key map, channel 10) ------------------------------------ */
 
-/* A hit being made: its samples (handed back), time, the exponential envelope, a scratch row. */
-typedef struct {
-    int n, rate;
-    double *x, *t, *env, *tmp;
-} Hit;
+typedef enum { KICK, SNARE, HAT, TOM, CRASH, RIDE, TICK } DrumKind;
 
-static int hit_begin(Hit *h, double length, double tau, int rate) {
-    h->rate = rate;
-    h->n = (int)(length * rate);
-    h->x = malloc(sizeof(double) * (size_t)h->n);
-    h->t = malloc(sizeof(double) * (size_t)h->n * 3);
-    if (!h->x || !h->t) {
-        free(h->x);
-        free(h->t);
-        return 1;
+static DrumKind drum_kind(int pitch) {
+    switch (pitch) {
+    case 35: case 36: return KICK;
+    case 37: case 38: case 39: case 40: return SNARE; /* snares, side stick, clap */
+    case 42: case 44: case 46: return HAT;            /* closed, pedal, open */
+    case 41: case 43: case 45: case 47: case 48: case 50: return TOM;
+    case 49: case 52: case 55: case 57: return CRASH; /* crash, china, splash, crash 2 */
+    case 51: case 53: case 59: return RIDE;           /* rides, bell */
+    default: return TICK;                             /* everything else: a short tick */
     }
-    h->env = h->t + h->n;
-    h->tmp = h->env + h->n;
-    for (int j = 0; j < h->n; j++) {
-        h->t[j] = (double)j / rate;
-        h->env[j] = exp(-h->t[j] / tau);
+}
+
+/* What every hit of one key shares, memoised over hits (the values numpy recomputes for
+ * each): the envelope exp(-t / tau) and the noise-free part (a pitch sweep, a ping, a tom's
+ * whole body); a kick's click envelope too. */
+typedef struct {
+    int rate, n; /* n = 0: not made yet */
+    double *env, *body, *click;
+} DrumShape;
+
+static DrumShape drum_shapes[128];
+
+/* sin(2 pi cumsum(freq) / rate) for freq = base + depth * exp(-t * speed), times `decay`. */
+static void sweep(double *out, const double *decay, int n, int rate, double base, double depth,
+                  double speed) {
+    double cycles = 0.0;
+    for (int j = 0; j < n; j++) {
+        cycles += base + depth * exp(-((double)j / rate) * speed);
+        out[j] = sin(2 * M_PI * cycles / rate) * decay[j];
     }
-    return 0;
+}
+
+static const DrumShape *drum_shape(int pitch, int rate) {
+    DrumShape *shape = &drum_shapes[pitch & 127];
+    if (shape->n && shape->rate == rate) return shape;
+    DrumKind kind = drum_kind(pitch);
+    double length = 0.15, tau = 0.03;
+    switch (kind) {
+    case KICK: length = 0.45, tau = 0.12; break;
+    case SNARE: length = 0.3, tau = pitch != 37 ? 0.07 : 0.02; break;
+    case HAT: length = pitch == 46 ? 0.5 : 0.12, tau = pitch == 46 ? 0.18 : 0.03; break;
+    case TOM: length = 0.7, tau = 0.22; break;
+    case CRASH: length = pitch != 55 ? 2.6 : 1.0, tau = pitch != 55 ? 0.7 : 0.25; break;
+    case RIDE: length = 1.2, tau = 0.35; break;
+    case TICK: break;
+    }
+    int n = (int)(length * rate);
+    free(shape->env);
+    shape->env = malloc(sizeof(double) * (size_t)n * 3);
+    if (!shape->env) return NULL;
+    shape->rate = rate;
+    shape->n = n;
+    shape->body = shape->env + n;
+    shape->click = shape->body + n;
+    for (int j = 0; j < n; j++) shape->env[j] = exp(-((double)j / rate) / tau);
+    if (kind == KICK) {
+        sweep(shape->body, shape->env, n, rate, 44.0, 110.0, 28.0);
+        for (int j = 0; j < n; j++) shape->click[j] = exp(-((double)j / rate) / 0.004);
+    } else if (kind == SNARE) {
+        for (int j = 0; j < n; j++) shape->click[j] = exp(-((double)j / rate) / 0.05);
+        sweep(shape->body, shape->click, n, rate, 175.0, 60.0, 40.0);
+    } else if (kind == TOM) {
+        double base = 70.0 * pow(2.0, (pitch - 41) / 9.0);
+        sweep(shape->body, shape->env, n, rate, base, base * 0.6, 18.0);
+        for (int j = 0; j < n; j++) shape->body[j] *= 0.9;
+    } else if (kind == RIDE) {
+        for (int j = 0; j < n; j++) {
+            double t = (double)j / rate;
+            shape->body[j] = sin(2 * M_PI * 3200.0 * t) * exp(-t / 0.15) * 0.08;
+        }
+    }
+    return shape;
 }
 
 static void fill_noise(double *x, int n, Lcg *noise) {
@@ -293,17 +336,16 @@ static void highpass(double *x, int n, int times) {
         for (int j = n - 1; j > 0; j--) x[j] -= x[j - 1];
 }
 
-/* np.convolve(x, np.ones(width) / width, mode="same"), summed in numpy's order. */
-static void smooth(double *x, double *tmp, int n, int width) {
+/* np.convolve(x, np.ones(width) / width, mode="same") into out, summed in numpy's order. */
+static void smooth(const double *x, double *out, int n, int width) {
     double k = 1.0 / width;
     int off = (width - 1) / 2;
     for (int i = 0; i < n; i++) {
         int lo = i + off - (width - 1), hi = i + off;
         double sum = 0.0;
         for (int m = lo < 0 ? 0 : lo; m <= hi && m < n; m++) sum += x[m] * k;
-        tmp[i] = sum;
+        out[i] = sum;
     }
-    memcpy(x, tmp, sizeof(double) * (size_t)n);
 }
 
 /* np.linspace(start, stop, count)[j] */
@@ -320,83 +362,73 @@ static void fade(double *x, int n, int rate, double fade_in, double fade_out) {
     for (int j = 0; j < n_out; j++) x[n - n_out + j] *= linspace_at(1.0, 0.0, n_out, j);
 }
 
-/* sin(2 pi cumsum(freq) / rate) for freq = base + depth * exp(-t * speed) */
-static void sweep(Hit *h, double *out, double base, double depth, double speed) {
-    double cycles = 0.0;
-    for (int j = 0; j < h->n; j++) {
-        cycles += base + depth * exp(-h->t[j] * speed);
-        out[j] = sin(2 * M_PI * cycles / h->rate);
-    }
-}
-
-static int is_one_of(int pitch, const int *keys, int count) {
-    for (int i = 0; i < count; i++)
-        if (pitch == keys[i]) return 1;
-    return 0;
-}
-
 double *drum(int pitch, Lcg *noise, int rate, int *frames, double *pan) {
-    static const int KICKS[] = {35, 36}, SNARES[] = {38, 40, 37, 39}, HATS[] = {42, 44, 46},
-                     TOMS[] = {41, 43, 45, 47, 48, 50}, CRASHES[] = {49, 52, 55, 57},
-                     RIDES[] = {51, 53, 59};
-    Hit h;
-    double fade_out = 0.01;
-    if (is_one_of(pitch, KICKS, 2)) {
-        if (hit_begin(&h, 0.45, 0.12, rate)) return NULL;
-        sweep(&h, h.x, 44.0, 110.0, 28.0);
-        fill_noise(h.tmp, h.n, noise);
-        highpass(h.tmp, h.n, 1);
-        for (int j = 0; j < h.n; j++)
-            h.x[j] = h.x[j] * h.env[j] + h.tmp[j] * exp(-h.t[j] / 0.004) * 0.3;
+    const DrumShape *shape = drum_shape(pitch, rate);
+    if (!shape) return NULL;
+    int n = shape->n;
+    const double *env = shape->env, *body = shape->body;
+    double *x = malloc(sizeof(double) * (size_t)n * 2), *filtered = x + n, fade_out = 0.01;
+    if (!x) return NULL;
+    switch (drum_kind(pitch)) {
+    case KICK:
+        fill_noise(x, n, noise);
+        highpass(x, n, 1);
+        for (int j = 0; j < n; j++) x[j] = body[j] + x[j] * shape->click[j] * 0.3;
         *pan = 0.5;
-    } else if (is_one_of(pitch, SNARES, 4)) {
-        if (hit_begin(&h, 0.3, pitch != 37 ? 0.07 : 0.02, rate)) return NULL;
-        fill_noise(h.x, h.n, noise);
-        highpass(h.x, h.n, 1);
-        smooth(h.x, h.tmp, h.n, 3);
-        sweep(&h, h.tmp, 175.0, 60.0, 40.0); /* the body */
-        for (int j = 0; j < h.n; j++)
-            h.x[j] = 0.8 * (h.x[j] * h.env[j]) + 0.5 * (h.tmp[j] * exp(-h.t[j] / 0.05));
+        break;
+    case SNARE:
+        fill_noise(filtered, n, noise);
+        highpass(filtered, n, 1);
+        smooth(filtered, x, n, 3);
+        for (int j = 0; j < n; j++) x[j] = 0.8 * (x[j] * env[j]) + 0.5 * body[j];
         *pan = 0.45;
-    } else if (is_one_of(pitch, HATS, 3)) {
-        if (hit_begin(&h, pitch == 46 ? 0.5 : 0.12, pitch == 46 ? 0.18 : 0.03, rate)) return NULL;
-        fill_noise(h.x, h.n, noise);
-        highpass(h.x, h.n, 2);
-        for (int j = 0; j < h.n; j++) h.x[j] = h.x[j] * h.env[j] * 0.22;
+        break;
+    case HAT:
+        fill_noise(x, n, noise);
+        highpass(x, n, 2);
+        for (int j = 0; j < n; j++) x[j] = x[j] * env[j] * 0.22;
         *pan = 0.65;
-    } else if (is_one_of(pitch, TOMS, 6)) {
-        if (hit_begin(&h, 0.7, 0.22, rate)) return NULL;
-        double base = 70.0 * pow(2.0, (pitch - 41) / 9.0);
-        sweep(&h, h.x, base, base * 0.6, 18.0);
-        for (int j = 0; j < h.n; j++) h.x[j] = h.x[j] * h.env[j] * 0.9;
+        break;
+    case TOM:
+        memcpy(x, body, sizeof(double) * (size_t)n);
         *pan = 0.25 + (pitch - 41) * 0.055;
-    } else if (is_one_of(pitch, CRASHES, 4)) {
-        if (hit_begin(&h, pitch != 55 ? 2.6 : 1.0, pitch != 55 ? 0.7 : 0.25, rate)) return NULL;
-        fill_noise(h.x, h.n, noise);
-        highpass(h.x, h.n, 1);
-        for (int j = 0; j < h.n; j++) h.x[j] = h.x[j] * h.env[j] * 0.4;
+        break;
+    case CRASH:
+        fill_noise(x, n, noise);
+        highpass(x, n, 1);
+        for (int j = 0; j < n; j++) x[j] = x[j] * env[j] * 0.4;
         fade_out = 0.05;
         *pan = pitch == 49 ? 0.35 : 0.7;
-    } else if (is_one_of(pitch, RIDES, 3)) {
-        if (hit_begin(&h, 1.2, 0.35, rate)) return NULL;
-        fill_noise(h.x, h.n, noise);
-        highpass(h.x, h.n, 2);
-        for (int j = 0; j < h.n; j++) {
-            double ping = sin(2 * M_PI * 3200.0 * h.t[j]) * exp(-h.t[j] / 0.15) * 0.08;
-            h.x[j] = ping + h.x[j] * h.env[j] * 0.12;
-        }
+        break;
+    case RIDE:
+        fill_noise(x, n, noise);
+        highpass(x, n, 2);
+        for (int j = 0; j < n; j++) x[j] = body[j] + x[j] * env[j] * 0.12;
         fade_out = 0.05;
         *pan = 0.7;
-    } else { /* everything else: a short filtered tick */
-        if (hit_begin(&h, 0.15, 0.03, rate)) return NULL;
-        fill_noise(h.x, h.n, noise);
-        highpass(h.x, h.n, 1);
-        smooth(h.x, h.tmp, h.n, 2);
-        for (int j = 0; j < h.n; j++) h.x[j] = h.x[j] * h.env[j] * 0.3;
+        break;
+    case TICK:
+        fill_noise(filtered, n, noise);
+        highpass(filtered, n, 1);
+        smooth(filtered, x, n, 2);
+        for (int j = 0; j < n; j++) x[j] = x[j] * env[j] * 0.3;
         *pan = 0.5;
+        break;
     }
-    fade(h.x, h.n, rate, 0.001, fade_out);
-    free(h.t);
-    *frames = h.n;
-    return h.x;
+    fade(x, n, rate, 0.001, fade_out);
+    *frames = n;
+    return x;
+}
+
+void voice_caches_free(void) {
+    for (size_t i = 0; i < sizeof voice_curves / sizeof voice_curves[0]; i++) {
+        free(voice_curves[i].vibrato);
+        free(voice_curves[i].held);
+    }
+    memset(voice_curves, 0, sizeof voice_curves);
+    for (int i = 0; i < CACHED_TABLES; i++) free(table_cache[i]);
+    memset(table_cache, 0, sizeof table_cache);
+    table_cache_next = 0;
+    for (int i = 0; i < 128; i++) free(drum_shapes[i].env);
+    memset(drum_shapes, 0, sizeof drum_shapes);
 }

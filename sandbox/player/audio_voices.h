@@ -30,7 +30,7 @@ int tone_frames(double gate, const Voice *voice, int rate);
 int tone(int pitch, double gate, const Voice *voice, int rate, float *left, float *right,
          double *cycles);
 
-/* Release what tone() keeps between notes (wavetables, per-voice curves). */
+/* Release what tone() and drum() keep between notes (wavetables, curves, drum shapes). */
 void voice_caches_free(void);
 
 /* voices.LcgNoise: the next near-Gaussian value of a stream seeded with lcg_init. */

@@ -10,8 +10,10 @@ identical and the largest difference is held to one or two 16-bit steps.
 
 from __future__ import annotations
 
+import re
 import subprocess
 import sys
+import tomllib
 import wave
 from pathlib import Path
 
@@ -19,6 +21,7 @@ import mido
 import numpy as np
 import pytest
 
+from sandbox.audio.midi import load_midi
 from sandbox.audio.wav import read_wav
 from sandbox.engine import MUSIC_FILE
 from sandbox.project import bundled_project_dir, new_project
@@ -29,6 +32,7 @@ pytestmark = pytest.mark.gl
 
 MIN_CORRELATION = 0.999
 MAX_STEPS = 2  # 16-bit steps: libm and numpy may round a transcendental differently by an ulp
+BAR_BEAT_TIME = re.compile(r'^(\s*(?:start|end)\s*=\s*)"(\d+):(\d+(?:\.\d+)?)"', re.MULTILINE)
 
 
 def wav_format(path: Path) -> tuple[int, int, int, int]:
@@ -130,12 +134,25 @@ def small_song(path: Path) -> Path:
 
 
 def project_with_music(root: Path, midi: Path | None) -> Path:
-    """A copy of the bundled project (as `sandbox new` makes it) with its music replaced."""
+    """A copy of the bundled project (as `sandbox new` makes it) with its music replaced, or
+    removed. Scene times written as "bar:beat" follow the music's tempo map, so they are first
+    written as the seconds they stand for under the bundled theme: the scenes stay where they
+    were whatever the new music's bars are."""
     project = new_project(root).root
-    target = project / "music" / MUSIC_FILE
-    target.unlink()
+    theme = project / "music" / MUSIC_FILE
+    tempo_map = load_midi(theme).tempo_map
+    for scene in (project / "scenes").glob("*.toml"):
+        text = scene.read_text()
+        scene_start = tomllib.loads(text)["scene"]["start"]
+
+        def seconds(match: re.Match[str], scene_start: float = scene_start) -> str:
+            bar, beat = int(match.group(2)), float(match.group(3))
+            return f"{match.group(1)}{tempo_map.bar_beat_to_seconds(bar, beat) - scene_start!r}"
+
+        scene.write_text(BAR_BEAT_TIME.sub(seconds, text))
+    theme.unlink()
     if midi is not None:
-        target.write_bytes(midi.read_bytes())
+        theme.write_bytes(midi.read_bytes())
     return project
 
 
