@@ -1,4 +1,5 @@
-"""End-to-end fixtures: a private Xvfb display, the app in a subprocess, keys and screenshots.
+"""End-to-end fixtures: a private Xvfb display, the app in a subprocess, keys and screenshots;
+a private PulseAudio server whose null sink is recorded (`sound_server`).
 
 Xvfb runs without a window manager, so keys go to the window with `xdotool windowfocus --sync`
 then `key` (windowactivate needs a WM). Screenshots use ImageMagick's `import -window ID`.
@@ -12,9 +13,11 @@ import os
 import shutil
 import subprocess
 import sys
+import threading
 import time
 import tomllib
 from collections.abc import Callable, Iterator
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -194,3 +197,117 @@ def small_intro(tmp_path: Path) -> Path:
             values[f"{bake.stem}.resolution"] = LOW_RESOLUTION
     preset.write_text(preset_text(values))
     return project.root
+
+
+# -- sound: a private PulseAudio server with a null sink, recorded from its monitor -------------
+
+SOUND_TOOLS = ("pulseaudio", "parecord")
+SINK = "rec"
+RECORD_RATE = 44100  # the synthesiser's rate: nothing is resampled between the app and the test
+
+
+@dataclass
+class Recording:
+    """What the null sink played: (frames, 2) float samples and the monotonic time of frame 0."""
+
+    samples: np.ndarray
+    start: float
+    rate: int = RECORD_RATE
+
+
+class Recorder:
+    """`parecord` of the sink's monitor into a pipe, each chunk timestamped as it arrives.
+
+    Raw samples through a pipe rather than a WAV file, for the timing: a chunk that ends at frame
+    n arrives at monotonic t >= (when frame 0 played) + n / rate, so the smallest t - n / rate
+    over the chunks is when frame 0 played (within the monitor's 5 ms latency). The monotonic
+    clock is the same in every process, so that time compares with the app's status file.
+    """
+
+    def __init__(self, env: dict[str, str]):
+        self._process = subprocess.Popen(
+            [
+                "parecord", "-d", f"{SINK}.monitor", "--raw", "--format=s16le",
+                f"--rate={RECORD_RATE}", "--channels=2", "--latency-msec=5",
+            ],
+            env={**os.environ, **env},
+            stdout=subprocess.PIPE,
+            stderr=subprocess.DEVNULL,
+        )  # fmt: skip
+        self._chunks: list[bytes] = []
+        self._start = float("inf")
+        self._thread = threading.Thread(target=self._read, daemon=True)
+        self._thread.start()
+
+    def _read(self) -> None:
+        assert self._process.stdout is not None
+        frames, pending = 0, b""
+        while chunk := os.read(self._process.stdout.fileno(), 4096):
+            now = time.monotonic()
+            self._chunks.append(chunk)
+            pending += chunk
+            frames += len(pending) // 4
+            pending = pending[len(pending) // 4 * 4 :]
+            self._start = min(self._start, now - frames / RECORD_RATE)
+
+    def stop(self) -> Recording:
+        """End the recording; what it heard."""
+        self._process.terminate()
+        self._process.wait(timeout=10)
+        self._thread.join(timeout=10)
+        data = b"".join(self._chunks)
+        ints = np.frombuffer(data[: len(data) // 4 * 4], dtype="<i2").reshape(-1, 2)
+        return Recording(ints.astype(np.float32) / 32768.0, self._start)
+
+
+@dataclass
+class SoundServer:
+    """A running private PulseAudio: `env` (added to a client's environment) reaches it."""
+
+    env: dict[str, str]
+    log: Path
+
+    def record(self) -> Recorder:
+        return Recorder(self.env)
+
+
+@pytest.fixture(scope="session")
+def sound_server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[SoundServer]:
+    """PulseAudio with a null sink, its own XDG_RUNTIME_DIR and HOME (the cookie goes there).
+
+    It runs as root on CI (PulseAudio warns about that and runs all the same); `-n` loads no
+    configuration, so nothing but the null sink and the local socket exists.
+    """
+    missing = [tool for tool in SOUND_TOOLS if shutil.which(tool) is None]
+    if missing:
+        pytest.fail(f"sound tests need {', '.join(missing)} (apt: pulseaudio pulseaudio-utils)")
+    runtime = tmp_path_factory.mktemp("pulse")
+    runtime.chmod(0o700)
+    socket = runtime / "pulse" / "native"
+    private = {**os.environ, "XDG_RUNTIME_DIR": str(runtime), "HOME": str(runtime)}
+    log = runtime / "pulseaudio.log"
+    with log.open("wb") as out:
+        server = subprocess.Popen(
+            [
+                "pulseaudio", "-n", "--daemonize=no", "--exit-idle-time=-1", "--use-pid-file=no",
+                "-L", f"module-null-sink sink_name={SINK} rate={RECORD_RATE}",
+                "-L", "module-native-protocol-unix",
+            ],
+            env=private,
+            stdout=out,
+            stderr=subprocess.STDOUT,
+        )  # fmt: skip
+    try:
+        deadline = time.monotonic() + 20.0
+        while not socket.exists():
+            if server.poll() is not None or time.monotonic() > deadline:
+                pytest.fail(f"PulseAudio did not start:\n{log.read_text()[-2000:]}")
+            time.sleep(0.05)
+        yield SoundServer({"PULSE_SERVER": f"unix:{socket}"}, log)
+    finally:
+        server.terminate()
+        try:
+            server.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            server.kill()
+            server.wait()
