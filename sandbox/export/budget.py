@@ -10,7 +10,10 @@ calls, so on a thread of the live window it would starve (or stall) the frame lo
 from __future__ import annotations
 
 import argparse
+import ctypes
 import json
+import os
+import signal
 import sys
 import tempfile
 from collections.abc import Callable, Sequence
@@ -33,10 +36,23 @@ def measure_release(
         return build_release(Path(folder), project, preset, sets, progress=progress)
 
 
+PR_SET_PDEATHSIG = 1
+
+
+def _end_with_parent() -> None:
+    """End when the process that started this one ends (the live window closed): a build takes
+    tens of seconds, and one left running would only burn CPU."""
+    parent = os.getppid()
+    ctypes.CDLL(None).prctl(PR_SET_PDEATHSIG, signal.SIGTERM)
+    if os.getppid() != parent:  # it ended before the line above
+        sys.exit(1)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """The child-process face: the size table as JSON on stdout, or {"error": ...}."""
     from sandbox.release.inputs import ProjectRefused
 
+    _end_with_parent()
     parser = argparse.ArgumentParser(prog="python -m sandbox.export.budget")
     parser.add_argument("project")
     parser.add_argument("--preset")
