@@ -33,8 +33,7 @@ int fleets_init(void) {
     return ship_program == 0;
 }
 
-/* colour_variation: a stable value in [0, 1) per ship (an integer hash of seed and index). */
-static double colour_variation(int seed, int index) {
+double fleet_colour_variation(int seed, int index) {
     uint64_t x = (uint64_t)index + (uint64_t)(uint32_t)seed * 0x9E3779B1u;
     x = ((x ^ (x >> 15)) * 0x2C1B3C6Du) & 0xFFFFFFFFu;
     x = ((x ^ (x >> 12)) * 0x297A2D39u) & 0xFFFFFFFFu;
@@ -97,7 +96,7 @@ int fleets_draw(const Frame *frame, const ObjectState *const *fleets, int count,
             if (!seen) order[groups++] = b;
             float instance[INSTANCE_FLOATS];
             memcpy(instance, matrices + 16 * s, sizeof(float) * 16);
-            instance[16] = (float)colour_variation(fleet->seed, s);
+            instance[16] = (float)fleet_colour_variation(fleet->seed, s);
             instance[17] = opacity;
             append(b, instance);
         }

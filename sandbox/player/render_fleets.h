@@ -10,4 +10,6 @@ int fleets_init(void); /* 0 on success */
 int fleets_draw(const Frame *frame, const ObjectState *const *fleets, int count,
                 const WorldState *world);
 void fleets_free(void);
+/* colour_variation: a stable value in [0, 1) per ship (an integer hash of seed and index). */
+double fleet_colour_variation(int seed, int index);
 #endif

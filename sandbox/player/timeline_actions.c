@@ -90,6 +90,10 @@ ChannelValue action_apply(const ActionCall *call, const ChannelValue *start, dou
         out.lift.progress = mix(start->lift.progress, 1.0, e);
         out.lift.stagger = p[0];
         return out;
+    case ACTION_LAUNCH:
+        out.launch = (LaunchState){e, {p[0], p[1], p[2]}, p[3]};
+        return out;
+    case ACTION_EXPLODE: out.v[0] = e; return out;
     case ACTION_START_MUSIC:
         out.present = 1;
         out.v[0] = call->start;

@@ -17,6 +17,8 @@ typedef enum {
     ACTION_FOV_TO,
     ACTION_FORMATION,
     ACTION_LIFT_OFF,
+    ACTION_LAUNCH,
+    ACTION_EXPLODE,
     ACTION_START_MUSIC
 } Action;
 
@@ -32,19 +34,23 @@ typedef enum {
     CHANNEL_UP,
     CHANNEL_FOV,
     CHANNEL_START,
+    CHANNEL_LAUNCH,
+    CHANNEL_EXPLOSION,
     CHANNEL_COUNT
 } ChannelId;
 
 /* follow_path's `curve` option. */
 typedef enum { CURVE_CATMULL_ROM, CURVE_BEZIER } PathCurve;
 
-/* One channel's value: v[0..2] for vectors, v[0] for numbers and the music's start time
- * (`present` 0: None, the music has not started), or a formation or a lift. */
+/* One channel's value: v[0..2] for vectors, v[0] for numbers (an explosion's progress too)
+ * and the music's start time (`present` 0: None, the music has not started), or a formation,
+ * a lift or a launch. */
 typedef struct {
     double v[3];
     int present;
     FormationState formation;
     LiftState lift;
+    LaunchState launch;
 } ChannelValue;
 
 /* What an event needs to apply its action (a view of the generated TimelineEvent). */

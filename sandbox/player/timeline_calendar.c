@@ -48,7 +48,7 @@ static ChannelValue object_initial(const TimelineObject *o, ChannelId channel) {
     if (channel == CHANNEL_OPACITY) v.v[0] = o->opacity;
     v.formation = (FormationState){o->formation, o->spacing, o->formation_radius, 1.0, NULL};
     v.lift = (LiftState){o->lift_planet, o->lift_progress, o->lift_stagger};
-    return v;
+    return v; /* launch and explosion start at zero: CHANNEL_DEFAULTS, no scene file sets them */
 }
 
 static ChannelValue global_initial(int target, ChannelId channel) {
@@ -153,6 +153,7 @@ static ObjectState object_state(int index, const TimelineScene *scene, double t)
         s.rotation[1] = s.rotation[1] + o->spin * (t - scene->start);
         s.texture = o->texture;
         s.clouds = o->clouds;
+        s.explosion = channel_value(channel_of(index, CHANNEL_EXPLOSION), t).v[0];
     } else if (o->type == OBJECT_FLEET) {
         s.seeds = timeline_seeds + o->first_seed;
         s.seed_count = o->seed_count;
@@ -164,6 +165,7 @@ static ObjectState object_state(int index, const TimelineScene *scene, double t)
         s.tilt_jitter = o->tilt_jitter;
         s.wobble = o->wobble;
         s.time = t;
+        s.launch = channel_value(channel_of(index, CHANNEL_LAUNCH), t).launch;
     }
     return s;
 }
@@ -211,6 +213,9 @@ static void write_fleet(const ObjectState *o, const WorldState *world, FILE *out
     fprintf(out, "%s.seed %d\n%s.jitter %.17g\n%s.tilt_jitter %.17g\n%s.wobble %.17g\n", o->id,
             o->seed, o->id, o->jitter, o->id, o->tilt_jitter, o->id, o->wobble);
     fprintf(out, "%s.time %.17g\n", o->id, o->time);
+    const LaunchState *l = &o->launch;
+    fprintf(out, "%s.launch %.17g %.17g %.17g %.17g %.17g\n", o->id, l->progress, l->target[0],
+            l->target[1], l->target[2], l->arc);
     float *m = allocate((size_t)o->count * 16, sizeof *m);
     fleet_instance_matrices(o, world, m);
     for (int i = 0; i < o->count; ++i) {
@@ -244,8 +249,8 @@ void state_write(const WorldState *world, FILE *out) {
         fprintf(out, "%s.scale %.17g\n%s.opacity %.17g\n%s.visible %d\n", o->id, o->scale, o->id,
                 o->opacity, o->id, o->visible);
         if (o->type == OBJECT_PLANET)
-            fprintf(out, "%s.texture %s\n%s.radius %.17g\n%s.clouds %d\n", o->id, o->texture, o->id,
-                    o->radius, o->id, o->clouds);
+            fprintf(out, "%s.texture %s\n%s.radius %.17g\n%s.clouds %d\n%s.explosion %.17g\n",
+                    o->id, o->texture, o->id, o->radius, o->id, o->clouds, o->id, o->explosion);
         else if (o->type == OBJECT_SKYDOME)
             fprintf(out, "%s.radius %.17g\n", o->id, o->radius);
         else

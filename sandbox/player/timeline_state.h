@@ -24,6 +24,13 @@ typedef struct {
     double stagger;
 } LiftState;
 
+/* A fleet's missiles (state.py LaunchState): progress 0 not launched .. 1 arrived. */
+typedef struct {
+    double progress;
+    double target[3];
+    double arc;
+} LaunchState;
+
 typedef struct {
     int index;
     const char *name;
@@ -52,6 +59,7 @@ typedef struct {
     const char *texture; /* "mars", "earth" */
     double radius;       /* planet radius, or skydome radius */
     int clouds;
+    double explosion; /* 0 intact .. 1: its explosion is over */
     /* fleet */
     const int *seeds; /* ship i uses seeds[i % seed_count] */
     int seed_count;
@@ -61,6 +69,7 @@ typedef struct {
     int seed;
     double jitter, tilt_jitter, wobble;
     double time;
+    LaunchState launch;
 } ObjectState;
 
 typedef struct {

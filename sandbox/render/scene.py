@@ -2,10 +2,11 @@
 
 Draw order: skydome (far plane, no depth) → sun (additive, depth-tested, no depth writes) →
 planets (opaque, Phong) → ships (instanced) → cloud shells (alpha-blended, no depth writes) →
-atmosphere shells (additive, no depth writes).
+atmosphere shells (additive, no depth writes) → particles (additive, depth-tested, no depth
+writes: sandbox/render/particles.py).
 Everything drawn is a function of the WorldState and the registry's values: the same world
 gives the same pixels. Each step of the draw order is a section of the renderer's `timer`
-(sky, sun, planets, ships, clouds, atmosphere), for the stats' per-pass times.
+(sky, sun, planets, ships, clouds, atmosphere, particles), for the stats' per-pass times.
 """
 
 from __future__ import annotations
@@ -25,6 +26,7 @@ from sandbox.project import Project
 from sandbox.render.camera import projection_matrix, view_matrix
 from sandbox.render.fleets import SHIP_MATERIAL_PARAMS, FleetRenderer
 from sandbox.render.frame import FAR, NEAR, Frame, Programs, TextureMap, TextureSource
+from sandbox.render.particles import PARTICLE_PARAMS, ParticleRenderer
 from sandbox.render.planets import PLANET_PARAMS, PlanetRenderer
 from sandbox.render.sky import SKY_PARAMS, SkyRenderer
 from sandbox.timeline.state import CameraState, FleetState, PlanetState, SkydomeState, WorldState
@@ -68,13 +70,17 @@ class SceneRenderer:
         self.sky = SkyRenderer(ctx, self.programs, registry, self.textures)
         self.planets = PlanetRenderer(ctx, self.programs, registry, self.textures)
         self.fleets = FleetRenderer(ctx, self.programs, registry)
+        self.particles = ParticleRenderer(ctx, self.programs, registry, self.textures)
         self.draw_calls = 0
         self.stats = RenderStats()
 
     @staticmethod
     def param_specs() -> list[ParamSpec]:
         """Every parameter the renderer reads: the ship generator's plus its own."""
-        return [*SHIP_PARAMS, *SHIP_MATERIAL_PARAMS, *PLANET_PARAMS, *SKY_PARAMS, *LIGHT_PARAMS]
+        return [
+            *SHIP_PARAMS, *SHIP_MATERIAL_PARAMS, *PLANET_PARAMS, *SKY_PARAMS, *LIGHT_PARAMS,
+            *PARTICLE_PARAMS,
+        ]  # fmt: skip
 
     def reload_all(self) -> None:
         """Compile every program slot (a failing one keeps its last good program)."""
@@ -153,6 +159,8 @@ class SceneRenderer:
         ctx.blend_func = moderngl.ONE, moderngl.ONE
         with timed("atmosphere"):
             calls += self.planets.draw_atmospheres(frame, planets)
+        with timed("particles"):  # still additive, depth-tested, no depth writes
+            calls += self.particles.draw(frame, fleets, world.objects)
         fbo.depth_mask = True
         ctx.enable_only(moderngl.DEPTH_TEST)
 
@@ -161,5 +169,7 @@ class SceneRenderer:
         return self.stats
 
     def release(self) -> None:
-        for part in (self.sky, self.planets, self.fleets, self.programs, self.textures):
+        parts = (self.sky, self.planets, self.fleets, self.particles)
+        parts += (self.programs, self.textures)
+        for part in parts:
             part.release()

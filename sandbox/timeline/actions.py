@@ -19,7 +19,7 @@ import numpy as np
 from sandbox.procgen.bezier import bezier
 from sandbox.timeline.formations import FORMATION_KINDS
 from sandbox.timeline.model import Event
-from sandbox.timeline.state import FormationState, LiftState, Vec3
+from sandbox.timeline.state import FormationState, LaunchState, LiftState, Vec3
 
 ActionFn = Callable[[Any, tuple[float, ...], float, Event], Any]
 
@@ -217,6 +217,26 @@ def lift_off(start: LiftState, params: tuple[float, ...], e: float, event: Event
     """Ships rise from the planet the fleet is landed on to their formation slots, one after
     another: `stagger` ∈ [0, 0.95] is the share of the event spent waiting for the last."""
     return LiftState(start.planet, mix(start.progress, 1.0, e), params[0])
+
+
+@action(
+    "launch",
+    "launch",
+    ParamSchema(("x", "y", "z", "arc"), (0.3,), ranges={"arc": (0.0, 4.0)}),
+)
+def launch(start: LaunchState, params: tuple[float, ...], e: float, event: Event) -> LaunchState:
+    """Every ship fires a missile at the point (x, y, z), arriving at the event's end; `arc`
+    bends each flight forward of its ship (a share of the distance, default 0.3)."""
+    x, y, z, arc = params
+    return LaunchState(e, (x, y, z), arc)
+
+
+@action("explode", "explosion", ParamSchema())
+def explode(start: float, params: tuple[float, ...], e: float, event: Event) -> float:
+    """The planet explodes over the event: a flash, a shockwave ring, its crust flying apart
+    as debris and a glow fading out by the event's end (fade the planet itself out with
+    `fade`)."""
+    return e
 
 
 @action("start_music", "start", ParamSchema())

@@ -163,6 +163,7 @@ def _object_state(
             texture=props["texture"],
             radius=props.get("radius", 1.0),
             clouds=props.get("clouds", False),
+            explosion=values["explosion"],
         )
     if decl.type == "fleet":
         return FleetState(
@@ -176,5 +177,6 @@ def _object_state(
             tilt_jitter=props.get("tilt_jitter", 0.0),
             wobble=props.get("wobble", 0.0),
             time=t,
+            launch=values["launch"],
         )
     return SkydomeState(**common, radius=props.get("radius", 500.0))

@@ -10,13 +10,13 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
-from sandbox.timeline.state import FormationState, LiftState
+from sandbox.timeline.state import FormationState, LaunchState, LiftState
 
 # The animatable channels of every target type. An action writes exactly one channel, so an
 # action applies to a target exactly when the target's type has that channel.
 TYPE_CHANNELS: dict[str, tuple[str, ...]] = {
-    "planet": ("position", "rotation", "scale", "opacity"),
-    "fleet": ("position", "rotation", "scale", "opacity", "formation", "lift"),
+    "planet": ("position", "rotation", "scale", "opacity", "explosion"),
+    "fleet": ("position", "rotation", "scale", "opacity", "formation", "lift", "launch"),
     "skydome": ("rotation", "opacity"),
     "camera": ("position", "target", "up", "fov"),
     "sun": ("position", "scale", "opacity"),
@@ -36,6 +36,8 @@ CHANNEL_DEFAULTS: dict[str, Any] = {
     "fov": 60.0,
     "formation": FormationState("grid", 2.0),
     "lift": LiftState(None),
+    "launch": LaunchState(),
+    "explosion": 0.0,
     "start": None,
 }
 

@@ -45,6 +45,17 @@ class LiftState:
 
 
 @dataclass(frozen=True)
+class LaunchState:
+    """A fleet's missiles, `progress` ∈ [0, 1] of the way from each ship to `target`
+    (0: not launched, 1: arrived); `arc` bends each flight forward of its ship, as a share of
+    the distance flown."""
+
+    progress: float = 0.0
+    target: Vec3 = (0.0, 0.0, 0.0)
+    arc: float = 0.0
+
+
+@dataclass(frozen=True)
 class SceneRef:
     """Which scene is playing: its index in play order, name and absolute span."""
 
@@ -88,6 +99,7 @@ class PlanetState(ObjectState):
     texture: str
     radius: float
     clouds: bool
+    explosion: float = 0.0  # how far its explosion has gone, [0, 1]; 0: intact
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -101,6 +113,7 @@ class FleetState(ObjectState):
     tilt_jitter: float  # static random tilt per ship, degrees
     wobble: float  # slow bobbing amplitude, units
     time: float  # absolute time, for the wobble
+    launch: LaunchState = LaunchState()
 
     def ship_seeds(self) -> tuple[int, ...]:
         """The mesh seed of every ship, in instance order."""

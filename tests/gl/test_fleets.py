@@ -60,6 +60,7 @@ def renderer(ctx):
     # Small ship meshes keep 10,000 instances quick on llvmpipe.
     scene.registry.set("ships.sides", 1)
     scene.registry.set("ships.rings", 1)
+    scene.registry.set("exhaust.intensity", 0.0)  # ship draws only: see test_particles.py
     scene.reload_all()
     assert scene.problems() == []
     yield scene

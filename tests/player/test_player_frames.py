@@ -34,7 +34,7 @@ MIN_PSNR = 35.0
 # Inside each of the four scenes (0-20, 20-40, 40-55, 55-75 s) and either side of each change.
 TIMES = (5.0, 12.0, 19.9, 20.1, 30.0, 39.9, 40.1, 47.0, 54.9, 55.1, 65.0)
 CHECKED_TIME = 12.0  # ships lifting off Mars under the rising sun: every program draws
-EARTH_TIME = 62.0
+EARTH_TIME = 57.0  # the Earth whole, before the finale blows it up
 SEED_TIME = 12.0
 CAMERA_TIME = 41.0
 # A tuned frame must differ from the untuned one in at least this share of its pixels.

@@ -241,6 +241,21 @@ end = 20.0
 target = "skydome"
 action = "rotate_to"
 params = [0.0, 30.0, 0.0]
+
+# The finale's actions: missiles (the arc left to its default), then the planet explodes.
+[[events]]
+start = 11.0
+end = 15.0
+target = "swarm"
+action = "launch"
+params = [1.0, -2.0, 0.5]
+easing = "in_quad"
+
+[[events]]
+start = 15.0
+end = 19.5
+target = "rock"
+action = "explode"
 """
 
 SCENE_B = """
@@ -439,6 +454,29 @@ end = 9.0
 target = "skydome"
 action = "fade"
 params = [1.0]
+
+# A second launch after the first has arrived starts from nothing again.
+[[events]]
+start = 2.0
+end = 5.0
+target = "ring"
+action = "launch"
+params = [0.0, 1.0, 0.0, 0.8]
+
+[[events]]
+start = 7.0
+end = 9.0
+target = "ring"
+action = "launch"
+params = [2.0, 0.0, -1.0, 0.1]
+easing = "out_cubic"
+
+[[events]]
+start = 5.0
+end = 12.0
+target = "earth"
+action = "explode"
+easing = "out_quad"
 """
 
 
@@ -476,6 +514,7 @@ def expected_state(world: WorldState) -> dict[str, list[str]]:
             state[f"{key}.texture"] = [obj.texture]
             state[f"{key}.radius"] = _numbers([obj.radius])
             state[f"{key}.clouds"] = [str(int(obj.clouds))]
+            state[f"{key}.explosion"] = _numbers([obj.explosion])
         elif isinstance(obj, SkydomeState):
             state[f"{key}.radius"] = _numbers([obj.radius])
         elif isinstance(obj, FleetState):
@@ -501,6 +540,7 @@ def _fleet_state(fleet: FleetState, world: WorldState) -> dict[str, list[str]]:
         f"{key}.tilt_jitter": _numbers([fleet.tilt_jitter]),
         f"{key}.wobble": _numbers([fleet.wobble]),
         f"{key}.time": _numbers([fleet.time]),
+        f"{key}.launch": _numbers([fleet.launch.progress, *fleet.launch.target, fleet.launch.arc]),
     }
     matrices = fleet_instance_matrices(fleet, world.objects)
     for i, m in enumerate(matrices):  # the player writes them column-major, as GL reads them
