@@ -93,7 +93,11 @@ int offscreen_still(double t, int width, int height, const char *path) {
     calendar_evaluate(t, &world);
     Offscreen target;
     unsigned char *rgb = malloc((size_t)width * height * 3);
-    if (!rgb || offscreen_create(&target, width, height) || scene_renderer_init()) {
+    if (!rgb) {
+        fprintf(stderr, "intro: no memory for a %dx%d image\n", width, height);
+        return 1;
+    }
+    if (offscreen_create(&target, width, height) || scene_renderer_init()) {
         free(rgb);
         return 1;
     }
