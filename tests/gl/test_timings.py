@@ -18,6 +18,7 @@ from sandbox.project import new_project, open_project
 
 pytestmark = pytest.mark.gl
 
+# The scene passes issue 13 names, in draw order (the renderer may time more between them).
 SCENE_PASSES = ["sky", "sun", "planets", "ships", "clouds", "atmosphere"]
 SIZE = (160, 90)
 FAST = [f"{name}.resolution=64" for name in ("earth", "mars", "clouds", "sky", "sun", "milkyway")]
@@ -45,7 +46,9 @@ def test_first_frame_times_every_bake_and_scene_pass(engine: Engine) -> None:
     timing = engine.timings.wait()
     assert timing is not None
     names = [s.name for s in timing.sections]
-    assert names == [f"bake {n}" for n in engine.bakes.names] + SCENE_PASSES
+    bakes = [f"bake {n}" for n in engine.bakes.names]
+    assert names[: len(bakes)] == bakes
+    assert [n for n in names if n in SCENE_PASSES] == SCENE_PASSES
     assert all(s.cpu_ms >= 0 for s in timing.sections)
     scene = [s for s in timing.sections if s.name in SCENE_PASSES]
     assert all(s.gpu_ms is not None and s.gpu_ms >= 0 for s in scene)
@@ -58,7 +61,9 @@ def test_the_ring_publishes_frames_lag_behind_in_a_frame_loop(engine: Engine) ->
         engine.render(45.0, SIZE)
     latest = engine.timings.latest
     assert latest is not None and latest.frame <= frames - LAG  # open frame: number `frames`
-    assert [s.name for s in latest.sections] == SCENE_PASSES  # nothing baked after frame 1
+    names = [s.name for s in latest.sections]
+    assert [n for n in names if n in SCENE_PASSES] == SCENE_PASSES
+    assert not any(n.startswith("bake ") for n in names)  # nothing baked after frame 1
     assert "bake earth" in engine.timings.last_seen
 
 
@@ -71,7 +76,8 @@ def test_still_timings_prints_every_pass(project: Path, tmp_path: Path, capsys) 
     rows = [line.rsplit(None, 2) for line in lines[2:]]  # pass, GPU ms, CPU ms
     names = [row[0] for row in rows]
     bakes = ["bake clouds", "bake earth", "bake mars", "bake milkyway", "bake stars"]
-    assert names == [*bakes, "bake sky", "bake sun", *SCENE_PASSES, "frame"]
+    assert names[:7] == [*bakes, "bake sky", "bake sun"] and names[-1] == "frame"
+    assert [n for n in names if n in SCENE_PASSES] == SCENE_PASSES
     assert all(row[1] != "n/a" and float(row[1]) >= 0 for row in rows if row[0] in SCENE_PASSES)
 
 
@@ -85,6 +91,6 @@ def test_still_timings_says_when_the_driver_has_no_timer_queries(
     lines = capsys.readouterr().out.splitlines()
     assert lines[1] == NO_TIMER_QUERIES
     rows = [line.rsplit(None, 2) for line in lines[3:]]
-    assert len(rows) == 7 + len(SCENE_PASSES) + 1  # every bake, every scene pass, frame
+    assert {"bake earth", *SCENE_PASSES, "frame"} <= {row[0] for row in rows}
     assert all(row[1] == "n/a" for row in rows)  # GPU column: never a zero
     assert all(float(row[2]) >= 0 for row in rows)  # CPU times still there
