@@ -54,11 +54,6 @@ static void twiddles(Spectrum tw, int n) {
         for (int k = 0; k < h; k++) tw.re[h + k] = tw.re[2 * h + 2 * k], tw.im[h + k] = tw.im[2 * h + 2 * k];
 }
 
-/* Two doubles in one SSE register (GCC vector extension): the size build (-Os) does not
- * vectorise loops itself. Each lane rounds as the scalar operation would. The FFTs use it, and
- * the mix, whose interleaved frames are (left, right) pairs. */
-typedef double Pair __attribute__((vector_size(16), may_alias));
-
 /* Forward FFT, decimation in frequency: natural order in, bit-reversed order out. */
 static void fft_forward(Spectrum x, int n, Spectrum tw) {
     for (int h = n / 2; h >= 2; h >>= 1) {

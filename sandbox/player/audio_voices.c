@@ -151,15 +151,36 @@ static const VoiceCurves *curves_for(const Voice *voice, int rate, int n) {
     return c;
 }
 
-/* One unison copy, detuned by `ratio`, added into left/right with its (float32) pan gains.
- * Not inlined: inside tone() the loop's pointers would spill to the stack. */
+typedef float FloatPair __attribute__((vector_size(8), may_alias));
+typedef int IntPair __attribute__((vector_size(8)));
+
+/* One unison copy, detuned by `ratio`, added into left/right with its (float32) pan gains; two
+ * samples at a time, each lane doing the scalar loop's operations (the tail and notes too long
+ * for int32 cycles take the scalar loop). Not inlined: inside tone() its pointers spill. */
 __attribute__((noinline)) static void add_copy(const double *restrict cycles, int n,
                                                double ratio, double offset,
                                                const Wavetable *restrict wt, double to_left,
                                                double to_right, float *restrict left,
                                                float *restrict right) {
     const float *table = wt->table, *slope = wt->slope;
-    for (int j = 0; j < n; j++) {
+    int j = 0;
+    if (n > 0 && cycles[n - 1] * ratio + offset < 2147483647.0) {
+        for (; j + 1 < n; j += 2) {
+            Pair x = *(const Pair *)(cycles + j) * ratio + offset;
+            Pair phase = x - __builtin_convertvector(__builtin_convertvector(x, IntPair), Pair);
+            FloatPair pos = __builtin_convertvector(phase * VOICE_TABLE_SIZE, FloatPair);
+            IntPair i0 = __builtin_convertvector(pos, IntPair);
+            Pair base = {table[i0[0]], table[i0[1]]}, rise = {slope[i0[0]], slope[i0[1]]};
+            Pair frac = __builtin_convertvector(pos, Pair) - __builtin_convertvector(i0, Pair);
+            Pair wave = base + rise * frac;
+            FloatPair *l = (FloatPair *)(left + j), *r = (FloatPair *)(right + j);
+            *l = __builtin_convertvector(__builtin_convertvector(*l, Pair) + wave * to_left,
+                                         FloatPair);
+            *r = __builtin_convertvector(__builtin_convertvector(*r, Pair) + wave * to_right,
+                                         FloatPair);
+        }
+    }
+    for (; j < n; j++) {
         double x = cycles[j] * ratio + offset;
         double phase = x - (double)(long long)x; /* exactly Python's x % 1.0 for x >= 0 */
         float pos = (float)(phase * VOICE_TABLE_SIZE);

@@ -6,6 +6,10 @@
 #include "procgen_lcg.h"
 
 #define VOICE_TABLE_SIZE 2048
+
+/* Two doubles in one SSE register (GCC vector extension): the size build (-Os) does not
+ * vectorise loops itself. Each lane rounds exactly as the scalar operation would. */
+typedef double Pair __attribute__((vector_size(16), may_alias));
 #define VOICE_MAX_HARMONICS 24
 #define VOICE_MAX_COPIES 4
 
