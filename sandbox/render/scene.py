@@ -3,10 +3,11 @@
 Draw order: skydome (far plane, no depth) → sun (additive, depth-tested, no depth writes) →
 planets (opaque, Phong) → ships (instanced) → cloud shells (alpha-blended, no depth writes) →
 atmosphere shells (additive, no depth writes) → particles (additive, depth-tested, no depth
-writes: sandbox/render/particles.py).
+writes: sandbox/render/particles.py) → lens flare (additive, no depth
+test, dimmed by the scene's depth around the sun: sandbox/render/flare.py).
 Everything drawn is a function of the WorldState and the registry's values: the same world
 gives the same pixels. Each step of the draw order is a section of the renderer's `timer`
-(sky, sun, planets, ships, clouds, atmosphere, particles), for the stats' per-pass times.
+(sky, sun, planets, ships, clouds, atmosphere, particles, flare), for the stats' per-pass times.
 """
 
 from __future__ import annotations
@@ -24,6 +25,7 @@ from sandbox.params import ParamSpec, Registry
 from sandbox.procgen.ships import SHIP_PARAMS
 from sandbox.project import Project
 from sandbox.render.camera import projection_matrix, view_matrix
+from sandbox.render.flare import FLARE_PARAMS, FlareRenderer
 from sandbox.render.fleets import SHIP_MATERIAL_PARAMS, FleetRenderer
 from sandbox.render.frame import FAR, NEAR, Frame, Programs, TextureMap, TextureSource
 from sandbox.render.particles import PARTICLE_PARAMS, ParticleRenderer
@@ -71,6 +73,7 @@ class SceneRenderer:
         self.planets = PlanetRenderer(ctx, self.programs, registry, self.textures)
         self.fleets = FleetRenderer(ctx, self.programs, registry)
         self.particles = ParticleRenderer(ctx, self.programs, registry, self.textures)
+        self.flare = FlareRenderer(ctx, self.programs, registry)
         self.draw_calls = 0
         self.stats = RenderStats()
 
@@ -79,7 +82,7 @@ class SceneRenderer:
         """Every parameter the renderer reads: the ship generator's plus its own."""
         return [
             *SHIP_PARAMS, *SHIP_MATERIAL_PARAMS, *PLANET_PARAMS, *SKY_PARAMS, *LIGHT_PARAMS,
-            *PARTICLE_PARAMS,
+            *PARTICLE_PARAMS, *FLARE_PARAMS,
         ]  # fmt: skip
 
     def reload_all(self) -> None:
@@ -161,6 +164,8 @@ class SceneRenderer:
             calls += self.planets.draw_atmospheres(frame, planets)
         with timed("particles"):  # still additive, depth-tested, no depth writes
             calls += self.particles.draw(frame, fleets, world.objects)
+        with timed("flare"):  # additive, over everything: sandbox/render/flare.py
+            calls += self.flare.draw(frame, world.sun, fbo, size)
         fbo.depth_mask = True
         ctx.enable_only(moderngl.DEPTH_TEST)
 
@@ -169,7 +174,7 @@ class SceneRenderer:
         return self.stats
 
     def release(self) -> None:
-        parts = (self.sky, self.planets, self.fleets, self.particles)
+        parts = (self.sky, self.planets, self.fleets, self.particles, self.flare)
         parts += (self.programs, self.textures)
         for part in parts:
             part.release()
