@@ -50,8 +50,12 @@ static void twiddles(Spectrum tw, int n) {
         tw.re[n / 2 + k] = cos(2 * M_PI * k / n);
         tw.im[n / 2 + k] = -sin(2 * M_PI * k / n);
     }
-    for (int h = n / 4; h >= 1; h >>= 1)
-        for (int k = 0; k < h; k++) tw.re[h + k] = tw.re[2 * h + 2 * k], tw.im[h + k] = tw.im[2 * h + 2 * k];
+    for (int h = n / 4; h >= 1; h >>= 1) {
+        for (int k = 0; k < h; k++) {
+            tw.re[h + k] = tw.re[2 * h + 2 * k];
+            tw.im[h + k] = tw.im[2 * h + 2 * k];
+        }
+    }
 }
 
 /* Forward FFT, decimation in frequency: natural order in, bit-reversed order out. */

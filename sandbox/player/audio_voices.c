@@ -125,11 +125,13 @@ typedef struct {
     double *vibrato, *held;
 } VoiceCurves;
 
-static VoiceCurves voice_curves[sizeof PROGRAM_RANGES / sizeof PROGRAM_RANGES[0]];
+enum { CURVE_SLOTS = sizeof PROGRAM_RANGES / sizeof PROGRAM_RANGES[0] };
+static VoiceCurves voice_curves[CURVE_SLOTS];
 
 static const VoiceCurves *curves_for(const Voice *voice, int rate, int n) {
-    VoiceCurves *c = voice_curves;
-    while (c->voice && (c->voice != voice || c->rate != rate)) c++;
+    VoiceCurves *c = voice_curves, *last = voice_curves + CURVE_SLOTS - 1;
+    while (c < last && c->voice && (c->voice != voice || c->rate != rate)) c++;
+    if (c->voice && (c->voice != voice || c->rate != rate)) c->voice = NULL; /* all taken */
     if (c->voice && c->length >= n) return c;
     double *vibrato = realloc(c->vibrato, sizeof(double) * (size_t)n);
     if (vibrato) c->vibrato = vibrato;
