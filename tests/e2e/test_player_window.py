@@ -19,6 +19,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
+from sandbox.audio.wav import read_wav
 from sandbox.presets import flatten, preset_text
 from sandbox.project import new_project
 
@@ -65,8 +66,8 @@ def short_intro(tmp_path_factory) -> tuple[Path, float]:
 class Intro:
     """The packed intro running in the Xvfb display."""
 
-    def __init__(self, intro: Path, display: str, log: Path, *args: str):
-        self.env = {"DISPLAY": display, "PATH": "/usr/bin:/bin"}
+    def __init__(self, intro: Path, display: str, log: Path, *args: str, env=None):
+        self.env = {"DISPLAY": display, "PATH": "/usr/bin:/bin", **(env or {})}
         self.log = log
         with log.open("wb") as out:
             self.process = subprocess.Popen(
@@ -144,8 +145,9 @@ class Intro:
 def start(xvfb: str, short_intro: tuple[Path, float], tmp_path: Path) -> Iterator:
     started: list[Intro] = []
 
-    def run(*args: str) -> Intro:
-        intro = Intro(short_intro[0], xvfb, tmp_path / f"intro-{len(started)}.log", *args)
+    def run(*args: str, env: dict[str, str] | None = None) -> Intro:
+        log = tmp_path / f"intro-{len(started)}.log"
+        intro = Intro(short_intro[0], xvfb, log, *args, env=env)
         started.append(intro)
         return intro
 
@@ -193,3 +195,53 @@ def test_exits_by_itself_at_the_end(start, short_intro, tmp_path):
     )
     assert "playing silently" in intro.output(), "no sound device here: says so, plays on"
     assert intro.output().count("no sound") == 1
+
+
+def best_lag(signal: np.ndarray, window: np.ndarray) -> int:
+    """Where in `signal` `window` fits best: cross-correlation through the FFT, normalised by
+    the signal's energy under the window (else loud passages win over the true place)."""
+    size = 1 << (len(signal) + len(window)).bit_length()
+    spectrum = np.fft.rfft(signal, size) * np.conj(np.fft.rfft(window, size))
+    scores = np.fft.irfft(spectrum, size)[: len(signal) - len(window) + 1]
+    energy = np.concatenate([[0.0], np.cumsum(signal.astype(np.float64) ** 2)])
+    under = np.sqrt(np.maximum(energy[len(window) :] - energy[: -len(window)], 1e-12))
+    return int(np.argmax(scores / under))
+
+
+def test_plays_its_music_through_a_sound_server_until_the_end(
+    start, short_intro, sound_server, tmp_path
+):
+    """What a private PulseAudio heard is the intro's own soundtrack (`intro --wav`), and it
+    stops when the intro ends."""
+    packed, length = short_intro
+    wav = tmp_path / "theme.wav"
+    subprocess.run([str(packed.parent / "intro.elf"), "--wav", str(wav)], check=True, timeout=300)
+    reference, rate = read_wav(wav)[:2]
+    reference = reference.mean(axis=1)
+    recorder = sound_server.record()
+    intro = start("--window", "480x270", env=sound_server.env)
+    assert intro.wait(length + 60) == 0, intro.output()
+    heard = recorder.stop()
+    assert "no sound" not in intro.output(), intro.output()
+    assert heard.rate == rate
+    mono = heard.samples.mean(axis=1)
+    block = rate // 100
+    levels = np.sqrt((mono[: len(mono) // block * block].reshape(-1, block) ** 2).mean(axis=1))
+    loud = np.flatnonzero(levels > 0.01)
+    assert len(loud) > 50, f"nothing heard (loudest 10 ms: RMS {levels.max():.4f})"
+    assert (loud[-1] - loud[0]) / 100 <= length + 0.5, "the music stopped with the intro"
+    # One offset between the recording and the soundtrack, from a second of the music; then
+    # every quarter second heard matches the soundtrack at that offset: the same sound, and no
+    # dropout or skip (either would shift what follows).
+    probe_at = loud[0] * block + rate // 2
+    probe = mono[probe_at : probe_at + rate]
+    offset = probe_at - best_lag(reference[: int((length + 1) * rate)], probe)
+    correlations = []
+    for at in range(max(loud[0] * block, offset), loud[-1] * block - rate // 4, rate // 4):
+        part = mono[at : at + rate // 4]
+        if np.sqrt((part**2).mean()) > 0.01:
+            expected = reference[at - offset : at - offset + len(part)]
+            correlations.append(float(np.corrcoef(part, expected)[0, 1]))
+    assert len(correlations) >= 8, f"only {len(correlations)} stretches of music heard"
+    worst = min(correlations)
+    assert worst > 0.99, f"a stretch heard correlates {worst:.3f} with the soundtrack there"

@@ -74,12 +74,15 @@ def test_release_builds_prints_the_table_and_fits_64_kib(release):
 
 def test_packed_intro_runs_the_same_face_as_the_elf(release):
     out, _ = release
-    before = set(Path("/tmp").glob("I*"))
-    packed = subprocess.run([str(out / "intro"), "--state", "1"], capture_output=True, text=True)
-    elf = subprocess.run([str(out / "intro.elf"), "--state", "1"], capture_output=True, text=True)
-    assert packed.returncode == elf.returncode == 0, packed.stderr
-    assert packed.stdout == elf.stdout and "camera.position" in packed.stdout
-    assert set(Path("/tmp").glob("I*")) == before, "the dropper removes what it unpacked"
+    dropper = subprocess.Popen(
+        [str(out / "intro"), "--state", "1"], stdout=subprocess.PIPE, stderr=subprocess.PIPE
+    )
+    stdout, stderr = dropper.communicate(timeout=120)
+    elf = subprocess.run([str(out / "intro.elf"), "--state", "1"], capture_output=True)
+    assert dropper.returncode == elf.returncode == 0, stderr
+    assert stdout == elf.stdout and b"camera.position" in stdout
+    # The shell's $$ is the dropper's pid: what it unpacked to /tmp is gone again.
+    assert not Path(f"/tmp/I{dropper.pid}").exists()
     usage = subprocess.run([str(out / "intro"), "--no-such-face"], capture_output=True, text=True)
     assert usage.returncode == 2 and "usage: intro" in usage.stderr, "status passed through"
 
