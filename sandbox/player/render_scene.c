@@ -7,6 +7,7 @@
 #include "gl_programs.h"
 #include "gl_textures.h"
 #include "params.h"
+#include "render_flare.h"
 #include "render_fleets.h"
 #include "render_frame.h"
 #include "render_particles.h"
@@ -15,7 +16,7 @@
 
 int scene_renderer_init(void) {
     if (bake_all()) return 1;
-    return sky_init() || planets_init() || fleets_init() || particles_init();
+    return sky_init() || planets_init() || fleets_init() || particles_init() || flare_init();
 }
 
 /* SceneRenderer.frame: matrices and light of one frame. */
@@ -80,12 +81,14 @@ void scene_renderer_draw(const WorldState *world, int width, int height) {
     glBlendFunc(GL_ONE, GL_ONE);
     planets_draw_atmospheres(&frame, planets, np);
     particles_draw(&frame, fleets, nf, world); /* still additive, depth-tested, no writes */
+    flare_draw(&frame, &world->sun, width, height); /* additive, over everything */
     glDepthMask(GL_TRUE);
     glDisable(GL_CULL_FACE);
     glDisable(GL_BLEND);
 }
 
 void scene_renderer_free(void) {
+    flare_free();
     particles_free();
     fleets_free();
     planets_free();
