@@ -30,7 +30,7 @@ STILLS = (
     (4.0, "sunrise"), (12.0, "sunrise"), (15.5, "sunrise"),
     (23.0, "departure"), (29.0, "departure"), (35.0, "departure"),
     (41.5, "deep space"), (46.0, "deep space"), (52.0, "deep space"),
-    (57.0, "earth"), (66.0, "earth"), (73.0, "earth"),
+    (58.8, "earth: missiles"), (60.0, "earth explodes"), (64.0, "earth: debris"),
 )  # fmt: skip
 LABEL = (255, 230, 120)
 SHADOW = (0, 0, 0)
