@@ -17,7 +17,7 @@ import time
 from pathlib import Path
 
 from sandbox.release.build import build_release
-from sandbox.release.pack import DROPPER, lzma_alone, smallest_stream
+from sandbox.release.pack import DROPPER, lzma_alone, smallest_stream, xz_x86
 from sandbox.release.sizes import format_table
 
 STEP = re.compile(r"^\[\s*([0-9.]+) s\] (.*)$")
@@ -47,10 +47,13 @@ def packers(elf: bytes) -> list[tuple[str, int]]:
     xz = lzma.compress(
         elf, format=lzma.FORMAT_XZ, check=lzma.CHECK_NONE, preset=9 | lzma.PRESET_EXTREME
     )
+    alone = min(len(lzma_alone(elf, lc, pb)) for lc in range(5) for pb in range(3))
     return [
-        ("LZMA-alone, lc/lp/pb tuned (shipped)", len(smallest_stream(elf)[0])),
-        ("LZMA-alone, liblzma's lc=3 lp=0 pb=2", len(lzma_alone(elf, 3, 0, 2))),
-        (".xz container, preset 9e, no check", len(xz)),
+        ("both formats, lc/pb tuned: the smaller (shipped)", len(smallest_stream(elf)[0])),
+        (".xz, x86 BCJ + LZMA2, liblzma's lc=3 lp=0 pb=2", len(xz_x86(elf, 3, 2))),
+        (".lzma (LZMA-alone, no BCJ), lc/pb tuned", alone),
+        (".lzma, liblzma's lc=3 lp=0 pb=2", len(lzma_alone(elf, 3, 2))),
+        (".xz, no BCJ, preset 9e", len(xz)),
     ]
 
 

@@ -43,7 +43,8 @@ def table_rows(text: str) -> dict[str, list[int]]:
     """The size table's rows: name -> its numbers."""
     rows = {}
     for line in text.splitlines():
-        numbers = [int(w.replace(",", "")) for w in line[22:].split() if w[0].isdigit()]
+        words = [w.replace(",", "") for w in line[22:].split()]
+        numbers = [int(w) for w in words if w.isdigit()]
         if numbers:
             rows[line[:22].strip()] = numbers
     return rows
@@ -67,7 +68,7 @@ def test_release_builds_prints_the_table_and_fits_64_kib(release):
     # The packed file is the dropper and the stripped ELF, LZMA-packed.
     blob = packed.read_bytes()
     assert blob.startswith(DROPPER) and os.access(packed, os.X_OK)
-    assert lzma.decompress(blob[len(DROPPER) :], format=lzma.FORMAT_ALONE) == elf.read_bytes()
+    assert lzma.decompress(blob[len(DROPPER) :]) == elf.read_bytes()
     sections = subprocess.run(["readelf", "-S", "-W", str(elf)], capture_output=True, text=True)
     assert ".symtab" not in sections.stdout and ".comment" not in sections.stdout
 

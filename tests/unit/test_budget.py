@@ -9,7 +9,7 @@ import pytest
 
 from sandbox.release.compile import explain_compiler_error
 from sandbox.release.data import DataPart, c_bytes
-from sandbox.release.pack import DROPPER, lzma_alone, pack, smallest_stream
+from sandbox.release.pack import DROPPER, lzma_alone, pack, smallest_stream, xz_x86
 from sandbox.release.sizes import (
     LIMIT,
     SizeRow,
@@ -60,9 +60,17 @@ def test_packed_file_runs_and_passes_arguments_and_status(tmp_path):
 def test_smallest_stream_is_the_best_of_the_grid_and_round_trips():
     data = bytes(range(256)) * 40 + b"float noise(vec3 p) { return p.x; }" * 50
     stream, options = smallest_stream(data)
-    assert lzma.decompress(stream, format=lzma.FORMAT_ALONE) == data
-    assert len(stream) <= len(lzma_alone(data, 3, 0, 2))  # the liblzma default is in the grid
+    assert lzma.decompress(stream) == data  # what xzcat reads: .lzma or .xz
+    # liblzma's default bits (lc=3 lp=0 pb=2) are in the grid, in both formats.
+    assert len(stream) <= min(len(lzma_alone(data, 3, 2)), len(xz_x86(data, 3, 2)))
     assert "lc=" in options and len(stream) < len(data) / 10
+
+
+def test_both_formats_unpack_with_xzcat(tmp_path):
+    data = bytes(range(256)) * 20
+    for stream in (lzma_alone(data, 1, 0), xz_x86(data, 1, 0)):
+        (tmp_path / "s").write_bytes(stream)
+        assert subprocess.run(["xzcat", str(tmp_path / "s")], capture_output=True).stdout == data
 
 
 def test_part_bytes_are_what_its_definitions_put_into_an_object(tmp_path):
@@ -75,7 +83,7 @@ def test_part_bytes_are_what_its_definitions_put_into_an_object(tmp_path):
 
 def test_object_data_skips_code(tmp_path):
     source = tmp_path / "f.c"
-    source.write_text("int f(int x) { return x * 3; }\nconst char t[] = \"marker-text\";\n")
+    source.write_text('int f(int x) { return x * 3; }\nconst char t[] = "marker-text";\n')
     obj = tmp_path / "f.o"
     subprocess.run(["gcc", "-Os", "-c", str(source), "-o", str(obj)], check=True)
     assert object_data(obj).rstrip(b"\0") == b"marker-text"
