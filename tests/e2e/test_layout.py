@@ -15,6 +15,8 @@ import numpy as np
 import pytest
 from PIL import Image
 
+from sandbox.audio.midi import load_midi
+from sandbox.engine import MUSIC_FILE
 from sandbox.scenes import load_scenes
 
 pytestmark = pytest.mark.e2e
@@ -42,7 +44,8 @@ def magenta_intro(small_intro: Path) -> tuple[Path, float]:
     output = re.search(r"^\s*out\s+vec4\s+(\w+)\s*;", source, re.M).group(1)
     end = source.rstrip().rfind("}")
     sky.write_text(f"{source[:end]}    {output} = vec4(1.0, 0.0, 1.0, 1.0);\n}}\n")
-    scenes = load_scenes(small_intro / "scenes").scenes
+    tempo = load_midi(small_intro / "music" / MUSIC_FILE).tempo_map  # scenes may use bar:beat
+    scenes = load_scenes(small_intro / "scenes", tempo.bar_beat_to_seconds).scenes
     deep_space = scenes[len(scenes) // 2]
     return small_intro, (deep_space.start + deep_space.end) / 2
 

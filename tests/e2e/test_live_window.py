@@ -13,6 +13,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from sandbox.audio.midi import load_midi
+from sandbox.engine import MUSIC_FILE
 from sandbox.scenes import load_scenes
 
 pytestmark = pytest.mark.e2e
@@ -39,7 +41,8 @@ def paint_sky(source: str, colour: str) -> str:
 
 def test_edit_break_and_fix_a_shader_in_the_running_window(launch, small_intro, tmp_path):
     root = small_intro
-    timeline = load_scenes(root / "scenes")
+    tempo = load_midi(root / "music" / MUSIC_FILE).tempo_map  # scenes may use bar:beat
+    timeline = load_scenes(root / "scenes", tempo.bar_beat_to_seconds)
     deep_space = timeline.scenes[len(timeline.scenes) // 2]
     start = (deep_space.start + deep_space.end) / 2
 
