@@ -8,9 +8,9 @@ renders into a target of that area's size (`sandbox.ui.view`) drawn there, the p
 
 Environment variables (for tests, benchmarks and scripted runs):
 - `SANDBOX_STATUS_FILE=PATH`: every ~0.25 s write a small JSON there atomically: time (and the
-  `monotonic` time it was read at), playing,
-  fps, frames drawn, the current problems as `path:line: message` strings, reloads, dirty, preset,
-  where the view is in the window (`view`: x, y, width, height in pixels), `free_camera`.
+  `monotonic` time it was read at), playing, fps, frames drawn, the current problems as
+  `path:line: message` strings, reloads, dirty, preset, where the view is in the window (`view`:
+  x, y, width, height in pixels), `free_camera`, the sound output (`audio`: its name or null).
 - `SANDBOX_TIME=SECONDS`: start at that time, paused in `live` (a deterministic first picture).
 - `SANDBOX_AUDIO=0`: skip synthesising and playing the music.
 - `SANDBOX_TEST_STALL=AT:SECONDS`: once the clock passes AT, hold the GIL for SECONDS in the frame
@@ -318,6 +318,7 @@ class IntroWindow(mglw.WindowConfig):
             "view": self._view_pixels(),
             "free_camera": self.wb.camera.active,
             "notice": self.wb.notice,
+            "audio": None if self.audio is None else self.audio.backend.name,
             "closing": now == float("inf"),
         }
         write_atomic(Path(self._status_path), json.dumps(status, indent=1))

@@ -19,9 +19,9 @@ KIND `missing` (the miniaudio package) or `device` (no output could be opened); 
 
 Timing: time.monotonic is CLOCK_MONOTONIC on Linux, one clock for every process, so WALL means
 the same here as in the app. When a buffer is heard is worked out from when the device asks
-for buffers (see HeardClock); the PCM is then read from a cursor that only jumps when it is more
-than JUMP_TOLERANCE_S off, so steady playback is sample-continuous and a seek or a drifting
-device is corrected at the next buffer.
+for buffers (see HeardClock); the PCM is read from a cursor that moves to that place at a seek,
+and otherwise only when it is more than DRIFT_TOLERANCE_S off (a device held up, or one whose
+clock drifts), so steady playback is sample-continuous.
 """
 
 from __future__ import annotations
@@ -39,25 +39,33 @@ import numpy as np
 PERIOD_MS = 10  # one device period (miniaudio asks for this much at a time)
 PERIODS = 3
 NICE = -11  # what PulseAudio gives itself: a busy machine must not starve the sound
-JUMP_TOLERANCE_S = 0.003  # closer than this to where it should be: keep the stream continuous
-ESTIMATE_WINDOW_S = 0.5  # how much callback history the heard-time estimate looks at
+REALTIME_PRIORITY = 4  # just below PulseAudio's own threads (5)
+# miniaudio's PulseAudio stream otherwise holds almost nothing: a callback 10 ms late is a
+# dropout. Asked for this latency, PulseAudio keeps about half of it in the stream (a callback
+# up to ~75 ms late is no dropout), which is then how much later than its request a buffer is
+# heard (measured into a null sink). Other backends hold the device's PERIODS.
+PULSE_LATENCY_MS = 150
+SAME_PLACE_S = 0.003  # a `play` this close to where the stream is anyway is not a seek
+DRIFT_TOLERANCE_S = 0.025  # steady playback is corrected only past this (estimates jitter ~10 ms)
+ESTIMATE_WINDOW_S = 1.0  # how much callback history the heard-time estimate looks at
 
 
 class HeardClock:
     """When the device plays the frames it is handed, from the monotonic times of its requests.
 
-    A device asks for the next buffer when it is about to need it, or later when this process is
+    A device asks for the next buffer when it has room for it, or later when this process is
     slow to be scheduled, never earlier; so over the recent requests, the smallest `request time
-    - frames handed so far / rate` is when frame 0 would have been heard. (Measured through
-    PulseAudio into a null sink: a request's first frame is heard 2 ms after it. A sound card
-    adds its own buffer, which miniaudio does not report.) The very first request is the
-    pre-fill before the stream runs and says nothing about time, so it is left out. A short
-    window lets the estimate follow a device whose clock drifts from the system's, or a stream
+    - frames handed so far / rate` is when frame 0 was requested, and a frame is heard
+    `latency_s` after its request (what the sound server holds of the stream; a sound card adds
+    its own buffer, which miniaudio does not report). The very first request is the pre-fill
+    before the stream runs and says nothing about time, so it is left out. A window of recent
+    requests lets the estimate follow a device whose clock drifts from the system's, or a stream
     that was held up (an underrun delays every frame after it).
     """
 
-    def __init__(self, rate: int):
+    def __init__(self, rate: int, latency_s: float = 0.0):
         self.rate = rate
+        self.latency_s = latency_s  # how long after its request a buffer's first frame is heard
         self.frames = 0  # frames handed to the device so far
         self._requests = 0
         self._recent: collections.deque[tuple[float, float]] = collections.deque()
@@ -74,7 +82,7 @@ class HeardClock:
         while recent[0][0] < now - ESTIMATE_WINDOW_S:
             recent.popleft()
         start = min(epoch for _, epoch in recent)
-        return start + first / self.rate
+        return start + first / self.rate + self.latency_s
 
 
 class Stream:
@@ -89,6 +97,8 @@ class Stream:
         self._anchor: tuple[float, float] | None = None  # (position s, wall s); None: paused
         self._loop: tuple[int, int] | None = None  # frames [start, end)
         self._cursor: int | None = None  # the next frame to read (device thread only)
+        self._seek = False  # a new anchor: move the cursor at the next buffer, however little
+        self._drift_frames = DRIFT_TOLERANCE_S * rate
 
     def command(self, line: str) -> bool:
         """Apply one command line; False on quit."""
@@ -97,7 +107,7 @@ class Stream:
             return not words  # a blank line is ignored
         with self._lock:
             if words[0] == "play":
-                self._anchor = (float(words[1]), float(words[2]))
+                self._play(float(words[1]), float(words[2]))
             elif words[0] == "pause":
                 self._anchor = None
             elif words[0] == "loop":
@@ -119,11 +129,26 @@ class Stream:
         if target is None:
             self._cursor = None
             return np.zeros((frames, self.pcm.shape[1]), dtype=self.pcm.dtype)
-        if self._cursor is None or abs(self._cursor - target) > JUMP_TOLERANCE_S * self.rate:
+        seek, self._seek = self._seek, False
+        drifted = self._cursor is not None and abs(self._cursor - target) > self._drift_frames
+        if self._cursor is None or seek or drifted:
             self._cursor = target
         out = self._read(self._cursor, frames, loop)
         self._cursor = _wrap(self._cursor + frames, loop)
         return out
+
+    def _play(self, position: float, wall: float) -> None:
+        """A new anchor; the app re-sends where the clock is after each jump it sees (a loop's
+        wrap that the stream made itself), so one that agrees with the anchor is no seek."""
+        if self._anchor is not None:
+            start, since = self._anchor
+            frame = round((start + wall - since) * self.rate)
+            if self._loop is not None and frame >= self._loop[1]:
+                frame = _wrap(frame, self._loop)
+            if abs(frame - position * self.rate) <= SAME_PLACE_S * self.rate:
+                return
+        self._anchor = (position, wall)
+        self._seek = True
 
     def _target(self, heard: float) -> int | None:
         """The frame heard at monotonic `heard`; wraps and re-anchors there as the clock does."""
@@ -169,8 +194,21 @@ def _wrap(frame: int, region: tuple[int, int] | None) -> int:
 def generator(stream: Stream) -> Iterator[np.ndarray | bytes]:
     """miniaudio's stream protocol: it sends the frame count wanted, we yield the samples."""
     frames = yield b""
+    realtime()  # from here on this runs on the device's thread
     while True:
         frames = yield stream.render(frames, time.monotonic())
+
+
+def realtime() -> None:
+    """Ask for real-time scheduling for the calling thread, as sound servers do for theirs.
+
+    On a machine busy with other work (llvmpipe keeps every core busy) an ordinary thread can
+    wait 100 ms and more for a core, far longer than the device's buffer. The callback runs for
+    well under a millisecond per period, so it costs the rest of the machine nothing. Allowed
+    for root or with RLIMIT_RTPRIO; otherwise the thread keeps the process's raised nice value.
+    """
+    with contextlib.suppress(OSError, AttributeError):  # AttributeError: not on Linux
+        os.sched_setscheduler(0, os.SCHED_RR, os.sched_param(REALTIME_PRIORITY))
 
 
 @contextlib.contextmanager
@@ -209,11 +247,22 @@ def open_device(stream: Stream, rate: int, channels: int) -> tuple[object, str]:
     return device, device.backend
 
 
+def heard_latency(backend: str) -> float:
+    """How long after its request a buffer is heard, on this backend (see PULSE_LATENCY_MS)."""
+    if backend == "PulseAudio":  # PipeWire's PulseAudio server too
+        try:
+            return int(os.environ["PULSE_LATENCY_MSEC"]) / 2000.0
+        except ValueError:  # libpulse ignores a value it cannot read, and so does this
+            pass
+    return PERIODS * PERIOD_MS / 1000.0
+
+
 def main(argv: list[str]) -> int:
     """Load the PCM, open the device, follow commands until quit."""
     path, rate, channels = argv[0], int(argv[1]), int(argv[2])
     pcm = np.fromfile(path, dtype="<i2").reshape(-1, channels)
     os.unlink(path)
+    os.environ.setdefault("PULSE_LATENCY_MSEC", str(PULSE_LATENCY_MS))  # read by libpulse
     stream = Stream(pcm, rate, HeardClock(rate))
     with contextlib.suppress(OSError):  # allowed for root or with RLIMIT_NICE; best effort
         os.setpriority(os.PRIO_PROCESS, 0, NICE)
@@ -226,6 +275,7 @@ def main(argv: list[str]) -> int:
         message, *code = exc.args or (type(exc).__name__,)
         print(f"error device: {message}{f' (code {code[0]})' if code else ''}", flush=True)
         return 1
+    stream.clock.latency_s = heard_latency(backend)
     print(f"ready {backend}", flush=True)
     try:
         for line in sys.stdin:

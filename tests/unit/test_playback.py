@@ -3,6 +3,7 @@ process's stream logic (where a buffer is read from) and its failure reports, wi
 
 from __future__ import annotations
 
+import itertools
 import os
 import subprocess
 import sys
@@ -385,3 +386,16 @@ def test_heard_clock_follows_a_device_that_was_held_up():
         heard.append(clock.request(now + 0.003 * (i % 2), frames) - now)
     assert max(abs(h) for h in heard[:100]) < 1e-9  # the earliest request of each window
     assert heard[-1] == pytest.approx(0.0, abs=1e-9)  # caught up within the window
+
+
+def test_stream_stays_continuous_through_estimate_jitter_and_catches_up_after_a_hold_up():
+    stream = ramp_stream()
+    device = Requests(stream)
+    device.next()
+    stream.command(f"play 1.0 {device.now!r}")
+    starts = [frame_of(device.next(late=0.012 * (i % 2))) for i in range(150)]  # 12 ms jitter
+    assert np.all(np.diff(starts) % 32768 == 441)
+    device.now += 0.1  # the device was held up for 100 ms: everything after is heard later
+    late = [frame_of(device.next()) for _ in range(150)]
+    jumps = [(b - a) % 32768 - 441 for a, b in itertools.pairwise(late) if (b - a) % 32768 != 441]
+    assert len(jumps) == 1 and abs(jumps[0] - round(0.1 * RATE)) <= 1  # once, by the hold-up
