@@ -18,6 +18,7 @@ from pathlib import Path
 
 from benchlib import median_seconds
 
+from sandbox.audio.midi import load_midi
 from sandbox.scenes import load_scenes
 from sandbox.timeline import (
     Event,
@@ -71,7 +72,9 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
 
     started = time.perf_counter()
-    timeline = load_scenes(args.scenes)
+    music = args.scenes.parent / "music" / "theme.mid"  # bar:beat times need its tempo map
+    tempo = load_midi(music).tempo_map.bar_beat_to_seconds if music.exists() else None
+    timeline = load_scenes(args.scenes, tempo)
     load_ms = (time.perf_counter() - started) * 1000.0
     early, late = (measure(timeline, t, args.repeat) for t in (1.0, 70.0))
     ratio = late["evaluate_us"] / early["evaluate_us"]

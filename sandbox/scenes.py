@@ -446,7 +446,7 @@ def _event(
             *where,
             "action",
         )
-    landed = target in f.broken or (
+    landed = (isinstance(target, str) and target in f.broken) or (
         target_type == "fleet" and objects[target].props.get("landed_on") is not None
     )
     if spec and spec.name == "lift_off" and target_type == "fleet" and not landed:

@@ -21,6 +21,7 @@ from pathlib import Path
 import pytest
 
 from sandbox.atomic import STALE_TEMP_S, remove_stale_temps, write_atomic
+from sandbox.audio.midi import load_midi
 from sandbox.errors import SceneError, ShaderSourceError
 from sandbox.gl.source import IncludeError, expand
 from sandbox.params import ParamSpec, Registry
@@ -29,6 +30,8 @@ from sandbox.scenes import load_scenes, validate_scenes
 from sandbox.watch import is_temp_file
 
 REPO = Path(__file__).resolve().parents[2]
+# The bundled scenes time events in bar:beat: they load with the bundled music's tempo map.
+BAR_BEAT = load_midi(REPO / "music" / "theme.mid").tempo_map.bar_beat_to_seconds
 
 
 def registry(fraction: float) -> Registry:
@@ -234,24 +237,24 @@ def scenes(tmp_path: Path) -> Path:
 
 
 def test_scene_file_deleted_between_loads(scenes: Path) -> None:
-    good = load_scenes(scenes)
+    good = load_scenes(scenes, BAR_BEAT)
     files = sorted(scenes.glob("*.toml"))
     assert len(files) >= 2
     at = (good.start + good.end) / 2
     expected = good.evaluate(at)
     files[-1].unlink()
-    shorter = load_scenes(scenes)  # the others still make a timeline
+    shorter = load_scenes(scenes, BAR_BEAT)  # the others still make a timeline
     assert [s.path for s in shorter.scenes] == [str(p) for p in files[:-1]]
     assert validate_scenes(scenes) == []
     for path in files[:-1]:
         path.unlink()
     with pytest.raises(SceneError, match="no scene files"):
-        load_scenes(scenes)
+        load_scenes(scenes, BAR_BEAT)
     assert good.evaluate(at) == expected  # the caller's last good timeline is untouched
 
 
 def test_scene_file_deleted_while_being_read(scenes: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    good = load_scenes(scenes)
+    good = load_scenes(scenes, BAR_BEAT)
     expected = good.evaluate(good.end / 2)
     victim = sorted(scenes.glob("*.toml"))[1]
     real_read = Path.read_bytes
@@ -263,7 +266,7 @@ def test_scene_file_deleted_while_being_read(scenes: Path, monkeypatch: pytest.M
 
     monkeypatch.setattr(Path, "read_bytes", deleted_first)
     with pytest.raises(SceneError, match="file not found") as info:
-        load_scenes(scenes)
+        load_scenes(scenes, BAR_BEAT)
     assert info.value.path == str(victim)
     assert [p.path for p in info.value.problems] == [str(victim)]
     assert good.evaluate(good.end / 2) == expected

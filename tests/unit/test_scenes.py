@@ -6,10 +6,14 @@ from pathlib import Path
 
 import pytest
 
+from sandbox.audio.midi import load_midi
 from sandbox.errors import SceneError
 from sandbox.scenes import load_scene, load_scenes, validate_scenes
 
 SCENES = Path(__file__).resolve().parents[2] / "scenes"
+
+# The bundled scenes time events in bar:beat: they load with the bundled music's tempo map.
+BAR_BEAT = load_midi(SCENES.parent / "music" / "theme.mid").tempo_map.bar_beat_to_seconds
 
 HEADER = """\
 [scene]
@@ -46,8 +50,8 @@ def error_of(path: Path, bar_beat=None) -> SceneError:
 
 
 def test_default_scenes_load_and_cover_the_intro():
-    assert validate_scenes(SCENES) == []
-    tl = load_scenes(SCENES)
+    assert validate_scenes(SCENES, BAR_BEAT) == []
+    tl = load_scenes(SCENES, BAR_BEAT)
     assert [s.name for s in tl.scenes] == ["sunrise", "departure", "deep_space", "earth"]
     assert tl.start == 0.0 and tl.end == pytest.approx(75.0, abs=5.0)
     assert tl.evaluate(7.0).music_start is None
@@ -238,7 +242,7 @@ def test_bad_time_string_is_an_error(tmp_path):
 
 def test_loading_is_repeatable_and_side_effect_free(tmp_path):
     before = sorted(p.name for p in SCENES.iterdir())
-    a, b = load_scenes(SCENES), load_scenes(SCENES)
+    a, b = load_scenes(SCENES, BAR_BEAT), load_scenes(SCENES, BAR_BEAT)
     assert a.scenes == b.scenes
     assert a.evaluate(33.3) == b.evaluate(33.3)
     assert sorted(p.name for p in SCENES.iterdir()) == before

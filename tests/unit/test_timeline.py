@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from sandbox.audio.midi import load_midi
 from sandbox.scenes import load_scenes
 from sandbox.timeline import (
     EASINGS,
@@ -30,10 +31,13 @@ from sandbox.timeline.formations import formation_slots
 
 SCENES = Path(__file__).resolve().parents[2] / "scenes"
 
+# The bundled scenes time events in bar:beat: they load with the bundled music's tempo map.
+BAR_BEAT = load_midi(SCENES.parent / "music" / "theme.mid").tempo_map.bar_beat_to_seconds
+
 
 @pytest.fixture(scope="module")
 def default_timeline() -> Timeline:
-    return load_scenes(SCENES)
+    return load_scenes(SCENES, BAR_BEAT)
 
 
 def planet(**initial) -> ObjectDecl:
@@ -153,7 +157,7 @@ def test_random_seeks_equal_linear_play(default_timeline):
     for t in sample:
         _same_state(tl.evaluate(t), linear[t])
     # A freshly loaded timeline (as after a hot reload) gives the same states too.
-    again = load_scenes(SCENES)
+    again = load_scenes(SCENES, BAR_BEAT)
     for t in sample[:30]:
         _same_state(again.evaluate(t), linear[t])
 
