@@ -33,10 +33,15 @@ def collect(
         thread.start()
     reports = []
     changed = watcher.wait(first_timeout)
-    while changed or (thread and thread.is_alive()):
+    while True:
         if changed:
             reports.append({path: read(path) for path in changed})
+        # Over only after a whole quiet wait that began once the save had ended (a save's
+        # last report comes up to a debounce after its last write).
+        saving = thread is not None and thread.is_alive()
         changed = watcher.wait(QUIET_S)
+        if not changed and not saving:
+            break
     if thread:
         thread.join()
     return reports
