@@ -74,11 +74,12 @@ def draw_timings(timer: FrameTimer) -> None:
     rows = timings_table(timer.latest)
     shown = {row[0] for row in rows}
     earlier = [t for name, t in sorted(timer.last_seen.items()) if name not in shown]
-    flags = imgui.TableFlags_.row_bg | imgui.TableFlags_.sizing_fixed_fit
-    if not imgui.begin_table("timings", 3, flags):
+    if not imgui.begin_table("timings", 3, imgui.TableFlags_.row_bg):
         return
-    for label in rows[0]:
-        imgui.table_setup_column(label)
+    # The numbers keep their width in a narrow panel; the pass names give way.
+    imgui.table_setup_column(rows[0][0], imgui.TableColumnFlags_.width_stretch)
+    for label in rows[0][1:]:
+        imgui.table_setup_column(label, imgui.TableColumnFlags_.width_fixed)
     imgui.table_headers_row()
     body = rows[1:-1] + [section_row(t, " (last)") for t in earlier] + rows[-1:]
     for row in body:
