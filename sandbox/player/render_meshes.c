@@ -18,6 +18,9 @@ static int stride_of(int attributes) {
 }
 
 void gpu_mesh_upload(GpuMesh *gpu, const Mesh *mesh, int attributes) {
+    /* The index buffer binding is VAO state: a mesh made mid-frame (a ship batch) must not
+     * land in the VAO the last draw left bound. */
+    glBindVertexArray(0);
     int stride = stride_of(attributes), n = mesh->vertex_count;
     float *data = malloc(sizeof *data * (size_t)(stride * (n ? n : 1)));
     if (!data) {
