@@ -7,6 +7,8 @@ import mido
 import numpy as np
 import pytest
 
+from tests.player.test_player_audio import bar_beat_as_seconds
+
 pytestmark = pytest.mark.e2e
 
 
@@ -38,6 +40,7 @@ def test_play_without_a_sound_card_is_silent_and_says_so(launch, small_intro, tm
             ]
         )
     )
+    bar_beat_as_seconds(root)  # the finale's bar:beat times would follow the one-note song
     song.save(root / "music" / "theme.mid")
     app = launch(
         root, "--size", "320x180", command="play",

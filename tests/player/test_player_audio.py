@@ -133,14 +133,10 @@ def small_song(path: Path) -> Path:
     return path
 
 
-def project_with_music(root: Path, midi: Path | None) -> Path:
-    """A copy of the bundled project (as `sandbox new` makes it) with its music replaced, or
-    removed. Scene times written as "bar:beat" follow the music's tempo map, so they are first
-    written as the seconds they stand for under the bundled theme: the scenes stay where they
-    were whatever the new music's bars are."""
-    project = new_project(root).root
-    theme = project / "music" / MUSIC_FILE
-    tempo_map = load_midi(theme).tempo_map
+def bar_beat_as_seconds(project: Path) -> None:
+    """Rewrite the project's scene times written as "bar:beat" as the seconds they stand for
+    under its music now, so that the scenes stay where they are when the music is replaced."""
+    tempo_map = load_midi(project / "music" / MUSIC_FILE).tempo_map
     for scene in (project / "scenes").glob("*.toml"):
         text = scene.read_text()
         scene_start = tomllib.loads(text)["scene"]["start"]
@@ -150,6 +146,16 @@ def project_with_music(root: Path, midi: Path | None) -> Path:
             return f"{match.group(1)}{tempo_map.bar_beat_to_seconds(bar, beat) - scene_start!r}"
 
         scene.write_text(BAR_BEAT_TIME.sub(seconds, text))
+
+
+def project_with_music(root: Path, midi: Path | None) -> Path:
+    """A copy of the bundled project (as `sandbox new` makes it) with its music replaced, or
+    removed. Scene times written as "bar:beat" follow the music's tempo map, so they are first
+    written as the seconds they stand for under the bundled theme: the scenes stay where they
+    were whatever the new music's bars are."""
+    project = new_project(root).root
+    theme = project / "music" / MUSIC_FILE
+    bar_beat_as_seconds(project)
     theme.unlink()
     if midi is not None:
         theme.write_bytes(midi.read_bytes())
