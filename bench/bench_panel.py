@@ -37,7 +37,9 @@ def measure(frames: int, size: tuple[int, int], at: float) -> dict[str, dict[str
     app = create_window(open_project(None), options, panel=True, window="headless")
     times: dict[str, list[float]] = {"panel shown": [], "panel hidden": []}
     cpu: dict[str, list[float]] = {mode: [] for mode in times}
+    parts: dict[str, dict[str, list[float]]] = {m: {"build": [], "draw": []} for m in times}
     sizes: dict[str, tuple[int, int]] = {}
+    last_parts = _time_panel_parts(app)
     draw = 0.0
     for _ in range(10):  # warm-up: bakes, shader compiles, ImGui's first layouts
         draw = _frame(app, draw)
@@ -51,14 +53,45 @@ def measure(frames: int, size: tuple[int, int], at: float) -> dict[str, dict[str
                 draw = _frame(app, draw)
                 times[mode].append((time.perf_counter() - start) * 1e3)
                 cpu[mode].append((time.process_time() - start_cpu) * 1e3)
+                for part, ms in last_parts.items():
+                    parts[mode][part].append(ms)
             view = app.ui.view  # points; the headless window has one pixel per point
             sizes[mode] = (round(view.width), round(view.height))
     app.on_close()
     app.wnd.destroy()
     return {
-        mode: {**_summary(values), "cpu_ms": statistics.median(cpu[mode]), "view": sizes[mode]}
+        mode: {
+            **_summary(values),
+            "cpu_ms": statistics.median(cpu[mode]),
+            **{f"{part}_ms": statistics.median(ms) for part, ms in parts[mode].items()},
+            "view": sizes[mode],
+        }
         for mode, values in times.items()
     }
+
+
+def _time_panel_parts(app) -> dict[str, float]:
+    """Wrap the panel's two steps: `build` (ImGui's frame, every panel) and `draw` (ImGui's
+    draw data into the window, the intro's view included, up to glFinish; the intro's own GPU
+    work is finished first, so it is not counted). Returns the dict the last frame fills."""
+    ui, last = app.ui, {}
+    begin, finish = ui.begin, ui.finish
+
+    def timed_begin(*args, **kwargs):
+        start = time.perf_counter()
+        rect = begin(*args, **kwargs)
+        last["build"] = (time.perf_counter() - start) * 1e3
+        return rect
+
+    def timed_finish(view) -> None:
+        app.ctx.finish()
+        start = time.perf_counter()
+        finish(view)
+        app.ctx.finish()
+        last["draw"] = (time.perf_counter() - start) * 1e3
+
+    ui.begin, ui.finish = timed_begin, timed_finish
+    return last
 
 
 def _frame(app, last: float) -> float:
@@ -87,18 +120,16 @@ def main(argv: list[str] | None = None) -> int:
         print(json.dumps({"window": "headless (EGL)", "size": args.size, **results}, indent=1))
         return 0
     head = f"| mode ({args.size}, headless EGL, t={args.time:g} s) | intro drawn at"
-    print(f"{head} | median ms | IQR ms | min ms | CPU ms |")
-    print("|---|---|---|---|---|---|")
+    columns = ("median_ms", "iqr_ms", "min_ms", "cpu_ms", "build_ms", "draw_ms")
+    print(f"{head} | median ms | IQR ms | min ms | CPU ms | panel build ms | panel draw ms |")
+    print("|---|---|---|---|---|---|---|---|")
     for mode, row in results.items():
         view = "x".join(map(str, row["view"]))
-        numbers = " | ".join(f"{row[k]:.2f}" for k in ("median_ms", "iqr_ms", "min_ms", "cpu_ms"))
+        numbers = " | ".join(f"{row[k]:.2f}" for k in columns)
         print(f"| {mode} | {view} | {numbers} |")
     shown, hidden = results["panel shown"], results["panel hidden"]
-    wall = shown["median_ms"] - hidden["median_ms"]
-    print(
-        f"| panel cost (and the smaller view) | | {wall:+.2f} | | | "
-        f"{shown['cpu_ms'] - hidden['cpu_ms']:+.2f} |"
-    )
+    difference = [f"{shown[k] - hidden[k]:+.2f}" if k != "iqr_ms" else "" for k in columns]
+    print(f"| shown - hidden | | {' | '.join(difference)} |")
     return 0
 
 
