@@ -12,6 +12,7 @@ from sandbox.gl.timings import FrameTimer, section_row, timings_table
 
 HISTORY = 300  # frames in the graph
 SETTLING_FRAMES = 30  # frames after the start that the graph's scale ignores
+DEFAULT_TOP_MS = 50.0  # the graph's range until then
 
 
 class StatsPanel:
@@ -44,6 +45,13 @@ class StatsPanel:
                 draw_timings(timer)
         imgui.end()
 
+    @property
+    def graph_top_ms(self) -> float:
+        """The graph's y range: the slowest frame shown, leaving out the first frames of the
+        run (bakes, shader compiles), which would flatten everything after them."""
+        settled = min(max(self.frames - SETTLING_FRAMES, 0), HISTORY)
+        return float(np.max(self.frame_ms[-settled:])) * 1.15 if settled else DEFAULT_TOP_MS
+
     def _body(self) -> None:
         recent = self.frame_ms[-min(self.frames, HISTORY) :] if self.frames else self.frame_ms[:1]
         mean = float(np.mean(recent))
@@ -52,13 +60,10 @@ class StatsPanel:
         imgui.text(
             f"draw calls {self.draw_calls}   bakes in the last second {self.bakes_last_second}"
         )
-        # The scale leaves out the first frames (bakes, shader compiles), which would flatten it.
-        settled = min(max(self.frames - SETTLING_FRAMES, 0), HISTORY)
-        top = float(np.max(self.frame_ms[-settled:])) * 1.15 if settled else 0.0
         if implot.begin_plot("frame time", imgui.ImVec2(-1, 140), implot.Flags_.no_legend):
             implot.setup_axes("frame", "ms")
             implot.setup_axis_limits(implot.ImAxis_.x1, 0, HISTORY, implot.Cond_.always)
-            implot.setup_axis_limits(implot.ImAxis_.y1, 0, top or 50.0, implot.Cond_.always)
+            implot.setup_axis_limits(implot.ImAxis_.y1, 0, self.graph_top_ms, implot.Cond_.always)
             implot.plot_line("ms", self.frame_ms)
             implot.end_plot()
 
