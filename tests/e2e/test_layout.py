@@ -149,3 +149,17 @@ def test_the_layout_persists_in_the_config_folder(launch, magenta_intro, tmp_pat
 
     again = start(launch, project, at, config)
     assert again.status()["view"] == moved
+
+
+def test_a_panel_dragged_by_its_tab_docks_on_the_left(launch, magenta_intro, tmp_path):
+    project, at = magenta_intro
+    app = start(launch, project, at, tmp_path / "config")
+    x, y, width, height = app.status()["view"]
+    assert x <= 1, "the default layout has nothing on the left"
+    console_tab = (x + width * 0.65 + 35, y + height + 11)  # the bottom row's right node
+    drag(app, console_tab, (12, WINDOW[1] / 2), steps=10)  # onto the dock space's left target
+    docked = app.wait_for(lambda s: s["view"][0] > 100, 10, "a column on the left")["view"]
+    assert docked[0] + docked[2] <= x + width + 1, "the view keeps to the free area"
+    shot = app.screenshot(tmp_path / "left.png")
+    picture = magenta(shot)
+    assert not picture[:, : docked[0]].any(), "nothing of the intro under the new left column"
