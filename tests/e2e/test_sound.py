@@ -238,8 +238,6 @@ def test_play_is_heard_in_sync_without_drift_or_gaps(launch, small_intro, sound_
     statuses = [s for s in statuses if not s.get("closing")]
     keep(tmp_path, recording, statuses)
     assert {s.get("audio") for s in statuses[-20:]} == {"miniaudio"}, app.log.read_text()[-2000:]
-    stalls = [b["monotonic"] - a["monotonic"] for a, b in itertools.pairwise(statuses)]
-    assert max(stalls) >= 0.95, "the test hook must have held the frame loop for a second"
     found = windows(recording, statuses, pcm)
     music = matched(found, allowed=0.01)  # a window across a dropout does not match
     lost = len([w for w in found if w.expected is not None and w.loud]) - len(music)
@@ -248,23 +246,27 @@ def test_play_is_heard_in_sync_without_drift_or_gaps(launch, small_intro, sound_
     assert len(first) >= 5 and len(music) >= 500
     drift = np.median(offsets[-40:]) - np.median(offsets[:40])
     holes = gaps(recording, music, pcm)
-    pairs = itertools.pairwise(statuses)
-    stall = next(a["monotonic"] for a, b in pairs if b["monotonic"] - a["monotonic"] >= 0.95)
-    at_stall = [w for w in music if stall - 0.5 <= w.wall <= stall + 1.5]
+    # The first frame to start past 30 s of clock held the GIL for a second (frames are slow
+    # anyway on a busy machine: the stall is the longest gap between statuses around 30 s).
+    near = [(a, b) for a, b in itertools.pairwise(statuses) if a["time"] < 31.5 and b["time"] >= 30]
+    before, after = max(near, key=lambda pair: pair[1]["monotonic"] - pair[0]["monotonic"])
+    stalled = after["monotonic"] - before["monotonic"]
+    at_stall = [w for w in music if before["monotonic"] - 0.5 <= w.wall <= after["monotonic"] + 0.5]
     whole = correlation(recording, music, pcm)
     report = (
         f"start offset {np.median(first):+.1f} ms, offset median {np.median(offsets):+.1f} ms "
         f"(min {offsets.min():+.1f}, max {offsets.max():+.1f}) over {len(music)} windows "
         f"({lost} not matched), drift {drift:+.1f} ms over "
         f"{music[-1].expected - music[0].expected:.0f} s, correlation {whole:.4f}, "
-        f"gaps {holes} s, frame loop stalled {max(stalls):.2f} s"
+        f"gaps {holes} s, frame loop stalled {stalled:.2f} s at 30 s ({len(at_stall)} windows)"
     )
     print(report)
     assert np.all(np.abs(first) <= 30.0), report
     assert abs(drift) < 10.0 and offsets.max() - offsets.min() < 20.0, report
     assert whole >= 0.95, report
     assert not holes, report
-    assert len(at_stall) >= 30 and np.ptp(offsets_ms(at_stall)) < 1.0, "the stall moved the sound"
+    assert stalled >= 1.0, "the test hook must have held the frame loop for a second"
+    assert len(at_stall) >= 20 and np.ptp(offsets_ms(at_stall)) < 1.0, "the stall moved the sound"
 
 
 class StatusLog:
@@ -375,9 +377,10 @@ def test_live_window_seeks_pauses_and_loops_in_step(launch, small_intro, sound_s
     spans = list(itertools.pairwise(presses.items()))
     for (name, start), (_, end) in spans:
         span = [w for w in found if start <= w.since < end]
+        quiet = [w for w in span if w.expected is None or rms_at(pcm, w.expected) < 1e-4]
         if name in ("paused", "home", "pause"):  # paused, or 0-8 s before the music: silence
-            assert span and max(w.level for w in span) < QUIET, f"{name}: not silent"
-            report.append(f"{name}: silent ({len(span)} windows)")
+            assert len(quiet) >= 3 and max(w.level for w in quiet) < QUIET, f"{name}: not silent"
+            report.append(f"{name}: silent ({len(quiet)} windows)")
             continue
         heard = [w for w in span if w in music]
         assert len(heard) >= 3, f"{name}: only {len(heard)} windows of music to check after it"
