@@ -65,6 +65,7 @@ static void copy_depth(int width, int height) {
 
 int flare_draw(const Frame *frame, const SunState *sun, int width, int height) {
     if (sun->opacity <= 0.0 || sun->size <= 0.0) return 0;
+    if (param("flare.glare") <= 0.0 && param("flare.ghost_strength") <= 0.0) return 0; /* off */
     copy_depth(width, height);
     double distance = render_constants.sun_distance;
     /* sun_placement(sun, camera, 1.0): the sun quad's centre, in float as glm computes it */

@@ -12,11 +12,13 @@
 #include "render_frame.h"
 #include "render_particles.h"
 #include "render_planets.h"
+#include "render_shadows.h"
 #include "render_sky.h"
 
 int scene_renderer_init(void) {
     if (bake_all()) return 1;
-    return sky_init() || planets_init() || fleets_init() || particles_init() || flare_init();
+    return sky_init() || planets_init() || fleets_init() || particles_init() || flare_init() ||
+           shadows_init();
 }
 
 /* SceneRenderer.frame: matrices and light of one frame. */
@@ -49,6 +51,7 @@ void scene_renderer_draw(const WorldState *world, int width, int height) {
         else if (o->type == OBJECT_PLANET) planets[np++] = o;
         else if (o->type == OBJECT_FLEET) fleets[nf++] = o;
     }
+    shadows_render(&frame, world, planets, np, fleets, nf); /* the sun's depth map first */
     glViewport(0, 0, width, height);
     glDepthMask(GL_TRUE); /* glClear honours the depth mask */
     glClearColor(0.0f, 0.0f, 0.0f, 1.0f);
@@ -88,6 +91,7 @@ void scene_renderer_draw(const WorldState *world, int width, int height) {
 }
 
 void scene_renderer_free(void) {
+    shadows_free();
     flare_free();
     particles_free();
     fleets_free();

@@ -103,6 +103,8 @@ class FlareRenderer:
         values = self.registry.values
         if sun.opacity <= 0.0 or sun.size <= 0.0:
             return 0
+        if values["flare.glare"] <= 0.0 and values["flare.ghost_strength"] <= 0.0:
+            return 0  # off: no depth copy either
         program, key, generation, is_error = self.programs.use("flare")
         if is_error:
             return 0  # the stand-in reads geometry the flare does not have

@@ -30,6 +30,7 @@ from sandbox.render.fleets import SHIP_MATERIAL_PARAMS, FleetRenderer
 from sandbox.render.frame import FAR, NEAR, Frame, Programs, TextureMap, TextureSource
 from sandbox.render.particles import PARTICLE_PARAMS, ParticleRenderer
 from sandbox.render.planets import PLANET_PARAMS, PlanetRenderer
+from sandbox.render.shadows import SHADOW_PARAMS, ShadowRenderer
 from sandbox.render.sky import SKY_PARAMS, SkyRenderer
 from sandbox.timeline.state import CameraState, FleetState, PlanetState, SkydomeState, WorldState
 
@@ -74,6 +75,7 @@ class SceneRenderer:
         self.fleets = FleetRenderer(ctx, self.programs, registry)
         self.particles = ParticleRenderer(ctx, self.programs, registry, self.textures)
         self.flare = FlareRenderer(ctx, self.programs, registry)
+        self.shadows = ShadowRenderer(ctx, registry)
         self.draw_calls = 0
         self.stats = RenderStats()
 
@@ -82,7 +84,7 @@ class SceneRenderer:
         """Every parameter the renderer reads: the ship generator's plus its own."""
         return [
             *SHIP_PARAMS, *SHIP_MATERIAL_PARAMS, *PLANET_PARAMS, *SKY_PARAMS, *LIGHT_PARAMS,
-            *PARTICLE_PARAMS, *FLARE_PARAMS,
+            *PARTICLE_PARAMS, *FLARE_PARAMS, *SHADOW_PARAMS,
         ]  # fmt: skip
 
     def reload_all(self) -> None:
@@ -131,6 +133,10 @@ class SceneRenderer:
         planets = [o for o in visible if isinstance(o, PlanetState)]
         fleets = [o for o in visible if isinstance(o, FleetState)]
         fbo = ctx.fbo or ctx.detect_framebuffer()
+        with self.timer.section("shadows"):  # the sun's depth map first: render/shadows.py
+            self.shadows.render(frame, fbo, self.programs, lambda caster: (
+                self.planets.draw_planets(caster, planets)
+                + self.fleets.draw(caster, fleets, world.objects)))  # fmt: skip
         ctx.viewport = (0, 0, *size)
         fbo.depth_mask = True  # glClear honours the depth mask
         ctx.clear(0.0, 0.0, 0.0, 1.0, depth=1.0)
@@ -174,7 +180,7 @@ class SceneRenderer:
         return self.stats
 
     def release(self) -> None:
-        parts = (self.sky, self.planets, self.fleets, self.particles, self.flare)
+        parts = (self.sky, self.planets, self.fleets, self.particles, self.flare, self.shadows)
         parts += (self.programs, self.textures)
         for part in parts:
             part.release()

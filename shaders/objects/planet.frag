@@ -5,6 +5,7 @@
 // Close up, noise finer than the texture adds ground detail (albedo and bump); the atmosphere
 // (`scattered_light`) hazes the ground towards the horizon and at the limb.
 #include "lib/phong.glsl"
+#include "lib/shadow.glsl"
 #include "lib/noise.glsl"
 #include "relief.glsl"
 
@@ -70,14 +71,19 @@ void main() {
     vec3 colour = phong(N, L, V, tex.rgb, m, u_ambient_light, u_light_color);
     f_color = vec4(colour, tex.a * u_opacity);
 #else
+    if (u_shadow_pass != 0) {  // drawing the shadow map: depth only
+        f_color = vec4(0.0);
+        return;
+    }
     N = normalize(mat3(u_model) * relief_normal(normalize(v_object)));
+    float sun = sun_light(v_world, N, L);  // the relief's normal: bumps do not cast
     float radius = length(u_model[0].xyz);
     vec3 centre = u_model[3].xyz;
     float detail = ground_detail(v_object);
     vec3 albedo = tex.rgb * (1.0 + 0.25 * detail);
     // Bump height in world units: slopes of about the same steepness at every octave.
     N = bump(N, v_world, detail * radius * 0.25 / DETAIL_FREQUENCY);
-    vec3 colour = phong(N, L, V, albedo, m, u_ambient_light, u_light_color);
+    vec3 colour = phong(N, L, V, albedo, m, u_ambient_light, u_light_color * sun);
     float dist = length(v_world - u_camera_pos);
     float amount;
     vec3 haze = scattered_light(u_camera_pos, -V, dist, centre, radius, radius * u_shell, L,

@@ -2,6 +2,7 @@
 // Flat-shaded, Phong-lit ships coloured by part (0 hull, 1 engine, 2 joint, 3 wing, 4 dome).
 // Each ship's colours vary a little around the scheme; engines and the dome glow on their own.
 #include "lib/phong.glsl"
+#include "lib/shadow.glsl"
 
 in vec3 v_world;
 in vec3 v_normal;
@@ -36,6 +37,10 @@ vec3 part_colour(int part, bool below) {
 }
 
 void main() {
+    if (u_shadow_pass != 0) {  // drawing the shadow map: depth only
+        f_color = vec4(0.0);
+        return;
+    }
     // Flat shading: the mesh has one normal per triangle, so this is constant over a face.
     vec3 N = normalize(v_normal);
     if (!gl_FrontFacing) N = -N;
@@ -51,7 +56,8 @@ void main() {
     albedo += vec3(s, 0.0, -s) * 0.25;
     albedo = clamp(albedo, 0.0, 1.0);
     Material m = Material(u_ambient, u_diffuse, u_specular, u_shininess);
-    vec3 colour = phong(N, L, V, albedo, m, u_ambient_light, u_light_color);
+    vec3 light = u_light_color * sun_light(v_world, N, L);
+    vec3 colour = phong(N, L, V, albedo, m, u_ambient_light, light);
     // Engines, the drive and the lit glass dome glow, so saucers read even against the light.
     if (v_part == 1 || (v_part == 4 && below)) colour += u_engine_color * u_engine_glow;
     else if (v_part == 4) colour += u_accent_color * u_engine_glow * 0.6;

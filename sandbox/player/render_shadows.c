@@ -1,0 +1,183 @@
+/* Shadows: an orthographic depth map along the sunlight over the bounding sphere of the view
+ * frustum out to shadows.distance, snapped to whole texels; drawn with the scene's own planet
+ * and ship programs (u_shadow_pass = 1), sampled by shaders/lib/shadow.glsl. The matrix is
+ * shadows.py's shadow_matrix, in double and in the same order, handed to GL as float. */
+#include "render_shadows.h"
+
+#include <math.h>
+
+#include "data_render.h"
+#include "gl_programs.h"
+#include "params.h"
+#include "render_fleets.h"
+#include "render_planets.h"
+
+#define SHADOW_REACH 200.0 /* shadows.py SHADOW_REACH */
+#define SHADOW_UNIT 6      /* shadows.py SHADOW_UNIT */
+
+static GLuint map, framebuffer, lit, receivers[2];
+static int map_size;
+
+static GLuint depth_texture(int size, const float *data) {
+    GLuint texture;
+    glGenTextures(1, &texture);
+    glBindTexture(GL_TEXTURE_2D, texture);
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_DEPTH_COMPONENT24, size, size, 0, GL_DEPTH_COMPONENT,
+                 GL_FLOAT, data);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_COMPARE_MODE, GL_COMPARE_REF_TO_TEXTURE);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_COMPARE_FUNC, GL_LEQUAL);
+    return texture;
+}
+
+int shadows_init(void) {
+    receivers[0] = program_named("planet"); /* shadows.py RECEIVERS */
+    receivers[1] = program_named("ship");
+    if (!receivers[0] || !receivers[1]) return 1;
+    static const float one = 1.0f;
+    lit = depth_texture(1, &one);
+    return 0;
+}
+
+static double dot(const double a[3], const double b[3]) {
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+
+static void cross(double out[3], const double a[3], const double b[3]) {
+    double c[3] = {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
+                   a[0] * b[1] - a[1] * b[0]};
+    for (int i = 0; i < 3; ++i) out[i] = c[i];
+}
+
+static void unit(double a[3]) {
+    double k = 1.0 / sqrt(dot(a, a));
+    for (int i = 0; i < 3; ++i) a[i] *= k;
+}
+
+/* shadow_matrix: world -> the map's clip space (m[4 * column + row]); the texel size. */
+static double shadow_matrix(Mat4 out, const Frame *frame, int resolution, double distance) {
+    double tan_x = 1.0 / (double)frame->proj[0], tan_y = 1.0 / (double)frame->proj[5];
+    double forward[3] = {-(double)frame->view[2], -(double)frame->view[6],
+                         -(double)frame->view[10]};
+    double near = render_constants.near;
+    double k2 = tan_x * tan_x + tan_y * tan_y;
+    double along = fmin(0.5 * (distance + near) * (1.0 + k2), distance);
+    double radius = sqrt((distance - along) * (distance - along) + distance * distance * k2);
+    double centre[3], light[3], up[3] = {0.0, 1.0, 0.0}, right[3];
+    for (int i = 0; i < 3; ++i) {
+        centre[i] = frame->camera_pos[i] + forward[i] * along;
+        light[i] = (double)frame->light_dir[i];
+    }
+    unit(light);
+    if (!(fabs(light[1]) < 0.99)) {
+        up[0] = 1.0;
+        up[1] = 0.0;
+    }
+    cross(right, up, light);
+    unit(right);
+    cross(up, light, right);
+    double texel = 2.0 * radius / resolution;
+    const double *axes[2] = {right, up};
+    for (int a = 0; a < 2; ++a) {
+        double offset = dot(axes[a], centre);
+        double shift = floor(offset / texel) * texel - offset;
+        for (int i = 0; i < 3; ++i) centre[i] = centre[i] + axes[a][i] * shift;
+    }
+    double depth = SHADOW_REACH + radius;
+    double m[4][4] = {{0}};
+    for (int i = 0; i < 3; ++i) {
+        m[0][i] = right[i] * (1.0 / radius);
+        m[1][i] = up[i] * (1.0 / radius);
+        m[2][i] = light[i] * (-2.0 / depth);
+    }
+    m[0][3] = -dot(right, centre) / radius;
+    m[1][3] = -dot(up, centre) / radius;
+    m[2][3] = 2.0 * (SHADOW_REACH + dot(light, centre)) / depth - 1.0;
+    m[3][3] = 1.0;
+    for (int row = 0; row < 4; ++row)
+        for (int col = 0; col < 4; ++col) out[4 * col + row] = (float)m[row][col];
+    return texel;
+}
+
+/* The receivers' uniforms; `pass` 1 while the map is drawn. */
+static void receiver_uniforms(int pass, const Mat4 matrix, double texel, double strength) {
+    for (int r = 0; r < 2; ++r) {
+        GLuint p = receivers[r];
+        glUseProgram(p);
+        uniform_1i(p, "u_shadow_map", SHADOW_UNIT);
+        uniform_1f(p, "u_shadow_strength", strength);
+        uniform_1i(p, "u_shadow_pass", pass);
+        if (!matrix) continue;
+        uniform_mat4(p, "u_shadow_matrix", matrix);
+        uniform_1f(p, "u_shadow_texel", texel);
+        uniform_1f(p, "u_shadow_bias", param("shadows.bias"));
+        uniform_1f(p, "u_shadow_softness", param("shadows.softness"));
+    }
+}
+
+static void free_map(void) {
+    if (framebuffer) glDeleteFramebuffers(1, &framebuffer);
+    if (map) glDeleteTextures(1, &map);
+    framebuffer = map = 0;
+    map_size = 0;
+}
+
+static void bind_unit(GLuint texture) {
+    glActiveTexture(GL_TEXTURE0 + SHADOW_UNIT);
+    glBindTexture(GL_TEXTURE_2D, texture);
+    glActiveTexture(GL_TEXTURE0);
+}
+
+int shadows_render(const Frame *frame, const WorldState *world,
+                   const ObjectState *const *planets, int planet_count,
+                   const ObjectState *const *fleets, int fleet_count) {
+    double strength = param("shadows.strength");
+    if (strength <= 0.0) {
+        bind_unit(lit);
+        receiver_uniforms(0, 0, 0.0, 0.0);
+        return 0;
+    }
+    GLint target = 0; /* bound again after the map is drawn */
+    glGetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &target);
+    int resolution = (int)param("shadows.resolution");
+    if (!map || map_size != resolution) {
+        free_map();
+        map = depth_texture(resolution, 0);
+        map_size = resolution;
+        glGenFramebuffers(1, &framebuffer);
+        glBindFramebuffer(GL_FRAMEBUFFER, framebuffer);
+        glFramebufferTexture2D(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_TEXTURE_2D, map, 0);
+        glDrawBuffer(GL_NONE);
+        glReadBuffer(GL_NONE);
+    }
+    Mat4 matrix;
+    double texel = shadow_matrix(matrix, frame, resolution, param("shadows.distance"));
+    bind_unit(lit); /* the map is not read while it is written */
+    receiver_uniforms(1, 0, 0.0, 0.0);
+    glBindFramebuffer(GL_FRAMEBUFFER, framebuffer);
+    glViewport(0, 0, resolution, resolution);
+    glDepthMask(GL_TRUE);
+    glClearDepth(1.0);
+    glClear(GL_DEPTH_BUFFER_BIT);
+    glEnable(GL_DEPTH_TEST); /* every face casts: no culling, no blending */
+    glDisable(GL_CULL_FACE);
+    glDisable(GL_BLEND);
+    Frame caster = *frame;
+    for (int i = 0; i < 16; ++i) caster.view[i] = matrix[i];
+    mat4_identity(caster.proj);
+    int calls = planets_draw(&caster, planets, planet_count);
+    calls += fleets_draw(&caster, fleets, fleet_count, world);
+    glBindFramebuffer(GL_FRAMEBUFFER, (GLuint)target);
+    receiver_uniforms(0, matrix, texel, strength);
+    bind_unit(map);
+    return calls;
+}
+
+void shadows_free(void) {
+    free_map();
+    glDeleteTextures(1, &lit);
+    lit = 0;
+}
