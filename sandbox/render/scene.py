@@ -1,13 +1,15 @@
 """The scene renderer: a WorldState in, a frame in the bound framebuffer out.
 
-Draw order: skydome (far plane, no depth) → sun (additive, depth-tested, no depth writes) →
-planets (opaque, Phong) → ships (instanced) → cloud shells (alpha-blended, no depth writes) →
-atmosphere shells (additive, no depth writes) → particles (additive, depth-tested, no depth
-writes: sandbox/render/particles.py) → lens flare (additive, no depth
-test, dimmed by the scene's depth around the sun: sandbox/render/flare.py).
+Before the frame: the sun's shadow map (planets and ships seen from the sun, depth only:
+sandbox/render/shadows.py). Draw order: skydome (far plane, no depth) → sun (additive,
+depth-tested, no depth writes) → planets (opaque, Phong, shadowed) → ships (instanced,
+shadowed) → cloud shells (alpha-blended, no depth writes) → atmosphere shells (additive, no
+depth writes) → particles (additive, depth-tested, no depth writes: sandbox/render/particles.py)
+→ lens flare (additive, no depth test, dimmed by the scene's depth around the sun:
+sandbox/render/flare.py).
 Everything drawn is a function of the WorldState and the registry's values: the same world
-gives the same pixels. Each step of the draw order is a section of the renderer's `timer`
-(sky, sun, planets, ships, clouds, atmosphere, particles, flare), for the stats' per-pass times.
+gives the same pixels. Each step is a section of the renderer's `timer` (shadows, sky, sun,
+planets, ships, clouds, atmosphere, particles, flare), for the stats' per-pass times.
 """
 
 from __future__ import annotations
