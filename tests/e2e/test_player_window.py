@@ -189,10 +189,12 @@ def test_exits_by_itself_at_the_end(start, short_intro, tmp_path):
     length = short_intro[1]
     intro.picture(tmp_path / "end.png", 480, 270)
     assert intro.wait(length + 60) == 0, intro.output()
-    played = time.monotonic() - intro.playing_at
-    assert 0.8 * length < played < length + 10, (
-        f"it ended after {played:.1f} s of a {length:.1f} s intro"
-    )
+    # Its clock starts after the window opens (the bakes and the prewarm come first), so it
+    # played the whole intro if it ran longer than that since; and not much more since its
+    # first picture was seen (that sighting lags the first frame on a busy machine).
+    now = time.monotonic()
+    assert now - intro.shown_at > length, f"it ended {now - intro.shown_at:.1f} s after opening"
+    assert now - intro.playing_at < length + 10, f"{now - intro.playing_at:.1f} s of {length} s"
     assert "playing silently" in intro.output(), "no sound device here: says so, plays on"
     assert intro.output().count("no sound") == 1
 

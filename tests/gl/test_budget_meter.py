@@ -3,9 +3,13 @@
 from pathlib import Path
 from types import SimpleNamespace
 
+import pytest
+
 from sandbox.params import ParamSpec, Registry
 from sandbox.project import new_project
 from sandbox.ui.budget_meter import BudgetMeter
+
+pytestmark = pytest.mark.gl  # the child process builds the release on its own EGL context
 
 PASSES = ("stars", "milkyway", "sky", "mars", "earth", "clouds", "sun")
 
