@@ -19,18 +19,19 @@
 typedef struct {
     int seed, ok;
     GpuMesh mesh;
-    GLuint instances, vao;
+    GLuint instances, vao, caster_vao; /* caster_vao: the shadow map's program */
     float *data;
     int count, capacity;
 } Batch;
 
 static Batch batches[MAX_SEEDS];
 static int batch_count;
-static GLuint ship_program;
+static GLuint ship_program, caster_program;
 
 int fleets_init(void) {
     ship_program = program_named("ship");
-    return ship_program == 0;
+    caster_program = program_named("ship_caster");
+    return ship_program == 0 || caster_program == 0;
 }
 
 double fleet_colour_variation(int seed, int index) {
@@ -58,6 +59,7 @@ static Batch *batch_of(int seed) {
     mesh_free(&mesh);
     glGenBuffers(1, &b->instances);
     b->vao = gpu_mesh_vao(&b->mesh, ship_program, b->instances);
+    b->caster_vao = gpu_mesh_vao(&b->mesh, caster_program, b->instances);
     b->ok = 1;
     return b;
 }
@@ -74,8 +76,8 @@ static void append(Batch *b, const float *instance) {
     memcpy(b->data + INSTANCE_FLOATS * b->count++, instance, sizeof(float) * INSTANCE_FLOATS);
 }
 
-int fleets_draw(const Frame *frame, const ObjectState *const *fleets, int count,
-                const WorldState *world) {
+static int draw_with(int caster, const Frame *frame, const ObjectState *const *fleets, int count,
+                     const WorldState *world) {
     /* group_by_seed: seeds in first-seen order, ships in fleet then ship order */
     Batch *order[MAX_SEEDS];
     int groups = 0;
@@ -103,9 +105,10 @@ int fleets_draw(const Frame *frame, const ObjectState *const *fleets, int count,
         free(matrices);
     }
     if (!groups) return 0;
-    glUseProgram(ship_program);
-    frame_uniforms(frame, ship_program);
-    uniform_params(ship_program, ship_uniforms);
+    GLuint program = caster ? caster_program : ship_program;
+    glUseProgram(program);
+    frame_uniforms(frame, program);
+    uniform_params(program, ship_uniforms);
     int calls = 0;
     for (int g = 0; g < groups; ++g) {
         Batch *b = order[g];
@@ -113,16 +116,27 @@ int fleets_draw(const Frame *frame, const ObjectState *const *fleets, int count,
         glBindBuffer(GL_ARRAY_BUFFER, b->instances);
         glBufferData(GL_ARRAY_BUFFER, (GLsizeiptr)(sizeof(float) * INSTANCE_FLOATS * b->count),
                      b->data, GL_DYNAMIC_DRAW);
-        gpu_mesh_draw(&b->mesh, b->vao, b->count);
+        gpu_mesh_draw(&b->mesh, caster ? b->caster_vao : b->vao, b->count);
         ++calls;
     }
     return calls;
+}
+
+int fleets_draw(const Frame *frame, const ObjectState *const *fleets, int count,
+                const WorldState *world) {
+    return draw_with(0, frame, fleets, count, world);
+}
+
+int fleets_draw_casters(const Frame *frame, const ObjectState *const *fleets, int count,
+                        const WorldState *world) {
+    return draw_with(1, frame, fleets, count, world);
 }
 
 void fleets_free(void) {
     for (int i = 0; i < batch_count; ++i) {
         Batch *b = &batches[i];
         if (b->vao) glDeleteVertexArrays(1, &b->vao);
+        if (b->caster_vao) glDeleteVertexArrays(1, &b->caster_vao);
         if (b->instances) glDeleteBuffers(1, &b->instances);
         gpu_mesh_free(&b->mesh);
         free(b->data);

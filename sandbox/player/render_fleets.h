@@ -9,6 +9,9 @@ int fleets_init(void); /* 0 on success */
 /* The ships of `fleets` (visible fleets in scene order); returns the draw calls. */
 int fleets_draw(const Frame *frame, const ObjectState *const *fleets, int count,
                 const WorldState *world);
+/* The same ships with the shadow map's program "ship_caster" (render_shadows.c). */
+int fleets_draw_casters(const Frame *frame, const ObjectState *const *fleets, int count,
+                        const WorldState *world);
 void fleets_free(void);
 /* colour_variation: a stable value in [0, 1) per ship (an integer hash of seed and index). */
 double fleet_colour_variation(int seed, int index);

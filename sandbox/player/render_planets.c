@@ -12,14 +12,15 @@
 #include "render_meshes.h"
 
 static GpuMesh sphere;
-static GLuint planet_program, cloud_program, atmosphere_program;
-static GLuint planet_vao, cloud_vao, atmosphere_vao;
+static GLuint planet_program, cloud_program, atmosphere_program, caster_program;
+static GLuint planet_vao, cloud_vao, atmosphere_vao, caster_vao;
 
 int planets_init(void) {
     planet_program = program_named("planet");
     cloud_program = program_named("clouds");
     atmosphere_program = program_named("atmosphere");
-    if (!planet_program || !cloud_program || !atmosphere_program) return 1;
+    caster_program = program_named("planet_caster"); /* the shadow map's (shadows.py) */
+    if (!planet_program || !cloud_program || !atmosphere_program || !caster_program) return 1;
     Mesh mesh = {0};
     if (uv_sphere(&mesh, render_constants.planet_stacks, render_constants.planet_slices, 1.0))
         return 1;
@@ -28,6 +29,7 @@ int planets_init(void) {
     planet_vao = gpu_mesh_vao(&sphere, planet_program, 0);
     cloud_vao = gpu_mesh_vao(&sphere, cloud_program, 0);
     atmosphere_vao = gpu_mesh_vao(&sphere, atmosphere_program, 0);
+    caster_vao = gpu_mesh_vao(&sphere, caster_program, 0);
     return 0;
 }
 
@@ -44,9 +46,9 @@ static void model_of(Mat4 out, const ObjectState *planet) {
     model_matrix(out, planet->position, planet->rotation, planet->radius * planet->scale);
 }
 
-int planets_draw(const Frame *frame, const ObjectState *const *planets, int count) {
+static int draw_with(GLuint p, GLuint vao, const Frame *frame, const ObjectState *const *planets,
+                     int count) {
     if (!count) return 0;
-    GLuint p = planet_program;
     glUseProgram(p);
     frame_uniforms(frame, p);
     uniform_1f(p, "u_shell", render_constants.atmosphere_shell);
@@ -60,9 +62,17 @@ int planets_draw(const Frame *frame, const ObjectState *const *planets, int coun
         uniform_1f(p, "u_opacity", fmin(planets[i]->opacity, 1.0));
         glActiveTexture(GL_TEXTURE0);
         glBindTexture(GL_TEXTURE_2D, frame_texture(planets[i]->texture));
-        gpu_mesh_draw(&sphere, planet_vao, 0);
+        gpu_mesh_draw(&sphere, vao, 0);
     }
     return count;
+}
+
+int planets_draw(const Frame *frame, const ObjectState *const *planets, int count) {
+    return draw_with(planet_program, planet_vao, frame, planets, count);
+}
+
+int planets_draw_casters(const Frame *frame, const ObjectState *const *planets, int count) {
+    return draw_with(caster_program, caster_vao, frame, planets, count);
 }
 
 int planets_draw_clouds(const Frame *frame, const ObjectState *const *planets, int count) {
@@ -140,5 +150,6 @@ void planets_free(void) {
     glDeleteVertexArrays(1, &planet_vao);
     glDeleteVertexArrays(1, &cloud_vao);
     glDeleteVertexArrays(1, &atmosphere_vao);
+    glDeleteVertexArrays(1, &caster_vao);
     gpu_mesh_free(&sphere);
 }

@@ -7,6 +7,8 @@
 int planets_init(void); /* 0 on success */
 /* Each returns its draw calls; `planets` are the visible planets in scene order. */
 int planets_draw(const Frame *frame, const ObjectState *const *planets, int count);
+/* The same planets with the shadow map's program "planet_caster" (render_shadows.c). */
+int planets_draw_casters(const Frame *frame, const ObjectState *const *planets, int count);
 int planets_draw_clouds(const Frame *frame, const ObjectState *const *planets, int count);
 int planets_draw_atmospheres(const Frame *frame, const ObjectState *const *planets, int count);
 void planets_free(void);

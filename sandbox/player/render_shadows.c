@@ -1,6 +1,7 @@
 /* Shadows: an orthographic depth map along the sunlight over the bounding sphere of the view
- * frustum out to shadows.distance, snapped to whole texels; drawn with the scene's own planet
- * and ship programs (u_shadow_pass = 1), sampled by shaders/lib/shadow.glsl. The matrix is
+ * frustum out to shadows.distance, snapped to whole texels; drawn with the caster programs
+ * (planet.frag and ship.frag with SHADOW_CASTER: the scene's vertices, no shading), sampled by
+ * shaders/lib/shadow.glsl. The matrix is
  * shadows.py's shadow_matrix, in double and in the same order, handed to GL as float. */
 #include "render_shadows.h"
 
@@ -102,14 +103,13 @@ static double shadow_matrix(Mat4 out, const Frame *frame, int resolution, double
     return texel;
 }
 
-/* The receivers' uniforms; `pass` 1 while the map is drawn. */
-static void receiver_uniforms(int pass, const Mat4 matrix, double texel, double strength) {
+/* The receivers' uniforms (matrix 0: shadows off). */
+static void receiver_uniforms(const Mat4 matrix, double texel, double strength) {
     for (int r = 0; r < 2; ++r) {
         GLuint p = receivers[r];
         glUseProgram(p);
         uniform_1i(p, "u_shadow_map", SHADOW_UNIT);
         uniform_1f(p, "u_shadow_strength", strength);
-        uniform_1i(p, "u_shadow_pass", pass);
         if (!matrix) continue;
         uniform_mat4(p, "u_shadow_matrix", matrix);
         uniform_1f(p, "u_shadow_texel", texel);
@@ -137,7 +137,7 @@ int shadows_render(const Frame *frame, const WorldState *world,
     double strength = param("shadows.strength");
     if (strength <= 0.0) {
         bind_unit(lit);
-        receiver_uniforms(0, 0, 0.0, 0.0);
+        receiver_uniforms(0, 0.0, 0.0);
         return 0;
     }
     GLint target = 0; /* bound again after the map is drawn */
@@ -155,8 +155,7 @@ int shadows_render(const Frame *frame, const WorldState *world,
     }
     Mat4 matrix;
     double texel = shadow_matrix(matrix, frame, resolution, param("shadows.distance"));
-    bind_unit(lit); /* the map is not read while it is written */
-    receiver_uniforms(1, 0, 0.0, 0.0);
+    bind_unit(lit); /* the map is not bound while it is written */
     glBindFramebuffer(GL_FRAMEBUFFER, framebuffer);
     glViewport(0, 0, resolution, resolution);
     glDepthMask(GL_TRUE);
@@ -168,10 +167,10 @@ int shadows_render(const Frame *frame, const WorldState *world,
     Frame caster = *frame;
     for (int i = 0; i < 16; ++i) caster.view[i] = matrix[i];
     mat4_identity(caster.proj);
-    int calls = planets_draw(&caster, planets, planet_count);
-    calls += fleets_draw(&caster, fleets, fleet_count, world);
+    int calls = planets_draw_casters(&caster, planets, planet_count);
+    calls += fleets_draw_casters(&caster, fleets, fleet_count, world);
     glBindFramebuffer(GL_FRAMEBUFFER, (GLuint)target);
-    receiver_uniforms(0, matrix, texel, strength);
+    receiver_uniforms(matrix, texel, strength);
     bind_unit(map);
     return calls;
 }

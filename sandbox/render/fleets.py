@@ -157,19 +157,26 @@ class FleetRenderer:
         return batch
 
     def draw(
-        self, frame: Frame, fleets: list[FleetState], objects: Mapping[str, ObjectState]
+        self,
+        frame: Frame,
+        fleets: list[FleetState],
+        objects: Mapping[str, ObjectState],
+        slot: str = "ship",
     ) -> int:
-        """Every ship of `fleets`; returns the number of draw calls (one per distinct seed)."""
+        """Every ship of `fleets`; returns the number of draw calls (one per distinct seed).
+        `slot`: another program over the same vertices (the shadow map's "ship_caster")."""
         self.problems = []
         self.instances = self.triangles = 0
         groups = group_by_seed(fleets, objects)
         if not groups:
             return 0
-        return self.draw_groups(frame, groups)
+        return self.draw_groups(frame, groups, slot)
 
-    def draw_groups(self, frame: Frame, groups: Mapping[int, np.ndarray]) -> int:
+    def draw_groups(
+        self, frame: Frame, groups: Mapping[int, np.ndarray], slot: str = "ship"
+    ) -> int:
         """Draw prepared instance data (seed → (n, 18) float32); returns the draw calls."""
-        program, key, generation, is_error = self.programs.use("ship")
+        program, key, generation, is_error = self.programs.use(slot)
         uniforms = {u: self.registry.values[i] for u, i in _UNIFORMS if i in self.registry.values}
         set_uniforms(program, {**frame.uniforms, **uniforms})
         calls = 0

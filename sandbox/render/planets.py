@@ -109,11 +109,12 @@ class PlanetRenderer:
     def model(self, planet: PlanetState) -> glm.mat4:
         return model_matrix(planet.position, planet.rotation, planet.radius * planet.scale)
 
-    def draw_planets(self, frame: Frame, planets: list[PlanetState]) -> int:
-        """Opaque planets (blended while fading); returns the number of draw calls."""
+    def draw_planets(self, frame: Frame, planets: list[PlanetState], slot: str = "planet") -> int:
+        """Opaque planets (blended while fading); returns the number of draw calls. `slot`:
+        another program over the same vertices (the shadow map's "planet_caster")."""
         if not planets:
             return 0
-        program, key, generation, _ = self.programs.use("planet")
+        program, key, generation, _ = self.programs.use(slot)
         vao = self.sphere.vao(key, generation, program)
         set_uniforms(program, {**frame.uniforms, **_ATMOSPHERE, "u_texture": 0})
         values = self.registry.values

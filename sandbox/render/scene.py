@@ -77,7 +77,7 @@ class SceneRenderer:
         self.fleets = FleetRenderer(ctx, self.programs, registry)
         self.particles = ParticleRenderer(ctx, self.programs, registry, self.textures)
         self.flare = FlareRenderer(ctx, self.programs, registry)
-        self.shadows = ShadowRenderer(ctx, registry)
+        self.shadows = ShadowRenderer(ctx, self.programs, registry)
         self.draw_calls = 0
         self.stats = RenderStats()
 
@@ -137,8 +137,8 @@ class SceneRenderer:
         fbo = ctx.fbo or ctx.detect_framebuffer()
         with self.timer.section("shadows"):  # the sun's depth map first: render/shadows.py
             self.shadows.render(frame, fbo, self.programs, lambda caster: (
-                self.planets.draw_planets(caster, planets)
-                + self.fleets.draw(caster, fleets, world.objects)))  # fmt: skip
+                self.planets.draw_planets(caster, planets, "planet_caster")
+                + self.fleets.draw(caster, fleets, world.objects, "ship_caster")))  # fmt: skip
         ctx.viewport = (0, 0, *size)
         fbo.depth_mask = True  # glClear honours the depth mask
         ctx.clear(0.0, 0.0, 0.0, 1.0, depth=1.0)

@@ -2,8 +2,9 @@
 
 Each frame, before the scene, planets and ships are drawn into a square depth texture
 (`shadows.resolution`) through an orthographic projection along the sunlight, with the same
-programs as in the scene (`u_shadow_pass` = 1 makes their fragment shaders do nothing, so the
-vertices, relief displacement included, are exactly the scene's). The map covers the bounding
+vertex shaders as in the scene (the slots "planet_caster" and "ship_caster": planet.frag and
+ship.frag with SHADOW_CASTER defined, which leaves them nothing to do), so the vertices, relief
+displacement included, are exactly the scene's. The map covers the bounding
 sphere of the view frustum from the camera out to `shadows.distance`, snapped to whole texels
 (no shimmer while the camera moves), and reaches SHADOW_REACH units towards the sun, so that a
 planet or ship outside the view still shadows what is in it. `shaders/lib/shadow.glsl` samples
@@ -104,9 +105,11 @@ def matrix_bytes(matrix: np.ndarray) -> bytes:
 class ShadowRenderer:
     """The shadow map, its framebuffer, and the uniforms the receivers read."""
 
-    def __init__(self, ctx: moderngl.Context, registry: Registry):
+    def __init__(self, ctx: moderngl.Context, programs: Programs, registry: Registry):
         self.ctx = ctx
         self.registry = registry
+        for receiver in RECEIVERS:
+            programs.add(f"{receiver}_caster", receiver, {"SHADOW_CASTER": "1"})
         self.map: moderngl.Texture | None = None
         self._fbo: moderngl.Framebuffer | None = None
         # Bound while the map itself is drawn (a texture may not be read and written at once)
@@ -137,7 +140,7 @@ class ShadowRenderer:
         values = self.registry.values
         receivers = [programs.use(name)[0] for name in RECEIVERS]
         calls = 0
-        shadow = {"u_shadow_map": SHADOW_UNIT, "u_shadow_strength": 0.0, "u_shadow_pass": 1}
+        shadow = {"u_shadow_map": SHADOW_UNIT, "u_shadow_strength": 0.0}
         if self.enabled:
             resolution = int(values["shadows.resolution"])
             if self.map is None or self.map.size != (resolution, resolution):
@@ -145,9 +148,7 @@ class ShadowRenderer:
                 self.map = self._depth_texture((resolution, resolution))
                 self._fbo = self.ctx.framebuffer(depth_attachment=self.map)
             matrix, texel = shadow_matrix(frame, resolution, float(values["shadows.distance"]))
-            self._lit.use(SHADOW_UNIT)
-            for program in receivers:
-                set_uniforms(program, shadow)
+            self._lit.use(SHADOW_UNIT)  # the map is not bound while it is written
             assert self._fbo is not None
             self._fbo.use()
             self._fbo.clear(depth=1.0)
@@ -162,7 +163,6 @@ class ShadowRenderer:
                 u_shadow_softness=float(values["shadows.softness"]),
                 u_shadow_strength=float(values["shadows.strength"]),
             )
-        shadow["u_shadow_pass"] = 0
         (self.map if self.enabled and self.map is not None else self._lit).use(SHADOW_UNIT)
         for program in receivers:
             set_uniforms(program, shadow)

@@ -7,7 +7,6 @@ uniform float u_shadow_texel;    // world units per texel of the map
 uniform float u_shadow_bias;     // shadows.bias, in texels
 uniform float u_shadow_softness; // shadows.softness: PCF radius, in texels
 uniform float u_shadow_strength; // shadows.strength: 0 no shadow, 1 no direct light at all
-uniform int u_shadow_pass;       // 1 while the map itself is drawn: fragments do nothing
 
 // The share of direct sunlight reaching `world` (surface normal N, L towards the sun).
 float sun_light(vec3 world, vec3 N, vec3 L) {

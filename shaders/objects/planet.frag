@@ -71,10 +71,10 @@ void main() {
     vec3 colour = phong(N, L, V, tex.rgb, m, u_ambient_light, u_light_color);
     f_color = vec4(colour, tex.a * u_opacity);
 #else
-    if (u_shadow_pass != 0) {  // drawing the shadow map: depth only
-        f_color = vec4(0.0);
-        return;
-    }
+#ifdef SHADOW_CASTER  // the shadow map's program: depth only, the rest is dead code
+    f_color = vec4(0.0);
+    return;
+#endif
     N = normalize(mat3(u_model) * relief_normal(normalize(v_object)));
     float sun = sun_light(v_world, N, L);  // the relief's normal: bumps do not cast
     float radius = length(u_model[0].xyz);

@@ -37,10 +37,10 @@ vec3 part_colour(int part, bool below) {
 }
 
 void main() {
-    if (u_shadow_pass != 0) {  // drawing the shadow map: depth only
-        f_color = vec4(0.0);
-        return;
-    }
+#ifdef SHADOW_CASTER  // the shadow map's program: depth only, the rest is dead code
+    f_color = vec4(0.0);
+    return;
+#endif
     // Flat shading: the mesh has one normal per triangle, so this is constant over a face.
     vec3 N = normalize(v_normal);
     if (!gl_FrontFacing) N = -N;

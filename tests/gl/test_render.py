@@ -177,7 +177,8 @@ def test_included_file_change_reloads_only_the_slots_that_use_it(ctx, tmp_path):
     phong.write_text(phong.read_text() + "\n// touched\n")
     assert renderer.files_changed({phong})
     recompiled = {name for name, slot in slots.items() if slot.compiles > before[name]}
-    assert recompiled == {"planet", "clouds", "ship", "atmosphere"}
+    # The shadow map's caster slots compile planet.frag and ship.frag too.
+    assert recompiled == {"planet", "clouds", "ship", "atmosphere", "planet_caster", "ship_caster"}
     assert not renderer.files_changed({root / "shaders" / "textures" / "earth.glsl"})
     renderer.release()
 
