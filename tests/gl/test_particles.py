@@ -136,7 +136,7 @@ def test_explosion_flash_then_debris_and_ring(renderer, target):
     later = draw(renderer, target, world(planet(0.3, 0.0), camera=close)).astype(int)
     lit = later.sum(axis=2) > 40
     assert lit.sum() > 0.05 * W * H, "no debris or ring"
-    ys, xs = np.nonzero(lit)
+    _, xs = np.nonzero(lit)
     assert xs.max() - xs.min() > W / 2, "the shockwave ring has not spread wide"
     assert draw(renderer, target, world(planet(1.0, 0.0), camera=camera)).sum() == 0
 
