@@ -17,6 +17,7 @@ import moderngl
 
 from sandbox.errors import Problem, SandboxError, ShaderCompileError
 from sandbox.gl.errors import parse_log
+from sandbox.gl.raw import context_loader, gl_function
 from sandbox.gl.source import ExpandedSource, IncludeError, expand
 
 STAGES = ("vertex_shader", "geometry_shader", "fragment_shader")
@@ -156,10 +157,7 @@ class LeakGuard:
         u, i, pointer = ctypes.c_uint, ctypes.c_int, ctypes.POINTER
 
         def function(name: str, result: Any, *args: Any) -> Any:
-            address = load(name)
-            if not address:
-                raise LookupError(name)
-            return ctypes.CFUNCTYPE(result, *args)(address)
+            return gl_function(load, name, result, *args)
 
         self._create = function("glCreateProgram", u)
         self._delete = function("glDeleteProgram", None, u)
@@ -171,8 +169,7 @@ class LeakGuard:
     @classmethod
     def of(cls, ctx: moderngl.Context) -> LeakGuard | None:
         """The guard for `ctx`, through moderngl's loader; None where it has none."""
-        loader = getattr(getattr(ctx, "mglo", None), "_context", None)
-        load = getattr(loader, "load_opengl_function", None)
+        load = context_loader(ctx)
         try:
             return cls(load) if load is not None else None
         except LookupError:

@@ -33,6 +33,8 @@ from typing import Any, Protocol
 
 import moderngl
 
+from sandbox.gl.raw import context_loader, gl_function
+
 LAG = 3  # frames between issuing a frame's queries and first asking whether they are done
 MAX_PENDING = 8  # frames whose results may be outstanding before the oldest is dropped
 NO_TIMER_QUERIES = "no GPU times: this driver has no timer queries (GL_ARB_timer_query)"
@@ -63,10 +65,7 @@ class GLQueries:
         u, i, pointer = ctypes.c_uint, ctypes.c_int, ctypes.POINTER
 
         def function(name: str, result: Any, *args: Any) -> Any:
-            address = load(name)
-            if not address:
-                raise LookupError(name)
-            return ctypes.CFUNCTYPE(result, *args)(address)
+            return gl_function(load, name, result, *args)
 
         self._gen = function("glGenQueries", None, i, pointer(u))
         self._delete = function("glDeleteQueries", None, i, pointer(u))
@@ -107,8 +106,7 @@ def timer_queries(ctx: moderngl.Context) -> GLQueries | str:
     """The context's timer queries, or why there are none (a sentence for the stats)."""
     if ctx.version_code < 330 and "GL_ARB_timer_query" not in ctx.extensions:
         return NO_TIMER_QUERIES
-    loader = getattr(getattr(ctx, "mglo", None), "_context", None)
-    load = getattr(loader, "load_opengl_function", None)
+    load = context_loader(ctx)
     if load is None:
         return "no GPU times: the GL loader is not reachable"
     try:
