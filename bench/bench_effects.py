@@ -16,13 +16,11 @@ from __future__ import annotations
 
 import argparse
 import json
-import statistics
-import time
 from collections.abc import Callable
 from dataclasses import replace
 
 from bench_fleet import fleet_world
-from benchlib import parse_size
+from benchlib import interleaved, parse_size
 
 from sandbox.engine import Engine
 from sandbox.gl.context import headless_context, release_framebuffer, renderer_name
@@ -40,20 +38,6 @@ MOMENTS = (
     (58.6, "missiles + exhaust, 160 ships", ("missiles", "exhaust")),
     (60.5, "explosion: debris, shockwave, flash", ("debris", "shockwave", "flash")),
 )
-
-
-def interleaved(configs: dict[str, Callable[[], None]], frames: int) -> dict[str, float]:
-    """Median ms of each config's frame, the configs taking turns frame by frame so that a
-    busy machine slows them all alike."""
-    times: dict[str, list[float]] = {name: [] for name in configs}
-    for setup in configs.values():  # warm-up: first-use compiles and buffer growth
-        setup()
-    for _ in range(frames):
-        for name, setup in configs.items():
-            start = time.perf_counter()
-            setup()
-            times[name].append(time.perf_counter() - start)
-    return {name: statistics.median(v) * 1e3 for name, v in times.items()}
 
 
 def set_kinds(registry: Registry, defaults: dict[str, float], on: set[str]) -> None:

@@ -16,11 +16,9 @@ from __future__ import annotations
 
 import argparse
 import json
-import statistics
-import time
 from collections.abc import Callable
 
-from benchlib import parse_size
+from benchlib import interleaved, parse_size
 
 from sandbox.engine import Engine
 from sandbox.gl.context import headless_context, renderer_name
@@ -36,19 +34,6 @@ MOMENTS = (
 )
 FLARE_OFF = {"flare.glare": 0.0, "flare.ghost_strength": 0.0}
 SHADOWS_OFF = {"shadows.strength": 0.0}
-
-
-def interleaved(configs: dict[str, Callable[[], None]], frames: int) -> dict[str, float]:
-    """Median ms of each config's frame, taking turns frame by frame."""
-    times: dict[str, list[float]] = {name: [] for name in configs}
-    for setup in configs.values():  # warm-up: first-use compiles, map allocation
-        setup()
-    for _ in range(frames):
-        for name, setup in configs.items():
-            start = time.perf_counter()
-            setup()
-            times[name].append(time.perf_counter() - start)
-    return {name: statistics.median(v) * 1e3 for name, v in times.items()}
 
 
 def bench(frames: int, size: tuple[int, int]) -> tuple[list[dict], str]:
