@@ -117,7 +117,17 @@ def build_parser() -> argparse.ArgumentParser:
 
     export = command("export", "write intro_params.h, intro_params.glsl and intro_params.json")
     export.add_argument("--out", default="export", help="output folder (export/)")
-    command("budget", "build the release in a temporary folder; its packed size, part by part")
+    budget = command(
+        "budget", "build the release in a temporary folder; its packed size, part by part"
+    )
+    budget.add_argument(
+        "--detail",
+        type=int,
+        nargs="?",
+        const=40,
+        metavar="TOP",
+        help="also where the bytes go: the TOP (40; 0: all) C functions and data items",
+    )
     release = command(
         "release", "build the final intro: DIR/intro (packed, at most 64 KiB) and DIR/intro.elf"
     )

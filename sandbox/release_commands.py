@@ -35,7 +35,11 @@ def cmd_export(args: argparse.Namespace) -> int:
 def cmd_budget(args: argparse.Namespace) -> int:
     from sandbox.export.budget import measure_release
 
-    return _report(lambda: measure_release(args.project, args.preset, args.set, _progress))
+    detail = args.detail is not None  # `--detail [TOP]`: the size profile as well
+    return _report(
+        lambda: measure_release(args.project, args.preset, args.set, _progress, detail),
+        args.detail,
+    )
 
 
 def cmd_release(args: argparse.Namespace) -> int:
@@ -48,12 +52,13 @@ def cmd_release(args: argparse.Namespace) -> int:
     return _report(lambda: build_release(out, args.project, args.preset, sets, limit, _progress))
 
 
-def _report(build) -> int:
-    """Run a release build and print its size table: 1 when over the limit, or when the project
-    is refused (with the same `path:line: message` lines as `sandbox check`)."""
+def _report(build, detail: int | None = None) -> int:
+    """Run a release build and print its size table (and its `detail` top items): 1 when over
+    the limit, or when the project is refused (with the same `path:line: message` lines as
+    `sandbox check`)."""
     from sandbox.commands import _print_problems
     from sandbox.release.inputs import ProjectRefused
-    from sandbox.release.sizes import format_table
+    from sandbox.release.sizes import format_detail, format_table
 
     try:
         table = build()
@@ -62,6 +67,8 @@ def _report(build) -> int:
         print(f"error: {refused}", file=sys.stderr)
         return 1
     print(format_table(table))
+    if detail is not None:
+        print("\n" + format_detail(table, detail))
     return 1 if table.over_limit else 0
 
 

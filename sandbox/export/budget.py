@@ -1,10 +1,13 @@
-"""The 64 KiB budget: the packed size of a real release build, part by part.
+"""The 64 KiB budget: the packed size of a real release build, part by part, and (with
+`detail`) where the bytes go, function by function and item by item (sandbox/release/profile.py).
 
 `measure_release` runs `sandbox release` into a temporary folder (the same data, compiler,
-strip and packer), so the figure is the size the intro will have, not an estimate. The panel
-runs it in a child process (`python -m sandbox.export.budget PROJECT --preset F`):
-the build loads the project on a GL context of its own, and moderngl holds the GIL through GL
-calls, so on a thread of the live window it would starve (or stall) the frame loop.
+strip and packer), so the figure is the size the intro will have, not an estimate. The
+player's code comes from the tool cache after the first build (sandbox/release/compile.py), so
+a measurement after a save compiles only the data. The panel runs it in a child process
+(`python -m sandbox.export.budget PROJECT --preset F`): the build loads the project on a GL
+context of its own, and moderngl holds the GIL through GL calls, so on a thread of the live
+window it would starve (or stall) the frame loop.
 """
 
 from __future__ import annotations
@@ -28,12 +31,14 @@ def measure_release(
     preset: str | Path | None = None,
     sets: Sequence[str] = (),
     progress: Callable[[str], None] = lambda line: None,
+    detail: bool = False,
 ) -> SizeTable:
-    """Build the release of `project` in a temporary folder and return its size table."""
+    """Build the release of `project` in a temporary folder and return its size table (with
+    the size profile when `detail`)."""
     from sandbox.release.build import build_release
 
     with tempfile.TemporaryDirectory(prefix="intro-budget-") as folder:
-        return build_release(Path(folder), project, preset, sets, progress=progress)
+        return build_release(Path(folder), project, preset, sets, progress=progress, detail=detail)
 
 
 PR_SET_PDEATHSIG = 1
@@ -49,7 +54,8 @@ def _end_with_parent() -> None:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """The child-process face: the size table as JSON on stdout, or {"error": ...}."""
+    """The child-process face: the size table with its profile as JSON on stdout, or
+    {"error": ...}."""
     from sandbox.release.inputs import ProjectRefused
 
     _end_with_parent()
@@ -58,7 +64,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--preset")
     args = parser.parse_args(argv)
     try:
-        table = measure_release(args.project, args.preset)
+        table = measure_release(args.project, args.preset, detail=True)
     except ProjectRefused as refused:
         first = refused.problems[0]
         print(json.dumps({"error": f"{refused}: first: {first}"}))

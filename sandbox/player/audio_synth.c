@@ -221,7 +221,7 @@ static int add_drum(double *mix, int frames, int start, const MidiNote *note, do
     Lcg noise;
     lcg_init(&noise, noise_seed(settings->seed, index));
     int n;
-    double pan;
+    double pan = 0.5; /* drum() sets it; an initial value keeps LTO's flow analysis quiet */
     double *hit = drum(note->pitch, &noise, settings->rate, &n, &pan);
     if (!hit) return out_of_memory();
     pan = 0.5 * pan + 0.5 * (note->pan / 127.0);

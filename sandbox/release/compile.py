@@ -3,16 +3,30 @@
 Two builds from one source: the size build (what `sandbox release` ships) and a checked build
 (`-O1 -g -fsanitize=address,undefined`) that the tests run once. Both use
 `-std=c11 -Wall -Wextra -Werror`.
+
+The size build optimises the player's code as one program (link-time optimisation: functions
+used once are inlined, unused ones dropped across files), and keeps that compiled code in the
+tool cache (sandbox/release/toolcache.py) under a hash of the player's sources and flags: the
+data (a person's tuning, shaders, scenes) is compiled on its own and only linked to it, so a
+release or a budget measurement after a save recompiles the data alone. The code cannot depend
+on the data's contents (they are in objects the link-time optimiser does not see), so what is
+linked from the cache is what a fresh build would give. (Letting the optimiser see the data
+would fold its counts and constants into the code: 463 bytes smaller packed, measured in
+bench/README.md, at the price of recompiling everything after every save.)
 """
 
 from __future__ import annotations
 
+import os
 import re
 import shutil
 import subprocess
+import tempfile
+from collections.abc import Sequence
 from pathlib import Path
 
 from sandbox.errors import SandboxError
+from sandbox.release.toolcache import cached, compiler_identity, content_key
 
 PLAYER_DIR = Path(__file__).resolve().parent.parent / "player"
 WARNINGS = ("-std=c11", "-Wall", "-Wextra", "-Werror", "-D_GNU_SOURCE")
@@ -35,6 +49,10 @@ SIZE_FLAGS = (
     "-Wl,--build-id=none",  # no build-id note
     "-Wl,-z,noseparate-code",  # no page of padding between the headers, code and data
 )
+# The player's code as one program: link-time optimisation in a single partition, so that the
+# whole program is compiled into one object (which the cache keeps).
+LTO_FLAGS = ("-flto", "-flto-partition=one")
+
 CHECKED_FLAGS = ("-O1", "-g", "-fno-omit-frame-pointer", "-fsanitize=address,undefined")
 LIBS = ("-lEGL", "-lGL", "-lX11", "-lasound", "-lpthread", "-lm")
 
@@ -57,26 +75,69 @@ def find_gcc() -> str:
 
 
 def compile_player(
-    data_c: Path, out: Path, checked: bool = False, player_dir: Path = PLAYER_DIR
+    data: Path | Sequence[Path], out: Path, checked: bool = False, player_dir: Path = PLAYER_DIR
 ) -> Path:
-    """Compile the player and `data_c` into the executable `out`; SandboxError with gcc's
-    message (and the Debian package to install for a missing header or library)."""
-    flags = CHECKED_FLAGS if checked else SIZE_FLAGS
-    command = [
-        find_gcc(),
-        *WARNINGS,
-        *flags,
-        f"-I{player_dir}",
-        *map(str, player_sources(player_dir)),
-        str(data_c),
-        "-o",
-        str(out),
-        *LIBS,
-    ]
-    result = subprocess.run(command, capture_output=True, text=True)
+    """Compile the player with the generated data `data` (one C file or several) into the
+    executable `out`; SandboxError with gcc's message (and the Debian package to install for a
+    missing header or library). The size build also writes the link map `out`.map."""
+    sources = [data] if isinstance(data, Path) else list(data)
+    if checked:
+        command = [find_gcc(), *WARNINGS, *CHECKED_FLAGS, f"-I{player_dir}"]
+        command += [*map(str, player_sources(player_dir)), *map(str, sources)]
+        _gcc([*command, "-o", str(out), *LIBS], out.parent)
+        return out
+    objects = [_compile_data(source, player_dir) for source in sources]
+    code = player_code(player_dir, objects)
+    link = [find_gcc(), *SIZE_FLAGS, f"-Wl,-Map={out}.map", str(code), *map(str, objects)]
+    _gcc([*link, "-o", str(out), *LIBS], out.parent)
+    return out
+
+
+def _gcc(command: list[str], temps: Path) -> None:
+    """Run gcc with its temporary files in `temps`; SandboxError explaining a failure."""
+    result = subprocess.run(command, capture_output=True, text=True, env=_temps_in(temps))
     if result.returncode != 0:
         raise SandboxError(explain_compiler_error(result.stderr))
-    return out
+
+
+def _compile_data(source: Path, player_dir: Path) -> Path:
+    obj = source.with_suffix(".o")
+    command = [find_gcc(), *WARNINGS, *SIZE_FLAGS, f"-I{player_dir}", "-c"]
+    _gcc([*command, str(source), "-o", str(obj)], source.parent)
+    return obj
+
+
+def player_code(player_dir: Path = PLAYER_DIR, data_objects: Sequence[Path] = ()) -> Path:
+    """The player's code compiled as one program (an object file in the tool cache), made on
+    first use for these sources; `data_objects` (any data with the parts' symbols) complete
+    the program that first link needs."""
+    gcc = find_gcc()
+    files = sorted(player_dir.glob("*.[ch]"))
+    flags = (*WARNINGS, *SIZE_FLAGS, *LTO_FLAGS)
+    key = content_key([compiler_identity(gcc), " ".join(flags), *files])
+
+    def make(path: Path) -> None:
+        with tempfile.TemporaryDirectory(prefix="intro-lto-", dir=path.parent) as folder:
+            work = Path(folder)
+            command = [gcc, *flags, f"-I{player_dir}", *map(str, player_sources(player_dir))]
+            command += [*map(str, data_objects), "-save-temps", "-o", str(work / "intro")]
+            result = subprocess.run(
+                [*command, *LIBS], capture_output=True, text=True, cwd=work, env=_temps_in(work)
+            )
+            if result.returncode != 0:
+                raise SandboxError(explain_compiler_error(result.stderr))
+            # -save-temps keeps the link-time compiler's output: one object, one partition.
+            compiled = sorted(work.glob("*.ltrans0.ltrans.o"))
+            if len(compiled) != 1:
+                raise SandboxError(f"{gcc} left no link-time object (its -save-temps names differ)")
+            shutil.move(compiled[0], path)
+
+    return cached("player-code", key, make)
+
+
+def _temps_in(folder: Path) -> dict[str, str]:
+    """The environment with gcc's temporary files in `folder` (removed with it)."""
+    return {**os.environ, "TMPDIR": str(folder)}
 
 
 # Only what is there at run time on a desktop goes into the size build; the rest is gone.

@@ -16,11 +16,14 @@ from sandbox.atomic import write_atomic
 
 @dataclass(frozen=True)
 class DataPart:
-    """One part of the generated data: its C source and how many bytes of data it holds."""
+    """One part of the generated data: its C source and how many bytes of data it holds;
+    `items` names pieces of its literals by their bytes (a shader's text), for the size
+    profile (sandbox/release/profile.py)."""
 
     name: str
     source: str
     data_bytes: int
+    items: tuple[tuple[str, bytes], ...] = ()
 
 
 def c_bytes(name: str, data: bytes, per_line: int = 24) -> str:

@@ -40,11 +40,14 @@ class _Writer:
     def __init__(self) -> None:
         self.lines: list[str] = []
         self.size = 0
+        self.items: list[tuple[str, bytes]] = []  # each shader's text, for the size profile
 
     def shader(self, path: Path, root: Path, defines: dict[str, str] | None = None) -> str:
         """A C string literal of the minified, expanded shader (what the sandbox compiles)."""
         text = minify(expand(path, root, defines).text)
         self.size += len(text) + 1
+        label = path.relative_to(root).as_posix() + (f" [{', '.join(defines)}]" if defines else "")
+        self.items.append((label, text.encode()))
         return c_string(text)
 
     def uniforms(self, name: str, pairs: Iterable[tuple[str, str]], registry: Registry) -> str:
@@ -145,4 +148,4 @@ def part(inputs) -> DataPart:
         + f", {planets.STACKS}, {planets.SLICES}, {bake.MEASURE_SIZE[0]}, {bake.MEASURE_SIZE[1]}, "
         + f"{c_string(bake.MEASURE_UNIFORM)}, {offscreen.DEFAULT_SAMPLES}}};\n"
     )
-    return DataPart("render", source, out.size)
+    return DataPart("render", source, out.size, tuple(out.items))

@@ -1,10 +1,14 @@
-"""Budget panel: the packed size of a real release build against 64 KiB, rebuilt after each save.
+"""Budget panel: the packed size of a real release build against 64 KiB, rebuilt after each
+save, and where the bytes go (the size profile: the C functions and data items with the
+largest packed share, sandbox/release/profile.py).
 
 The build (`python -m sandbox.export.budget`) runs in a child process with the panel's current
 values written to a temporary preset: it loads the project on a GL context of its own and
 compiles with gcc, which would starve the frame loop on a thread (moderngl holds the GIL
-through GL calls). A thread only waits for the child; the panel shows the last finished table,
-and a save during a build queues exactly one more.
+through GL calls). After the first build the player's code comes from the tool cache, so a
+save costs the data's compile, a link and the packer (bench/README.md, "budget meter"). A
+thread only waits for the child; the panel shows the last finished table, and a save during a
+build queues exactly one more.
 """
 
 from __future__ import annotations
@@ -21,6 +25,9 @@ from imgui_bundle import imgui
 
 from sandbox.presets import save_preset
 from sandbox.release.sizes import SizeTable
+
+
+TOP_ITEMS = 25  # profile rows the panel lists
 
 
 class BudgetMeter:
@@ -101,6 +108,36 @@ class BudgetMeter:
         imgui.text(f"{verdict} {abs(table.headroom):,} bytes (packed release build)")
         for row in table.rows:
             imgui.text(f"{row.name:<12} {row.packed:>7,} B packed  ({row.raw:,} in ELF)")
-        imgui.text(f"{'dropper':<12} {table.dropper:>7,} B")
+        imgui.text(f"{'stub':<12} {table.stub:>7,} B (headers and decoder)")
         if self.error:
             imgui.text_colored(imgui.ImVec4(1.0, 0.5, 0.3, 1.0), self.error)
+        if table.items:
+            imgui.separator()
+            imgui.text(f"where the bytes go: the {min(TOP_ITEMS, len(table.items))} largest")
+            draw_profile(table)
+
+
+def profile_rows(table: SizeTable, top: int = TOP_ITEMS) -> list[tuple[str, str, str, str]]:
+    """(packed, share, in ELF, item) cells of the `top` largest items of the profile."""
+    rows = []
+    for item in table.items[:top]:
+        share = item.packed / table.payload if table.payload else 0.0
+        name = f"{item.group}: {item.name}" + (f" ({item.where})" if item.where else "")
+        rows.append((f"{item.packed:,.0f}", f"{share:.1%}", f"{item.raw:,}", name))
+    return rows
+
+
+def draw_profile(table: SizeTable) -> None:
+    """The profile's largest items as a table; the item names give way in a narrow panel."""
+    if not imgui.begin_table("profile", 4, imgui.TableFlags_.row_bg):
+        return
+    for label in ("packed", "share", "in ELF"):
+        imgui.table_setup_column(label, imgui.TableColumnFlags_.width_fixed)
+    imgui.table_setup_column("item (defined in)", imgui.TableColumnFlags_.width_stretch)
+    imgui.table_headers_row()
+    for row in profile_rows(table):
+        imgui.table_next_row()
+        for cell in row:
+            imgui.table_next_column()
+            imgui.text(cell)
+    imgui.end_table()

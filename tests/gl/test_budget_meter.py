@@ -30,7 +30,8 @@ def test_meter_measures_and_follows_a_shader_edit(tmp_path: Path):
     before = meter.table
     assert before is not None and meter.error is None
     assert 0 < before.fraction < 1
-    assert before.total == sum(r.packed for r in before.rows) + before.dropper
+    assert before.total == sum(r.packed for r in before.rows) + before.stub
+    assert before.items and before.items[0].packed >= before.items[-1].packed  # the profile
 
     noise = project.shaders / "lib" / "noise.glsl"
     # Incompressible-ish extra code: a table of distinct constants.

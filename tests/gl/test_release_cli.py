@@ -66,8 +66,19 @@ def test_budget_reports_a_real_build_against_64_kib(project, capsys):
     assert main(["budget", str(project), *FAST]) == 0
     out = capsys.readouterr().out
     assert "of 65,536" in out and "headroom" in out
-    for part in ("code + ELF", "params", "timeline", "audio", "render", "dropper"):
+    for part in ("code + ELF", "params", "timeline", "audio", "render", "stub"):
         assert part in out
+    assert "item (defined in)" not in out
+
+
+def test_budget_detail_lists_functions_and_data_items(project, capsys):
+    assert main(["budget", str(project), "--detail", "400", *FAST]) == 0
+    out = capsys.readouterr().out
+    detail = out[out.index("item (defined in)") :]
+    assert "play() (play.c)" in detail  # a C function and its file
+    assert "shaders/objects/planet.frag" in detail  # a shader of the render part
+    assert "intro_params" in detail and "dynamic linking" in detail
+    assert detail.splitlines()[-1].startswith("by part: code ")
 
 
 def test_render_a_range_to_video_with_music(project, tmp_path):

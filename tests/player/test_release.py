@@ -1,13 +1,14 @@
 """`sandbox release`: the bundled intro built, stripped, packed and measured; the packed file
-runs the same player as the ELF beside it; a broken project is refused with `sandbox check`'s
-lines before anything is compiled; over the limit exits 1 with the table; a missing compiler
-or header names the Debian package."""
+runs the same player as the ELF beside it; the two are replaced as a pair (a build stopped
+while packing leaves the old pair and no build folder); a broken project is refused with
+`sandbox check`'s lines before anything is compiled; over the limit exits 1 with the table; a
+missing compiler or header names the Debian package."""
 
 from __future__ import annotations
 
-import lzma
 import os
 import shutil
+import signal
 import subprocess
 import sys
 from pathlib import Path
@@ -19,8 +20,8 @@ from sandbox.errors import SandboxError
 from sandbox.project import new_project
 from sandbox.release import build
 from sandbox.release.compile import PLAYER_DIR, compile_player
-from sandbox.release.pack import DROPPER
 from sandbox.release.sizes import LIMIT
+from sandbox.release.stub import stub_image
 
 pytestmark = pytest.mark.gl
 
@@ -54,7 +55,7 @@ def test_release_builds_prints_the_table_and_fits_64_kib(release):
     out, result = release
     packed, elf = out / "intro", out / "intro.elf"
     rows = table_rows(result.stdout)
-    for part in ("code + ELF", "params", "timeline", "audio", "render", "dropper"):
+    for part in ("code + ELF", "params", "timeline", "audio", "render", "stub"):
         assert part in rows, result.stdout
     size = packed.stat().st_size
     assert size <= LIMIT
@@ -65,10 +66,14 @@ def test_release_builds_prints_the_table_and_fits_64_kib(release):
     # A progress line per step, on stderr.
     for step in ("loading", "writing the data", "compiling", "stripping", "packing"):
         assert step in result.stderr
-    # The packed file is the dropper and the stripped ELF, LZMA-packed.
+    # The packed file is our stub (an ELF of its own) and the coded ELF.
     blob = packed.read_bytes()
-    assert blob.startswith(DROPPER) and os.access(packed, os.X_OK)
-    assert lzma.decompress(blob[len(DROPPER) :]) == elf.read_bytes()
+    image = stub_image()
+    assert blob[:4] == b"\x7fELF" and blob[120 : image.size] == image.image
+    assert os.access(packed, os.X_OK) and rows["stub"][0] == image.size
+    assert sum(v[1] for k, v in rows.items() if k in ("code + ELF", "params", "timeline",
+               "audio", "render")) == rows["payload (one stream)"][1]  # fmt: skip
+    assert not list(out.glob(".intro-build-*"))
     sections = subprocess.run(["readelf", "-S", "-W", str(elf)], capture_output=True, text=True)
     assert ".symtab" not in sections.stdout and ".comment" not in sections.stdout
 
@@ -82,10 +87,46 @@ def test_packed_intro_runs_the_same_face_as_the_elf(release):
     elf = subprocess.run([str(out / "intro.elf"), "--state", "1"], capture_output=True)
     assert dropper.returncode == elf.returncode == 0, stderr
     assert stdout == elf.stdout and b"camera.position" in stdout
-    # The shell's $$ is the dropper's pid: what it unpacked to /tmp is gone again.
-    assert not Path(f"/tmp/I{dropper.pid}").exists()
     usage = subprocess.run([str(out / "intro"), "--no-such-face"], capture_output=True, text=True)
     assert usage.returncode == 2 and "usage: intro" in usage.stderr, "status passed through"
+
+
+def _release_until(out: Path, step: str, stop: signal.Signals, temp: Path, *sets: str):
+    """`sandbox release --out OUT`, stopped with `stop` when its progress reaches `step`;
+    the process's status. Its temporary folder is `temp`."""
+    command = [sys.executable, "-m", "sandbox", "release", "--out", str(out), *sets]
+    env = {**os.environ, "TMPDIR": str(temp)}
+    child = subprocess.Popen(command, stderr=subprocess.PIPE, stdout=subprocess.DEVNULL, env=env)
+    for line in child.stderr:
+        if step in line.decode():
+            child.send_signal(stop)
+            break
+    child.stderr.close()
+    return child.wait(timeout=120)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("stop", [signal.SIGTERM, signal.SIGKILL])
+def test_a_release_stopped_while_packing_leaves_the_old_pair(release, tmp_path, stop):
+    old, _ = release
+    out = tmp_path / "dist"
+    out.mkdir()
+    for name in ("intro", "intro.elf"):
+        shutil.copy2(old / name, out / name)
+    before = {name: (out / name).read_bytes() for name in ("intro", "intro.elf")}
+    temp = tmp_path / "tmp"
+    temp.mkdir()
+    status = _release_until(out, "packing", stop, temp, "--set", "earth.fraction=0.4")
+    assert status == (128 + stop if stop == signal.SIGTERM else -stop)
+    assert {name: (out / name).read_bytes() for name in before} == before
+    assert list(temp.iterdir()) == []  # nothing in the temporary folder
+    left = list(out.glob(".intro-build-*"))
+    assert left == [] if stop == signal.SIGTERM else len(left) == 1  # SIGKILL: no cleanup...
+    if left:  # ...but the next build removes it
+        rerun = [sys.executable, "-m", "sandbox", "release", "--out", str(out)]
+        subprocess.run([*rerun, "--set", "earth.fraction=0.4"], check=True, timeout=600)
+        assert not list(out.glob(".intro-build-*"))
+        assert (out / "intro").read_bytes() != before["intro"]
 
 
 def _break_shader(root: Path) -> None:

@@ -1,37 +1,36 @@
-"""Budget pieces without GL: the size table's arithmetic and text, the packer's dropper and
-LZMA stream, the per-part bytes read from an object file, gcc's errors explained. The real
-build is measured in tests/player/test_release.py."""
+"""Budget pieces without GL: the size table's arithmetic and text, the link map and the size
+profile of a small program linked here, gcc's errors explained. The real build is measured in
+tests/player/test_release.py."""
 
-import lzma
 import subprocess
+from pathlib import Path
 
 import pytest
 
+from sandbox.release import cm
 from sandbox.release.compile import explain_compiler_error
-from sandbox.release.data import DataPart, c_bytes
-from sandbox.release.pack import DROPPER, lzma_alone, pack, smallest_stream, xz_x86
-from sandbox.release.sizes import (
-    LIMIT,
-    SizeRow,
-    SizeTable,
-    format_table,
-    object_data,
-    part_bytes,
-)
+from sandbox.release.data import DataPart
+from sandbox.release.linkmap import read_map
+from sandbox.release.profile import CODE, ELF, Item, definitions, profile
+from sandbox.release.sizes import LIMIT, SizeRow, SizeTable, format_detail, format_table
+
+STUB = 3_000
 
 
 def table(payload: int, limit: int = LIMIT) -> SizeTable:
     rows = (SizeRow("code + ELF", 50_000, payload - 3_000), SizeRow("params", 4_000, 3_000))
-    return SizeTable(rows, 54_000, payload, len(DROPPER), "lzma1 preset 9e, lc=1 lp=0 pb=0", limit)
+    items = (Item("code", "play()", "play.c", 900, 4000.0), Item("params", "x", "", 10, 8.0))
+    return SizeTable(rows, 54_000, payload, STUB, "context mixing", limit, items)
 
 
 def test_limit_is_64_kib_and_the_table_adds_up():
     assert LIMIT == 65_536
     sizes = table(30_000)
-    assert sizes.total == 30_000 + len(DROPPER) == sum(r.packed for r in sizes.rows) + len(DROPPER)
+    assert sizes.total == 30_000 + STUB == sum(r.packed for r in sizes.rows) + STUB
     assert sizes.headroom == LIMIT - sizes.total and not sizes.over_limit
     text = format_table(sizes)
     assert "of 65,536" in text and f"headroom {sizes.headroom:,}" in text and "params" in text
+    assert "stub" in text
     over = table(70_000)
     assert over.over_limit and over.fraction > 1.0
     assert "OVER THE LIMIT by" in format_table(over)
@@ -42,51 +41,83 @@ def test_table_survives_json():
     assert SizeTable.from_json(sizes.to_json()) == sizes
 
 
-def test_dropper_is_a_shebang_and_one_line_that_runs_the_payload():
-    lines = DROPPER.decode().splitlines()
-    assert lines[0] == "#!/bin/sh" and len(lines) == 2
-    assert 'sed 1,2d "$0"|xzcat' in lines[1] and '"$@"' in lines[1] and "exit $r" in lines[1]
+def test_detail_lists_the_top_items_with_their_share_and_the_rest():
+    text = format_detail(table(30_000), top=1)
+    lines = text.splitlines()
+    assert "play() (play.c)" in lines[2] and "500" in lines[2] and "1.7%" in lines[2]
+    assert "1 more items" in lines[3]
+    assert lines[-1].startswith("by part: code 500, params 1")
 
 
-def test_packed_file_runs_and_passes_arguments_and_status(tmp_path):
-    program = tmp_path / "prog"
-    program.write_text('#!/bin/sh\necho "args: $*"\nexit 7\n')
-    packed = pack(program, tmp_path / "packed")
-    assert packed.total == (tmp_path / "packed").stat().st_size
-    result = subprocess.run([str(tmp_path / "packed"), "a", "b c"], capture_output=True, text=True)
-    assert result.returncode == 7 and result.stdout == "args: a b c\n"
+PLAYER = r"""
+#include <stdio.h>
+extern const char greeting[];
+__attribute__((noinline)) static int twice(int x) { return 2 * x; }
+int main(int argc, char **argv) { (void)argv; printf("%s %d\n", greeting, twice(argc)); return 0; }
+"""
 
 
-def test_smallest_stream_is_the_best_of_the_grid_and_round_trips():
-    data = bytes(range(256)) * 40 + b"float noise(vec3 p) { return p.x; }" * 50
-    stream, options = smallest_stream(data)
-    assert lzma.decompress(stream) == data  # what xzcat reads: .lzma or .xz
-    # liblzma's default bits (lc=3 lp=0 pb=2) are in the grid, in both formats.
-    assert len(stream) <= min(len(lzma_alone(data, 3, 2)), len(xz_x86(data, 3, 2)))
-    assert "lc=" in options and len(stream) < len(data) / 10
+@pytest.fixture
+def linked(tmp_path) -> tuple[Path, Path]:
+    """A small program linked as the release links (sections per function and datum, a map)
+    from a 'player' object and a 'data' object, and stripped."""
+    player = tmp_path / "player"
+    player.mkdir()
+    (player / "prog.c").write_text(PLAYER)
+    (tmp_path / "data_text.c").write_text('const char greeting[] = "a greeting that is data";\n')
+    flags = ["gcc", "-Os", "-ffunction-sections", "-fdata-sections"]
+    code = tmp_path / "player-code-test"
+    subprocess.run([*flags, "-c", str(player / "prog.c"), "-o", str(code)], check=True)
+    subprocess.run(
+        [*flags, "-c", str(tmp_path / "data_text.c"), "-o", str(tmp_path / "data_text.o")],
+        check=True,
+    )
+    out = tmp_path / "prog"
+    link = [
+        *flags,
+        "-Wl,--gc-sections",
+        f"-Wl,-Map={out}.map",
+        str(code),
+        str(tmp_path / "data_text.o"),
+    ]
+    subprocess.run([*link, "-o", str(out)], check=True)
+    subprocess.run(["strip", "-s", str(out), "-o", str(tmp_path / "prog.s")], check=True)
+    return out, tmp_path / "prog.s"
 
 
-def test_both_formats_unpack_with_xzcat(tmp_path):
-    data = bytes(range(256)) * 20
-    for stream in (lzma_alone(data, 1, 0), xz_x86(data, 1, 0)):
-        (tmp_path / "s").write_bytes(stream)
-        assert subprocess.run(["xzcat", str(tmp_path / "s")], capture_output=True).stdout == data
+def test_link_map_names_each_function_and_datum(linked):
+    sections = read_map(Path(f"{linked[0]}.map"))
+    names = {s.name for s in sections}
+    assert {".text.twice", ".text.startup.main", ".rodata.greeting"} <= names
+    twice = next(s for s in sections if s.name == ".text.twice")
+    assert twice.size > 0 and "player-code-test" in twice.file
 
 
-def test_part_bytes_are_what_its_definitions_put_into_an_object(tmp_path):
-    blob = bytes(range(200))
-    part = DataPart("audio", c_bytes("intro_midi", blob), len(blob))
-    raw = part_bytes(part)
-    assert blob in raw and len(raw) < len(blob) + 16  # the bytes and their size word
-    assert part_bytes(DataPart("empty", "", 0)) == b""
+def test_profile_gives_every_byte_an_owner_and_splits_the_coded_bits(linked, tmp_path):
+    full, stripped = linked
+    blob = stripped.read_bytes()
+    coded = cm.encode(blob, cm.code_range(blob), tmp_path)
+    found = profile(blob, read_map(Path(f"{full}.map")), [DataPart("text", "", 0)], coded,
+                    tmp_path / "player")  # fmt: skip
+    by_name = {(i.group, i.name): i for i in found.items}
+    assert by_name[(CODE, "twice()")].where == "prog.c"
+    assert by_name[(CODE, "main()")].raw > 0
+    assert by_name[("text", "greeting")].raw == len("a greeting that is data") + 1
+    assert any(group == ELF and "dynamic linking" in name for group, name in by_name)
+    assert sum(i.raw for i in found.items) == len(blob)
+    assert sum(i.bits for i in found.items) == pytest.approx(coded.bits(0, len(blob)), rel=1e-6)
+    assert [i.bits for i in found.items] == sorted((i.bits for i in found.items), reverse=True)
 
 
-def test_object_data_skips_code(tmp_path):
-    source = tmp_path / "f.c"
-    source.write_text('int f(int x) { return x * 3; }\nconst char t[] = "marker-text";\n')
-    obj = tmp_path / "f.o"
-    subprocess.run(["gcc", "-Os", "-c", str(source), "-o", str(obj)], check=True)
-    assert object_data(obj).rstrip(b"\0") == b"marker-text"
+def test_definitions_skip_prototypes_and_join_static_twins(tmp_path):
+    (tmp_path / "a.c").write_text("int play(int w); /* elsewhere */\nstatic int oom(void) {}\n")
+    (tmp_path / "b.c").write_text(
+        "int play(int w) {\n}\nstatic int oom(void) {}\n"
+        "__attribute__((noinline)) static void add_copy(int x) {}\nstatic const int K[] = {1};\n"
+    )
+    found = definitions(tmp_path)
+    assert found["play"] == "b.c" and found["oom"] == "a.c|b.c"
+    assert found["add_copy"] == "b.c" and found["K"] == "b.c"
 
 
 @pytest.mark.parametrize(

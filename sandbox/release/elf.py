@@ -1,0 +1,89 @@
+"""Reading 64-bit little-endian ELF files (what gcc makes on x86-64): section headers and the
+symbol table, enough for the packer (the machine code's range, the stub's layout) and the size
+profile. No third-party ELF library: the format's few fixed structs are read with `struct`."""
+
+from __future__ import annotations
+
+import struct
+from dataclasses import dataclass
+
+SHF_ALLOC, SHF_EXECINSTR = 0x2, 0x4
+SHT_PROGBITS, SHT_SYMTAB, SHT_NOBITS = 1, 2, 8
+
+
+@dataclass(frozen=True)
+class Section:
+    name: str
+    kind: int  # SHT_*
+    flags: int  # SHF_*
+    address: int
+    offset: int  # in the file
+    size: int
+    link: int  # index of a related section (a symbol table's strings)
+
+
+@dataclass(frozen=True)
+class Symbol:
+    name: str
+    value: int
+    size: int
+    kind: int  # STT_*: 0 none, 1 object, 2 function, 3 section, 4 file
+
+
+def _check(blob: bytes) -> None:
+    if blob[:4] != b"\x7fELF" or blob[4] != 2 or blob[5] != 1:
+        raise ValueError("not a 64-bit little-endian ELF file")
+
+
+def _string(blob: bytes, offset: int) -> str:
+    return blob[offset : blob.index(b"\0", offset)].decode("utf-8", "replace")
+
+
+def sections(blob: bytes) -> list[Section]:
+    """Every section header in table order, index 0 (the null section) included."""
+    _check(blob)
+    table = struct.unpack_from("<Q", blob, 0x28)[0]
+    entry_size, count, names_index = struct.unpack_from("<HHH", blob, 0x3A)
+    if not table or not count:
+        return []
+    headers = [table + i * entry_size for i in range(count)]
+    names = struct.unpack_from("<Q", blob, headers[names_index] + 0x18)[0]
+    out = []
+    for header in headers:
+        name, kind, flags, address, offset, size, link = struct.unpack_from(
+            "<IIQQQQI", blob, header
+        )
+        title = _string(blob, names + name)
+        out.append(Section(title, kind, flags, address, offset, size, link))
+    return out
+
+
+def section(blob: bytes, name: str) -> Section:
+    """The section `name`; KeyError when the file has none."""
+    for candidate in sections(blob):
+        if candidate.name == name:
+            return candidate
+    raise KeyError(name)
+
+
+def symbols(blob: bytes) -> list[Symbol]:
+    """The static symbol table (empty for a stripped file)."""
+    found = sections(blob)
+    out: list[Symbol] = []
+    for table in (s for s in found if s.kind == SHT_SYMTAB):
+        strings = found[table.link]
+        for at in range(table.offset, table.offset + table.size, 24):
+            name, info, _other, _index, value, size = struct.unpack_from("<IBBHQQ", blob, at)
+            out.append(Symbol(_string(blob, strings.offset + name), value, size, info & 0xF))
+    return out
+
+
+def allocated_data(blob: bytes) -> bytes:
+    """The allocated, non-code PROGBITS sections of an object file (unwinding tables aside),
+    concatenated: the bytes its definitions add to an executable."""
+    out = bytearray()
+    for s in sections(blob):
+        data = s.kind == SHT_PROGBITS and s.flags & SHF_ALLOC and not s.flags & SHF_EXECINSTR
+        if data and not s.name.startswith(".eh_frame"):
+            out += blob[s.offset : s.offset + s.size]
+    return bytes(out)

@@ -1,0 +1,66 @@
+/* The intro packer's encoder (run by sandbox/release/cm.py at release time):
+ *   encode IN OUT COSTS CODE_LO CODE_HI
+ * codes IN with model.h (the model the stub decodes with) into OUT, the stub's payload: the
+ * size, the machine code's range [CODE_LO, CODE_HI) for the x86 filter, then the coded bits.
+ * COSTS gets one float32 per input byte: the bits the coder spent on it (-log2 of the
+ * probabilities it gave that byte's bits), which the size profile adds up per function and
+ * per data part. Exit status 0, or 1 with a message. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "model.h"
+
+static int fail(const char *what, const char *path) {
+    fprintf(stderr, "encode: %s %s\n", what, path);
+    return 1;
+}
+
+static void put32(uint8_t *p, uint32_t v) {
+    for (int i = 0; i < 4; i++) p[i] = (uint8_t)(v >> 8 * i);
+}
+
+int main(int argc, char **argv) {
+    if (argc != 6) {
+        fputs("usage: encode IN OUT COSTS CODE_LO CODE_HI\n", stderr);
+        return 2;
+    }
+    FILE *f = fopen(argv[1], "rb");
+    if (!f) return fail("cannot read", argv[1]);
+    static uint8_t data[MAX_INPUT + 1];
+    size_t size = fread(data, 1, sizeof data, f);
+    fclose(f);
+    if (size > MAX_INPUT) return fail("too large (over 64 MiB):", argv[1]);
+    uint32_t lo = (uint32_t)strtoul(argv[4], NULL, 0), hi = (uint32_t)strtoul(argv[5], NULL, 0);
+    if (lo > hi || hi > size) return fail("code range outside the input:", argv[1]);
+    x86_filter(data, lo, hi, 0);
+
+    static uint8_t model_out[MAX_INPUT];
+    static Model m;
+    model_init(&m, model_out);
+    uint8_t *out = malloc(size + size / 2 + 64);
+    float *costs = calloc(size + 1, sizeof(float));
+    if (!out || !costs) return fail("out of memory for", argv[1]);
+    put32(out, (uint32_t)size), put32(out + 4, lo), put32(out + 8, hi);
+    size_t n = 12;
+    uint32_t x1 = 0, x2 = 0xffffffff;
+    for (size_t i = 0; i < size; i++) {
+        for (int j = 7; j >= 0; j--) {
+            int y = data[i] >> j & 1, p = model_predict(&m);
+            costs[i] -= (float)log2(y ? p / 4096.0 : 1.0 - p / 4096.0);
+            uint32_t mid = x1 + (uint32_t)(((uint64_t)(x2 - x1) * (uint32_t)p) >> 12);
+            if (y) x2 = mid; else x1 = mid + 1;
+            model_update(&m, y);
+            while (!((x1 ^ x2) >> 24)) out[n++] = (uint8_t)(x2 >> 24), x1 <<= 8, x2 = x2 << 8 | 255;
+        }
+    }
+    /* One byte strictly inside [x1, x2] at the top ends it: the decoder reads zeros after. */
+    out[n++] = (uint8_t)((x1 >> 24) + 1);
+    FILE *o = fopen(argv[2], "wb"), *c = fopen(argv[3], "wb");
+    if (!o || !c) return fail("cannot write", !o ? argv[2] : argv[3]);
+    int bad = fwrite(out, 1, n, o) != n || fwrite(costs, sizeof(float), size, c) != size;
+    bad |= fclose(o) != 0;
+    bad |= fclose(c) != 0;
+    return bad ? fail("cannot write", argv[2]) : 0;
+}
