@@ -1,6 +1,7 @@
-/* MIDI bytes to timed notes (mirrors sandbox/audio/midi.py, the part the synthesiser reads):
- * formats 0-2, every track, running status, the tempo map merged over all tracks, note-ons
- * paired with note-offs first in, first out per channel and pitch. */
+/* The song the synthesiser plays (mirrors sandbox/audio/midi.py's Song): its notes in play
+ * order with their times in seconds, read from the note stream that sandbox/release/
+ * data_audio.py makes of the project's MIDI file (the tempo map and each note in ticks; the
+ * seconds worked out here as TempoMap.ticks_to_seconds does). */
 #ifndef AUDIO_MIDI_H
 #define AUDIO_MIDI_H
 
@@ -14,13 +15,13 @@ typedef struct {
 } MidiNote;
 
 typedef struct {
-    int format;
     MidiNote *notes; /* sorted by start_s, ties in pairing order (numpy's stable argsort) */
     int note_count;
     double duration; /* seconds to the last event of any track, or the last note's end */
 } MidiSong;
 
-/* Parse `size` bytes into *song; 0 on success, else 1 with a message on stderr. */
-int midi_parse(const unsigned char *data, unsigned size, MidiSong *song);
+/* The release's song (data_audio.h's stream, which has some: intro_notes_size > 0) into
+ * *song; 0 on success, else 1 with a message on stderr (out of memory). */
+int midi_song(MidiSong *song);
 void midi_free(MidiSong *song);
 #endif

@@ -308,9 +308,9 @@ int synth_render_intro(Pcm *pcm) {
     memset(pcm, 0, sizeof *pcm);
     pcm->channels = 2;
     pcm->rate = DEFAULT_SETTINGS.rate;
-    if (!intro_midi_size) return 0; /* no music: no frames, as the sandbox plays silence */
+    if (!intro_notes_size) return 0; /* no music: no frames, as the sandbox plays silence */
     MidiSong song;
-    if (midi_parse(intro_midi, intro_midi_size, &song)) return 1;
+    if (midi_song(&song)) return 1;
     int failed = render_song(&song, &DEFAULT_SETTINGS, pcm);
     midi_free(&song);
     return failed;

@@ -1,4 +1,4 @@
-/* The soundtrack synthesiser (mirrors sandbox/audio/synth.py): the embedded MIDI to PCM. */
+/* The soundtrack synthesiser (mirrors sandbox/audio/synth.py): the release's song to PCM. */
 #ifndef AUDIO_SYNTH_H
 #define AUDIO_SYNTH_H
 
@@ -9,7 +9,7 @@ typedef struct {
     int rate;
 } Pcm;
 
-/* Synthesise the whole soundtrack of the release (data_audio.h's MIDI bytes) into *pcm,
+/* Synthesise the whole soundtrack of the release (data_audio.h's note stream) into *pcm,
  * exactly as `sandbox audio` does; 0 on success. An intro without music gives 0 frames. */
 int synth_render_intro(Pcm *pcm);
 void pcm_free(Pcm *pcm);

@@ -26,7 +26,6 @@ from imgui_bundle import imgui
 from sandbox.presets import save_preset
 from sandbox.release.sizes import SizeTable
 
-
 TOP_ITEMS = 25  # profile rows the panel lists
 
 
