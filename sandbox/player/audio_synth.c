@@ -4,6 +4,7 @@
 #include "audio_synth.h"
 
 #include <math.h>
+#include <stdatomic.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -28,6 +29,13 @@ static int out_of_memory(void) {
     fputs("intro: out of memory for the soundtrack\n", stderr);
     return 1;
 }
+
+/* How far synth_render_intro is, in 1/1000 (read from another thread: the loading bar). The
+ * notes take about NOTES_SHARE of the time, the reverb the rest. */
+#define NOTES_SHARE 700
+static atomic_int progress;
+
+double synth_progress(void) { return atomic_load(&progress) / 1000.0; }
 
 /* synth.noise_seed: a drum hit's stream is its note index, the reverb's REVERB_STREAM. */
 static long long noise_seed(int seed, int stream) { return ((long long)seed << 16) + stream; }
@@ -169,6 +177,8 @@ static int add_reverb(double *mix, int frames, int first, const SynthSettings *s
         }
     }
     for (int start = first; !failed && start < frames; start += 2 * block) {
+        atomic_store(&progress, NOTES_SHARE + (int)((1000LL - NOTES_SHARE) * (start - first) /
+                                                    (frames - first)));
         for (int j = 0; j < n; j++) {
             int a = start + j, b = start + block + j;
             send.re[j] = j < block && a < frames ? (mix[2 * a] + mix[2 * a + 1]) / 2 : 0.0;
@@ -274,6 +284,7 @@ static int render_song(const MidiSong *song, const SynthSettings *settings, Pcm 
     ToneBuffer buffer = {NULL, NULL, NULL, 0};
     int failed = 0;
     for (int index = 0; !failed && index < song->note_count; index++) {
+        atomic_store(&progress, (int)((long long)NOTES_SHARE * index / song->note_count));
         const MidiNote *note = &song->notes[index];
         int start = (int)(note->start_s * rate + 0.5);
         if (start >= frames) continue;
@@ -308,11 +319,14 @@ int synth_render_intro(Pcm *pcm) {
     memset(pcm, 0, sizeof *pcm);
     pcm->channels = 2;
     pcm->rate = DEFAULT_SETTINGS.rate;
-    if (!intro_notes_size) return 0; /* no music: no frames, as the sandbox plays silence */
-    MidiSong song;
-    if (midi_song(&song)) return 1;
-    int failed = render_song(&song, &DEFAULT_SETTINGS, pcm);
-    midi_free(&song);
+    atomic_store(&progress, 0);
+    int failed = 0;
+    if (intro_notes_size) { /* no music: no frames, as the sandbox plays silence */
+        MidiSong song;
+        failed = midi_song(&song) || render_song(&song, &DEFAULT_SETTINGS, pcm);
+        midi_free(&song);
+    }
+    atomic_store(&progress, 1000);
     return failed;
 }
 

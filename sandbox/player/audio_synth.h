@@ -12,5 +12,7 @@ typedef struct {
 /* Synthesise the whole soundtrack of the release (data_audio.h's note stream) into *pcm,
  * exactly as `sandbox audio` does; 0 on success. An intro without music gives 0 frames. */
 int synth_render_intro(Pcm *pcm);
+/* How far the synthesis in progress is, 0 to 1 (safe to read from another thread). */
+double synth_progress(void);
 void pcm_free(Pcm *pcm);
 #endif

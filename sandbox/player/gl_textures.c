@@ -3,6 +3,8 @@
 
 #include <stddef.h>
 
+#include "loading.h"
+
 static const GLenum INTERNAL[] = {GL_RGBA8, GL_RGBA16F, GL_RGBA32F};
 
 int target_ensure(BakeTarget *target, int width, int height, TextureFormat format) {
@@ -46,7 +48,19 @@ void target_render(const BakeTarget *target, GLuint quad, const GLuint *inputs, 
         glBindTexture(GL_TEXTURE_2D, inputs[unit]);
     }
     glBindVertexArray(quad);
-    glDrawArrays(GL_TRIANGLE_STRIP, 0, 4);
+    /* During the intro's start-up, in bands (each finished before the next, so the loading bar
+     * follows a bake of seconds); rows of even height keep every 2x2 quad of fragments whole,
+     * so derivatives and so every pixel are as one draw makes them. */
+    int bands = loading_active() ? LOADING_BANDS : 1;
+    for (int band = 0; band < bands; ++band) {
+        int y0 = target->height * band / bands & ~1, y1 = target->height * (band + 1) / bands & ~1;
+        if (band == bands - 1) y1 = target->height;
+        glEnable(GL_SCISSOR_TEST); /* again: the loading bar's drawing leaves it off */
+        glScissor(0, y0, target->width, y1 - y0);
+        glDrawArrays(GL_TRIANGLE_STRIP, 0, 4);
+        if (bands > 1) glFinish(), loading_step();
+    }
+    glDisable(GL_SCISSOR_TEST);
     glBindFramebuffer(GL_FRAMEBUFFER, (GLuint)previous);
     glViewport(viewport[0], viewport[1], viewport[2], viewport[3]);
     /* build_mipmaps: levels 0..1000, then regenerate */

@@ -15,7 +15,8 @@ typedef struct {
 int target_ensure(BakeTarget *target, int width, int height, TextureFormat format);
 /* Draw the bound program over the whole target with `quad` (a fullscreen TRIANGLE_STRIP VAO),
  * blending, depth test and culling off, `inputs[i]` on texture unit i; then mipmaps. The
- * caller's framebuffer binding is restored. */
+ * caller's framebuffer binding is restored. During the intro's start-up it draws in
+ * LOADING_BANDS bands, a loading_step() after each. */
 void target_render(const BakeTarget *target, GLuint quad, const GLuint *inputs, int count);
 void target_release(BakeTarget *target);
 

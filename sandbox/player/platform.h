@@ -20,6 +20,16 @@ void platform_drawable_size(int *width, int *height);
 
 /* Seconds on a monotonic clock. */
 double platform_seconds(void);
+/* Give the processor up for about `seconds` (the loading bar waits so, not spinning). */
+void platform_sleep(double seconds);
+
+/* A thread of the intro's own: the synthesiser runs on one while the main thread bakes the
+ * textures. platform_thread_start runs run(arg) on a new thread and returns it, or NULL when
+ * no thread could be started; platform_thread_join waits for it to end, frees it and returns
+ * run's result. */
+typedef struct PlatformThread PlatformThread;
+PlatformThread *platform_thread_start(int (*run)(void *), void *arg);
+int platform_thread_join(PlatformThread *thread);
 
 /* Start playing interleaved float samples on the default audio device from its own thread;
  * the buffer must stay alive until platform_audio_stop. 0 on success; on failure the intro

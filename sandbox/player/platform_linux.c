@@ -10,6 +10,7 @@
 #include <pthread.h>
 #include <stdatomic.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <time.h>
 
 #include "platform.h"
@@ -51,6 +52,44 @@ double platform_seconds(void) {
     struct timespec ts;
     clock_gettime(CLOCK_MONOTONIC, &ts);
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+void platform_sleep(double seconds) {
+    struct timespec ts = {(time_t)seconds, (long)((seconds - (double)(time_t)seconds) * 1e9)};
+    nanosleep(&ts, NULL);
+}
+
+/* ---- threads: POSIX ---------------------------------------------------------------------- */
+
+struct PlatformThread {
+    pthread_t thread;
+    int (*run)(void *);
+    void *arg;
+    int result;
+};
+
+static void *thread_main(void *self) {
+    PlatformThread *t = self;
+    t->result = t->run(t->arg);
+    return NULL;
+}
+
+PlatformThread *platform_thread_start(int (*run)(void *), void *arg) {
+    PlatformThread *t = malloc(sizeof *t);
+    if (!t) return NULL;
+    *t = (PlatformThread){.run = run, .arg = arg};
+    if (pthread_create(&t->thread, NULL, thread_main, t)) {
+        free(t);
+        return NULL;
+    }
+    return t;
+}
+
+int platform_thread_join(PlatformThread *t) {
+    pthread_join(t->thread, NULL);
+    int result = t->result;
+    free(t);
+    return result;
 }
 
 /* ---- the window: X11 + an EGL window surface ------------------------------------------ */
@@ -128,6 +167,11 @@ int platform_open_window(int *width, int *height) {
         hide_cursor();
     }
     XMapRaised(x_display, x_window);
+    /* Frames drawn before the server has mapped the window are lost: the loading bar's first
+     * one would be, and the next comes only after seconds of baking. */
+    XEvent mapped;
+    do XWindowEvent(x_display, x_window, StructureNotifyMask, &mapped);
+    while (mapped.type != MapNotify);
 
     egl_surface = eglCreateWindowSurface(egl_display, config, (EGLNativeWindowType)x_window, NULL);
     if (egl_surface == EGL_NO_SURFACE) return fputs("intro: no EGL window surface\n", stderr), 1;

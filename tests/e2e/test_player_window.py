@@ -1,5 +1,6 @@
-"""The released intro in a real window under Xvfb: `--window 480x270` and the default
-fullscreen at the screen's size draw the intro, Esc quits, and it exits by itself at the end.
+"""The released intro in a real window under Xvfb: a loading bar fills while the music is
+synthesised and the textures bake, then `--window 480x270` and the default fullscreen at the
+screen's size draw the intro, Esc quits, and it exits by itself at the end.
 
 The release is built from a copy of the bundled intro whose scene and event times are scaled
 down (the whole intro in a few seconds) and whose textures bake at 64 texels.
@@ -110,8 +111,9 @@ class Intro:
         return np.asarray(Image.open(path).convert("RGB"))
 
     def picture(self, path: Path, width: int, height: int, timeout: float = 60.0) -> np.ndarray:
-        """The first screenshot with something drawn in the intro's area (the window is black
-        while the textures bake and every scene is drawn once); `playing_at` notes when."""
+        """The first screenshot with something drawn in the intro's area (the window shows
+        only the thin loading bar while the textures bake and every scene is drawn once);
+        `playing_at` notes when."""
         deadline = time.monotonic() + timeout
         while time.monotonic() < deadline:
             image = self.screenshot(path)
@@ -160,6 +162,58 @@ def assert_draws_the_intro(image: np.ndarray, width: int, height: int) -> None:
     """Not black, not one colour: stars, a planet, a sky."""
     view = image[:height, :width].astype(np.int32)
     assert view.std() > 8 and len(np.unique(view.reshape(-1, 3), axis=0)) > 200, "uniform"
+
+
+def loading_bar(image: np.ndarray, width: int, height: int) -> float | None:
+    """How full the loading bar in a screenshot of the window is (0 to 1), or None when the
+    window shows something else: black but for the bar (a dim track and its orange fill), a
+    third of the window wide, centred."""
+    view = image[:height, :width].astype(np.int32)
+    lit = view.max(axis=2) > 24
+    rows = np.flatnonzero(lit.any(axis=1))
+    if not len(rows) or rows[-1] - rows[0] > height // 20 + 4:
+        return None  # nothing drawn, or more than a thin band
+    if abs((rows[0] + rows[-1]) / 2 - height / 2) > 3:
+        return None
+    middle = view[(rows[0] + rows[-1]) // 2]
+    left, right = (width - width // 3) // 2, (width - width // 3) // 2 + width // 3
+    orange = (middle[:, 0] > 200) & (middle[:, 1] < 170) & (middle[:, 2] < 120)
+    if orange[:left].any() or orange[right:].any():
+        return None
+    return float(orange[left:right].mean())
+
+
+def test_a_loading_bar_fills_before_the_first_picture(start, tmp_path):
+    """The window shows the bar from its first frame (the synthesiser runs on its thread while
+    the textures bake), the bar only ever grows, and the intro follows it."""
+    intro = start("--window", "480x270")
+    fills: list[float] = []
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline:
+        image = intro.screenshot(tmp_path / "loading.png")
+        fill = loading_bar(image, 480, 270)
+        if fill is None and (image[:270, :480].max(axis=2) > 24).mean() > 0.01:
+            break  # the intro's first picture
+        if fill is not None:
+            fills.append(fill)
+    else:
+        pytest.fail(f"no picture after the loading bar:\n{intro.output()}")
+    assert fills, "the picture came without a loading bar before it"
+    assert any(0.0 < f < 1.0 for f in fills), f"never seen part-filled: {fills}"
+    assert fills == sorted(fills), f"the bar went back: {fills}"
+    assert_draws_the_intro(image, 480, 270)
+    intro.key("Escape")
+    assert intro.wait(20) == 0
+
+
+def test_esc_while_loading_quits_without_playing(start, tmp_path):
+    intro = start("--window", "480x270")
+    deadline = time.monotonic() + 60
+    while loading_bar(intro.screenshot(tmp_path / "loading.png"), 480, 270) is None:
+        assert time.monotonic() < deadline, f"no loading bar:\n{intro.output()}"
+    intro.key("Escape")
+    assert intro.wait(60) == 0
+    assert "no sound" not in intro.output(), "it quit before starting the music"
 
 
 def test_window_draws_and_esc_quits(start, tmp_path):
