@@ -10,19 +10,28 @@ whose `#include` lines are kept. What it does, in order:
 3. drops `#line`, keeps every other preprocessor directive on its own line (a `#define` ends at
    its newline, `#version` stays first), with its white space collapsed; `#define` bodies and
    `#if`/`#elif` expressions are minified like code, a function-like macro's head is kept exact;
-4. joins code tokens with a space only where two tokens would otherwise fuse (`a - -b`, `x+ ++y`,
+4. with `prune`: resolves `#if`/`#ifdef`... with the shader's own defines and drops the inactive
+   branches (sandbox/export/glsl_conditionals.py; kept as they are when a condition is beyond
+   it), then the functions, constants and macros `main` never reaches (glsl_prune.py);
+5. with `rename`: gives the shader's own identifiers the shortest names, the most used first
+   (glsl_rename.py; the interface to the player and the other stage keeps its names unless
+   `interface` maps them);
+6. joins code tokens with a space only where two tokens would otherwise fuse (`a - -b`, `x+ ++y`,
    `1 .5`, two words);
-5. optionally shortens float literals (`0.50` → `.5`, `1.0` → `1.`, `2.0e+05` → `2e5`).
+7. optionally shortens float literals (`0.50` → `.5`, `1.0` → `1.`, `2.0e+05` → `2e5`).
 
-Identifiers are never renamed.
+Every step keeps what the program computes: the pictures are pixel-identical
+(tests/gl/test_minify_pixels.py).
 """
 
 from __future__ import annotations
 
+import contextlib
 import re
 from collections.abc import Iterable, Mapping
 from pathlib import Path
 
+from sandbox.export import glsl_conditionals, glsl_prune, glsl_rename, glsl_units
 from sandbox.export.glsl_defines import glsl_literal
 from sandbox.gl.source import expand
 from sandbox.params import Registry
@@ -38,8 +47,6 @@ _TOKEN = re.compile(
     re.X,
 )
 _FLOAT = re.compile(r"(\d*)\.(\d*)(?:[eE]([-+]?)(\d+))?(lf|LF|[fF])?")
-_DIRECTIVE = re.compile(r"^\s*#\s*(\w*)(.*)$")
-_MACRO_HEAD = re.compile(r"\s*(\w+)(\([^)]*\))?")
 _PARAM_UNIFORM = re.compile(
     r"^(\s*)uniform\s+(?:(?:lowp|mediump|highp)\s+)?(\w+)\s+(\w+)\s*;(?=.*//\s*@param\b)", re.M
 )
@@ -102,22 +109,6 @@ def join_tokens(items: Iterable[str], shorten: bool = True) -> str:
     return "".join(out)
 
 
-def _directive(name: str, rest: str, shorten: bool) -> str | None:
-    """One minified preprocessor line, or None to drop it."""
-    if name == "line":
-        return None
-    if name == "define":
-        head = _MACRO_HEAD.match(rest)
-        if head is None:
-            return f"#define {' '.join(rest.split())}".rstrip()
-        macro = head.group(1) + (re.sub(r"\s+", "", head.group(2)) if head.group(2) else "")
-        body = join_tokens(tokens(rest[head.end() :]), shorten)
-        return f"#define {macro} {body}".rstrip()
-    if name in ("if", "elif"):
-        return f"#{name} {join_tokens(tokens(rest), shorten)}"
-    return f"#{name} {' '.join(rest.split())}".rstrip()
-
-
 def fold_uniforms(text: str, constants: Mapping[str, str]) -> str:
     """Replace annotated (`// @param`) uniform declarations named in `constants` (uniform name →
     GLSL expression) by constants; other uniforms are left alone."""
@@ -132,30 +123,44 @@ def fold_uniforms(text: str, constants: Mapping[str, str]) -> str:
 
 
 def minify(
-    text: str, constants: Mapping[str, str] | None = None, shorten_numbers: bool = True
+    text: str,
+    constants: Mapping[str, str] | None = None,
+    shorten_numbers: bool = True,
+    prune: bool = True,
+    rename: bool = True,
+    interface: Mapping[str, str] | None = None,
+    names: Mapping[str, str] | None = None,
 ) -> str:
     """The minified form of shader `text` (see the module docstring); `constants` maps uniform
-    names to the GLSL expressions to fold them into."""
+    names to the GLSL expressions to fold them into, `interface` in/out/uniform names to the
+    names both sides of them use instead, `names` identifiers to the names they should have
+    where free (shared_names: one spelling of a library in every program)."""
     text = text.replace("\r\n", "\n").replace("\\\n", "")
     if constants:
         text = fold_uniforms(text, constants)
     text = _COMMENT.sub(lambda m: " " + "\n" * m.group().count("\n"), text)
-    lines: list[str] = []
-    code: list[str] = []
-    for line in text.split("\n"):
-        directive = _DIRECTIVE.match(line)
-        if directive is None:
-            code.extend(tokens(line))
-            continue
-        if code:
-            lines.append(join_tokens(code, shorten_numbers))
-            code = []
-        minified = _directive(directive.group(1), directive.group(2), shorten_numbers)
-        if minified is not None:
-            lines.append(minified)
-    if code:
-        lines.append(join_tokens(code, shorten_numbers))
-    return "\n".join(lines) + "\n"
+    units = glsl_units.parse(text, tokens)
+    if prune:  # a condition beyond the evaluator: the driver evaluates it, nothing is pruned
+        with contextlib.suppress(glsl_conditionals.Unresolved):
+            units = glsl_prune.prune(glsl_conditionals.resolve(units))
+    if rename:
+        units = glsl_rename.apply(units, glsl_rename.renaming(units, interface, names))
+    return glsl_units.write(units, lambda code: join_tokens(code, shorten_numbers))
+
+
+SHADER_SUFFIXES = (".glsl", ".vert", ".frag", ".geom", ".comp", ".tesc", ".tese")
+
+
+def shared_names(project_root: Path) -> dict[str, str]:
+    """One short name for each identifier of the project's shaders (every file under
+    `shaders/`), for `minify(names=...)`: a library included by several programs then reads
+    the same in each, and the packer codes its second copy almost for free."""
+    shaders = []
+    for path in sorted((project_root / "shaders").rglob("*")):
+        if path.suffix in SHADER_SUFFIXES and path.is_file():
+            text = _COMMENT.sub(" ", path.read_text(errors="replace").replace("\\\n", ""))
+            shaders.append(glsl_units.parse(text, tokens))
+    return glsl_rename.shared_names(shaders)
 
 
 def _origin_path(origin: str, project_root: Path) -> Path | None:

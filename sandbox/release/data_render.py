@@ -13,7 +13,7 @@ from collections.abc import Iterable
 from pathlib import Path
 
 from sandbox import bake
-from sandbox.export.minify import minify
+from sandbox.export.minify import minify, shared_names
 from sandbox.gl import offscreen
 from sandbox.gl.source import expand
 from sandbox.params import Registry
@@ -37,14 +37,15 @@ FORMATS = {"rgba8": "FORMAT_RGBA8", "rgba16f": "FORMAT_RGBA16F", "rgba32f": "FOR
 class _Writer:
     """C definitions collected in order, with a count of the bytes of data they hold."""
 
-    def __init__(self) -> None:
+    def __init__(self, root: Path) -> None:
+        self.names = shared_names(root)  # one spelling of each library in every program
         self.lines: list[str] = []
         self.size = 0
         self.items: list[tuple[str, bytes]] = []  # each shader's text, for the size profile
 
     def shader(self, path: Path, root: Path, defines: dict[str, str] | None = None) -> str:
         """A C string literal of the minified, expanded shader (what the sandbox compiles)."""
-        text = minify(expand(path, root, defines).text)
+        text = minify(expand(path, root, defines).text, names=self.names)
         self.size += len(text) + 1
         label = path.relative_to(root).as_posix() + (f" [{', '.join(defines)}]" if defines else "")
         self.items.append((label, text.encode()))
@@ -86,7 +87,7 @@ def part(inputs) -> DataPart:
     engine = inputs.engine
     registry = engine.registry
     root = engine.project.root
-    out = _Writer()
+    out = _Writer(root)
 
     programs = []
     for name, slot in engine.renderer.programs.slots.items():

@@ -115,7 +115,8 @@ def test_folded_constants_draw_like_uniforms(ctx, tmp_path):
                                origin=f"{frag}:6"))  # fmt: skip
     registry.set("earth.fraction", 0.6)
     folded = minify_program(frag, root, registry)
-    assert "uniform float u_fraction" not in folded and "const float u_fraction=.6;" in folded
+    assert "uniform float u_fraction" not in folded and "const float " in folded
+    assert "=.6;" in folded  # the value, under a short name (a constant is the shader's own)
     expanded = expand(frag, root).text
     want = _draw(ctx, expanded, {"u_fraction": 0.6, "u_sea": (0.05, 0.15, 0.4)})
     # Constants let the compiler fold arithmetic at compile time, in different precision:

@@ -1,4 +1,5 @@
-"""Minifier: comments, white space, directives, token separation, number shortening, folding."""
+"""Minifier: comments, white space, directives, token separation, number shortening, folding;
+conditionals resolved, dead code pruned, identifiers renamed (their pixels: tests/gl)."""
 
 import shutil
 import subprocess
@@ -7,7 +8,17 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from sandbox.export.minify import fold_uniforms, join_tokens, minify, shorten_number, tokens
+from sandbox.export import glsl_conditionals, glsl_rename, glsl_units
+from sandbox.export.minify import (
+    fold_uniforms,
+    join_tokens,
+    minify,
+    shared_names,
+    shorten_number,
+    tokens,
+)
+
+LAYOUT_ONLY = {"prune": False, "rename": False}  # comments, spaces and numbers only
 
 GLSLANG = shutil.which("glslangValidator")
 
@@ -34,7 +45,7 @@ void main() {
 
 
 def test_minified_text():
-    out = minify(SOURCE)
+    out = minify(SOURCE, **LAYOUT_ONLY)
     lines = out.splitlines()
     assert lines[0] == "#version 330 core"
     assert "#line" not in out and "//" not in out and "/*" not in out
@@ -48,14 +59,15 @@ def test_minified_text():
 
 
 def test_directives_stay_on_their_own_lines():
-    out = minify(SOURCE)
+    out = minify(SOURCE, **LAYOUT_ONLY)
     for line in out.splitlines():
         if "#" in line:
             assert line.startswith("#")
 
 
 def test_object_macro_with_parenthesised_body_keeps_its_space():
-    assert minify("#define X (1)\n#define F(a, b) a+b\n") == "#define X (1)\n#define F(a,b) a+b\n"
+    text = "#define X (1)\n#define F(a, b) a+b\n"
+    assert minify(text, **LAYOUT_ONLY) == "#define X (1)\n#define F(a,b) a+b\n"
 
 
 def test_numbers():
@@ -74,7 +86,7 @@ def test_folding_only_touches_annotated_uniforms():
     folded = fold_uniforms(SOURCE, {"u_fraction": "0.45", "u_time": "1.0"})
     assert "const float u_fraction = 0.45;" in folded
     assert "uniform float u_time;" in folded
-    assert "const float u_fraction=.45;" in minify(SOURCE, {"u_fraction": "0.45"})
+    assert "const float u_fraction=.45;" in minify(SOURCE, {"u_fraction": "0.45"}, rename=False)
 
 
 @given(st.lists(st.sampled_from(["a", "b1", "1", "1.", ".5", "+", "-", "++", "--", "<", "<<",
@@ -86,8 +98,120 @@ def test_joined_tokens_lex_back_to_the_same_tokens(items):
 
 @pytest.mark.skipif(GLSLANG is None, reason="glslangValidator not installed")
 def test_minified_source_validates(tmp_path):
-    for name, text in (("original.frag", SOURCE), ("minified.frag", minify(SOURCE))):
+    for name, text in (("original.frag", SOURCE), ("minified.frag", minify(SOURCE)),
+                       ("renamed.frag", minify(PROGRAM))):  # fmt: skip
         path = tmp_path / name
         path.write_text(text.replace("#line 1 0\n", ""))
         result = subprocess.run([GLSLANG, str(path)], capture_output=True, text=True)
         assert result.returncode == 0, result.stdout
+
+
+PROGRAM = """#version 330 core
+#define CLOUDS 1
+#define STEPS 4
+#define SQ(x) ((x) * (x))
+#define UNUSED 7
+struct Light { vec3 colour; float power; };
+uniform vec3 u_light;
+in vec2 v_uv;
+out vec4 f_color;
+const float HALF = 0.5;
+const float NEVER = 2.0;
+float square(float value) { return SQ(value); }
+vec2 square(vec2 value) { return value * value; }
+float unused_helper(float x) { return x + NEVER; }
+float shade(Light light, float amount) {
+    float total = 0.0;
+    for (int step = 0; step < STEPS; step++) total += square(amount) * light.power;
+    return total;
+}
+void main() {
+    Light light = Light(u_light, HALF);
+#if defined(CLOUDS) && STEPS > 2
+    vec2 uv = square(v_uv);
+#else
+    vec2 uv = v_uv;
+#endif
+    f_color = vec4(light.colour * shade(light, uv.x), 1.0);
+}
+"""
+
+
+def test_pruning_drops_what_main_never_reaches_and_resolves_conditionals():
+    out = minify(PROGRAM, rename=False)
+    assert "unused_helper" not in out and "NEVER" not in out and "UNUSED" not in out
+    assert "#if" not in out and "#else" not in out and "vec2 uv=v_uv" not in out
+    assert out.count("square(") >= 3  # both overloads stay: one of them is used
+    assert "#define SQ(x)" in out and "#define STEPS 4" in out and "HALF" in out
+
+
+def test_renaming_keeps_glsl_the_interface_members_and_main():
+    out = minify(PROGRAM)
+    for kept in ("u_light", "v_uv", "f_color", "main", "colour", "power", "vec3", "struct"):
+        assert kept in out
+    for renamed in ("square", "shade", "total", "amount", "light", "HALF", "SQ", "STEPS"):
+        assert renamed not in out.replace("u_light", "")
+    assert len(out) < 0.55 * len(PROGRAM)
+
+
+def test_renaming_is_one_name_for_one_identifier():
+    units = glsl_units.parse(PROGRAM, tokens)
+    mapping = glsl_rename.renaming(units, preferred={"square": "a", "shade": "a"})
+    assert len(set(mapping.values())) == len(mapping)  # never two identifiers on one name
+    assert mapping["square"] == "a" and mapping["shade"] != "a"  # the second must yield
+    assert not set(mapping) & {"main", "u_light", "v_uv", "f_color", "colour", "vec3"}
+
+
+def test_shared_names_give_one_library_one_spelling(tmp_path):
+    shaders = tmp_path / "shaders"
+    (shaders / "lib").mkdir(parents=True)
+    lib = "float noise(vec3 p) { return fract(sin(dot(p, vec3(12.9, 78.2, 37.7)))); }\n"
+    (shaders / "lib" / "noise.glsl").write_text(lib)
+    first = "#version 330 core\nout vec4 f_color;\n" + lib + "void main() { float q = 1.0;"
+    first += " f_color = vec4(noise(vec3(q)) * q); }\n"
+    second = (
+        "#version 330 core\nout vec4 f_color;\n" + lib + "void main() { vec3 other = vec3(2.0),"
+    )
+    second += " more = other; f_color = vec4(noise(other + more)); }\n"
+    (shaders / "a.frag").write_text(first)
+    (shaders / "b.frag").write_text(second)
+    names = shared_names(tmp_path)
+    a, b = minify(first, names=names), minify(second, names=names)
+    library = minify(lib, names=names, prune=False).strip()
+    assert library in a and library in b  # byte for byte the same in both programs
+
+
+@pytest.mark.parametrize(
+    "condition, value",
+    [("1", True), ("0", False), ("defined(A)", True), ("defined B", False),
+     ("A > 2 && !defined(B)", True), ("(A - 5) / 2 == -1", True), ("-7 % 3 == -1", True),
+     ("A ? 0 : 1", False), ("0x10 == 16 && 010 == 8", True), ("C + 1 == 5", True)],
+)  # fmt: skip
+def test_conditions_evaluate_as_the_preprocessor_does(condition, value):
+    text = f"#define A 3\n#define C (A + 1)\n#if {condition}\nyes\n#else\nno\n#endif\n"
+    units = glsl_conditionals.resolve(glsl_units.parse(text, tokens))
+    assert [u for u in units if isinstance(u, str)] == (["yes"] if value else ["no"])
+
+
+@pytest.mark.parametrize(
+    "text", ["#if SOMETHING_UNDEFINED\nx\n#endif\n", "#define F(x) x\n#if F(1)\nx\n#endif\n",
+             "#if 1.5 > 1\nx\n#endif\n", "#if 1\nx\n"],
+)  # fmt: skip
+def test_conditions_beyond_the_evaluator_are_left_to_the_driver(text):
+    with pytest.raises(glsl_conditionals.Unresolved):
+        glsl_conditionals.resolve(glsl_units.parse(text, tokens))
+    out = minify("#version 330 core\n" + text)
+    assert "#if" in out  # kept for the driver, nothing pruned
+
+
+def test_a_macro_never_takes_a_member_spelling_and_nothing_takes_a_kept_one():
+    """`.z` is a swizzle and `z` a local: a macro renamed to `z` would turn `float z` into
+    `float 16` and `v.z` into `v.16`."""
+    text = (
+        "#define COUNT 16\nvec3 f(vec3 v) { float z = v.z * float(COUNT); vec2 q = v.xy;"
+        " return vec3(q, z); }\n"
+    )
+    units = glsl_units.parse(text, tokens)
+    mapping = glsl_rename.renaming(units, preferred={"COUNT": "z", "q": "z", "f": "xy"})
+    assert mapping["COUNT"] not in ("z", "xy") and "z" not in mapping  # `z` stays a local
+    assert mapping["q"] != "z" and mapping["f"] == "xy"  # a function may be spelt like a swizzle
