@@ -18,6 +18,7 @@ import time
 from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 
+from sandbox.release.cm import code_range
 from sandbox.release.compile import PLAYER_DIR, compile_player, find_gcc, find_tool, strip_elf
 from sandbox.release.data import DataPart, generate_parts
 from sandbox.release.inputs import load_inputs
@@ -59,7 +60,7 @@ def build_release(
         step("stripping…")
         elf = strip_elf(unstripped, work / "intro.elf")
         step("packing (context mixing behind our stub)…")
-        packed = pack(elf.read_bytes(), work)
+        packed = pack(elf.read_bytes(), work, code_range(unstripped.read_bytes()))
         (work / "intro").write_bytes(packed.data)
         os.chmod(work / "intro", 0o755)
         step("measuring the parts…")

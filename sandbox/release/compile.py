@@ -26,6 +26,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from sandbox.errors import SandboxError
+from sandbox.release import elf as elffile
 from sandbox.release.toolcache import cached, compiler_identity, content_key
 
 PLAYER_DIR = Path(__file__).resolve().parent.parent / "player"
@@ -145,12 +146,15 @@ STRIP_SECTIONS = (".comment", ".eh_frame", ".eh_frame_hdr", ".note.gnu.property"
 
 
 def strip_elf(elf: Path, out: Path) -> Path:
-    """`strip -s -R ...`: the symbol tables, unwinding tables and notes removed (binutils)."""
+    """`strip -s -R ...`: the symbol tables, unwinding tables and notes removed (binutils);
+    then the section headers too (what follows the last segment's bytes, elf.drop_sections):
+    nothing reads them at run time."""
     removed = [arg for section in STRIP_SECTIONS for arg in ("-R", section)]
     command = [find_tool("strip", "binutils"), "-s", *removed, str(elf), "-o", str(out)]
     result = subprocess.run(command, capture_output=True, text=True)
     if result.returncode != 0:
         raise SandboxError(f"strip failed:\n{result.stderr.strip()}", elf)
+    out.write_bytes(elffile.drop_sections(out.read_bytes()))
     return out
 
 

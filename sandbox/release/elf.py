@@ -7,8 +7,8 @@ from __future__ import annotations
 import struct
 from dataclasses import dataclass
 
-SHF_ALLOC, SHF_EXECINSTR = 0x2, 0x4
-SHT_PROGBITS, SHT_SYMTAB, SHT_NOBITS = 1, 2, 8
+SHF_ALLOC = 0x2
+SHT_SYMTAB, SHT_NOBITS = 2, 8
 
 
 @dataclass(frozen=True)
@@ -78,12 +78,25 @@ def symbols(blob: bytes) -> list[Symbol]:
     return out
 
 
-def allocated_data(blob: bytes) -> bytes:
-    """The allocated, non-code PROGBITS sections of an object file (unwinding tables aside),
-    concatenated: the bytes its definitions add to an executable."""
-    out = bytearray()
-    for s in sections(blob):
-        data = s.kind == SHT_PROGBITS and s.flags & SHF_ALLOC and not s.flags & SHF_EXECINSTR
-        if data and not s.name.startswith(".eh_frame"):
-            out += blob[s.offset : s.offset + s.size]
+def segments_end(blob: bytes) -> int:
+    """Where the bytes of the last program segment end in the file."""
+    _check(blob)
+    table = struct.unpack_from("<Q", blob, 0x20)[0]
+    entry_size, count = struct.unpack_from("<HH", blob, 0x36)
+    end = table + entry_size * count
+    for i in range(count):
+        offset, _vaddr, _paddr, filesz = struct.unpack_from(
+            "<QQQQ", blob, table + i * entry_size + 8
+        )
+        end = max(end, offset + filesz)
+    return end
+
+
+def drop_sections(blob: bytes) -> bytes:
+    """The executable without its section headers and whatever only they point to (what
+    `sstrip` does): cut after the last segment's bytes, the header's section fields zeroed."""
+    end = segments_end(blob)
+    out = bytearray(blob[:end])
+    struct.pack_into("<Q", out, 0x28, 0)  # e_shoff
+    struct.pack_into("<HH", out, 0x3C, 0, 0)  # e_shnum, e_shstrndx
     return bytes(out)

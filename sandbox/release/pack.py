@@ -36,8 +36,10 @@ class Packed:
         return len(self.data)
 
 
-def pack(elf: bytes, folder: Path) -> Packed:
-    """The self-extracting intro of the executable `elf` (the coder's files in `folder`)."""
-    coded = cm.encode(elf, cm.code_range(elf), folder)
+def pack(elf: bytes, folder: Path, code: tuple[int, int] | None = None) -> Packed:
+    """The self-extracting intro of the executable `elf` (the coder's files in `folder`);
+    `code` is the file range of its machine code (cm.code_range of it, or of the file it was
+    stripped from when its section headers are gone)."""
+    coded = cm.encode(elf, cm.code_range(elf) if code is None else code, folder)
     image = stub.stub_image()
     return Packed(stub.self_extracting(coded.payload, image), image.size, coded)

@@ -74,13 +74,16 @@ class Profile:
 
 def profile(
     stripped: bytes,
+    layout: Sequence[elffile.Section],
     sections: Sequence[InputSection],
     parts: Sequence[DataPart],
     coded: Coded,
     player_dir: Path,
 ) -> Profile:
     """The owners of `stripped`'s bytes (the link map's `sections`, the data `parts`) and the
-    packed share of each (`coded`: `stripped` as the coder coded it)."""
+    packed share of each (`coded`: `stripped` as the coder coded it). `layout` is the section
+    headers of the executable before stripping (which keeps every loaded section where it was,
+    and then drops the headers)."""
     owner = np.zeros(len(stripped), dtype=np.int32)
     keys: list[tuple[str, str, str]] = [(ELF, "headers, padding and the rest", "")]
     index: dict[tuple[str, str, str], int] = {keys[0]: 0}
@@ -91,7 +94,7 @@ def profile(
             keys.append(key)
         owner[start:end] = index[key]
 
-    placed = [s for s in elffile.sections(stripped) if s.flags & elffile.SHF_ALLOC and s.size]
+    placed = [s for s in layout if s.flags & elffile.SHF_ALLOC and s.size]
     for s in placed:
         if s.kind != elffile.SHT_NOBITS:
             own(s.offset, s.offset + s.size, (ELF, _structure(s.name), "the linker"))

@@ -16,6 +16,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from sandbox.release import elf
 from sandbox.release.compile import PLAYER_DIR
 from sandbox.release.data import DataPart
 from sandbox.release.linkmap import read_map
@@ -99,7 +100,8 @@ def size_table(
     compile_player writes it), `stripped` what was packed into `packed`."""
     blob = stripped.read_bytes()
     sections = read_map(Path(f"{unstripped}.map"))
-    found = profile(blob, sections, parts, packed.coded, player_dir)
+    layout = elf.sections(unstripped.read_bytes())
+    found = profile(blob, layout, sections, parts, packed.coded, player_dir)
     totals = found.group_totals()
     data_rows = []
     for part in parts:

@@ -7,8 +7,8 @@ from pathlib import Path
 
 import pytest
 
-from sandbox.release import cm
-from sandbox.release.compile import explain_compiler_error
+from sandbox.release import cm, elf
+from sandbox.release.compile import STRIP_SECTIONS, explain_compiler_error, strip_elf
 from sandbox.release.data import DataPart
 from sandbox.release.linkmap import read_map
 from sandbox.release.profile import CODE, ELF, Item, definitions, profile
@@ -81,7 +81,7 @@ def linked(tmp_path) -> tuple[Path, Path]:
         str(tmp_path / "data_text.o"),
     ]
     subprocess.run([*link, "-o", str(out)], check=True)
-    subprocess.run(["strip", "-s", str(out), "-o", str(tmp_path / "prog.s")], check=True)
+    strip_elf(out, tmp_path / "prog.s")  # as the release strips: section headers gone too
     return out, tmp_path / "prog.s"
 
 
@@ -97,8 +97,9 @@ def test_profile_gives_every_byte_an_owner_and_splits_the_coded_bits(linked, tmp
     full, stripped = linked
     blob = stripped.read_bytes()
     coded = cm.encode(blob, cm.code_range(blob), tmp_path)
-    found = profile(blob, read_map(Path(f"{full}.map")), [DataPart("text", "", 0)], coded,
-                    tmp_path / "player")  # fmt: skip
+    layout = elf.sections(full.read_bytes())
+    found = profile(blob, layout, read_map(Path(f"{full}.map")), [DataPart("text", "", 0)],
+                    coded, tmp_path / "player")  # fmt: skip
     by_name = {(i.group, i.name): i for i in found.items}
     assert by_name[(CODE, "twice()")].where == "prog.c"
     assert by_name[(CODE, "main()")].raw > 0
@@ -141,3 +142,16 @@ def test_missing_header_or_library_names_the_debian_package(stderr, package):
 def test_other_compiler_errors_are_passed_on():
     message = explain_compiler_error("a.c:5:1: error: expected ';'")
     assert message.startswith("the player did not compile") and "expected ';'" in message
+
+
+def test_stripping_drops_the_section_headers_and_keeps_every_segment(linked):
+    full, stripped = linked
+    blob = stripped.read_bytes()
+    assert elf.sections(blob) == [] and len(blob) == elf.segments_end(blob)
+    result = subprocess.run([str(stripped)], capture_output=True, text=True)
+    assert result.returncode == 0 and result.stdout == "a greeting that is data 2\n"
+    for section in elf.sections(full.read_bytes()):  # every loaded byte where it was
+        kept = section.name not in STRIP_SECTIONS and section.kind != elf.SHT_NOBITS
+        if section.flags & elf.SHF_ALLOC and kept:
+            start, end = section.offset, section.offset + section.size
+            assert blob[start:end] == full.read_bytes()[start:end], section.name
