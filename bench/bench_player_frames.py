@@ -23,7 +23,14 @@ from pathlib import Path
 from benchlib import median_seconds, parse_size
 
 from sandbox.gl.offscreen import Offscreen
-from sandbox.release.compile import LIBS, PLAYER_DIR, SIZE_FLAGS, WARNINGS, find_gcc
+from sandbox.release.compile import (
+    LIBS,
+    PLAYER_DIR,
+    SIZE_FLAGS,
+    WARNINGS,
+    find_gcc,
+    player_includes,
+)
 from sandbox.release.data import generate_parts, write_data
 from sandbox.release.inputs import load_inputs
 
@@ -83,7 +90,8 @@ def build_driver(folder: Path, inputs) -> Path:
     (folder / "bench_frames.c").write_text(DRIVER)
     sources = [p for p in sorted(PLAYER_DIR.glob("*.c")) if p.name != "main.c"]
     out = folder / "bench_frames"
-    command = [find_gcc(), *WARNINGS, *SIZE_FLAGS, f"-I{PLAYER_DIR}", *map(str, sources)]
+    includes = player_includes(PLAYER_DIR, folder)
+    command = [find_gcc(), *WARNINGS, *SIZE_FLAGS, *includes, *map(str, sources)]
     command += [str(data_c), str(folder / "bench_frames.c"), "-o", str(out), *LIBS]
     subprocess.run(command, check=True)
     return out

@@ -1,7 +1,14 @@
-/* OpenGL 3.3 core entry points: linked from the system's libGL (GLVND dispatches them to
- * whichever context EGL made current), so no loader code is needed. */
+/* OpenGL 3.3 core entry points, called through pointers that gl_load() (gl_loader.c) fills
+ * from the platform's lookup once a context is current, so the executable imports one loader
+ * instead of every GL function. gl_functions.h is generated at build time from the player's
+ * sources (sandbox/release/gl_functions.py): it maps each gl* function they call to its
+ * pointer, so new code calls GL as always. */
 #ifndef GL_H
 #define GL_H
-#define GL_GLEXT_PROTOTYPES 1
 #include <GL/glcorearb.h>
+
+#include "gl_functions.h"
+
+/* Look every function up; 0 on success, else 1 with a message naming the missing one. */
+int gl_load(void);
 #endif

@@ -5,18 +5,23 @@
 #ifndef PLATFORM_H
 #define PLATFORM_H
 
-/* A headless GL 3.3 core context (EGL, no surface) made current; 0 on success, else a
- * message on stderr. Draw into your own framebuffer object. */
+/* A headless GL 3.3 core context (EGL, no surface) made current and its functions loaded
+ * (gl_load); 0 on success, else a message on stderr. Draw into your own framebuffer object. */
 int platform_headless_gl(void);
 
 /* A window (fullscreen at the desktop's resolution when width or height is 0) with a GL 3.3
- * core context made current; 0 on success. Its drawable size goes to *width, *height. */
+ * core context made current and its functions loaded (gl_load); 0 on success. Its drawable
+ * size goes to *width, *height. */
 int platform_open_window(int *width, int *height);
 /* Present the frame; returns 0 when the person asked to quit (Esc, window closed). */
 int platform_swap(void);
 void platform_close_window(void);
 /* The window's drawable size now (a window manager may have resized it). */
 void platform_drawable_size(int *width, int *height);
+
+/* The GL function `name` (core or extension) of the current context, or NULL: what
+ * gl_load() fills gl_functions.h's pointers with. */
+void (*platform_gl_function(const char *name))(void);
 
 /* Seconds on a monotonic clock. */
 double platform_seconds(void);

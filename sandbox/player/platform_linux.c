@@ -13,6 +13,7 @@
 #include <stdlib.h>
 #include <time.h>
 
+#include "gl.h"
 #include "platform.h"
 
 static EGLDisplay egl_display = EGL_NO_DISPLAY;
@@ -45,8 +46,10 @@ int platform_headless_gl(void) {
     if (create_context(found ? config : NULL)) return 1;
     if (!eglMakeCurrent(egl_display, EGL_NO_SURFACE, EGL_NO_SURFACE, egl_context))
         return fputs("intro: cannot make the headless context current\n", stderr), 1;
-    return 0;
+    return gl_load();
 }
+
+void (*platform_gl_function(const char *name))(void) { return eglGetProcAddress(name); }
 
 double platform_seconds(void) {
     struct timespec ts;
@@ -178,6 +181,7 @@ int platform_open_window(int *width, int *height) {
     if (create_context(config)) return 1;
     if (!eglMakeCurrent(egl_display, egl_surface, egl_surface, egl_context))
         return fputs("intro: cannot make the window's context current\n", stderr), 1;
+    if (gl_load()) return 1;
     eglSwapInterval(egl_display, 1); /* vsync */
     platform_drawable_size(width, height);
     return 0;

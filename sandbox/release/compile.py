@@ -27,6 +27,7 @@ from pathlib import Path
 
 from sandbox.errors import SandboxError
 from sandbox.release import elf as elffile
+from sandbox.release.gl_functions import write_header
 from sandbox.release.toolcache import cached, compiler_identity, content_key
 
 PLAYER_DIR = Path(__file__).resolve().parent.parent / "player"
@@ -55,7 +56,8 @@ SIZE_FLAGS = (
 LTO_FLAGS = ("-flto", "-flto-partition=one")
 
 CHECKED_FLAGS = ("-O1", "-g", "-fno-omit-frame-pointer", "-fsanitize=address,undefined")
-LIBS = ("-lEGL", "-lGL", "-lX11", "-lasound", "-lpthread", "-lm")
+# No -lGL: the GL functions come from eglGetProcAddress (gl_loader.c).
+LIBS = ("-lEGL", "-lX11", "-lasound", "-lpthread", "-lm")
 
 
 def player_sources(player_dir: Path = PLAYER_DIR) -> list[Path]:
@@ -83,7 +85,7 @@ def compile_player(
     missing header or library). The size build also writes the link map `out`.map."""
     sources = [data] if isinstance(data, Path) else list(data)
     if checked:
-        command = [find_gcc(), *WARNINGS, *CHECKED_FLAGS, f"-I{player_dir}"]
+        command = [find_gcc(), *WARNINGS, *CHECKED_FLAGS, *player_includes(player_dir, out.parent)]
         command += [*map(str, player_sources(player_dir)), *map(str, sources)]
         _gcc([*command, "-o", str(out), *LIBS], out.parent)
         return out
@@ -120,7 +122,8 @@ def player_code(player_dir: Path = PLAYER_DIR, data_objects: Sequence[Path] = ()
     def make(path: Path) -> None:
         with tempfile.TemporaryDirectory(prefix="intro-lto-", dir=path.parent) as folder:
             work = Path(folder)
-            command = [gcc, *flags, f"-I{player_dir}", *map(str, player_sources(player_dir))]
+            command = [gcc, *flags, *player_includes(player_dir, work)]
+            command += map(str, player_sources(player_dir))
             command += [*map(str, data_objects), "-save-temps", "-o", str(work / "intro")]
             result = subprocess.run(
                 [*command, *LIBS], capture_output=True, text=True, cwd=work, env=_temps_in(work)
@@ -134,6 +137,13 @@ def player_code(player_dir: Path = PLAYER_DIR, data_objects: Sequence[Path] = ()
             shutil.move(compiled[0], path)
 
     return cached("player-code", key, make)
+
+
+def player_includes(player_dir: Path, folder: Path) -> list[str]:
+    """The `-I` flags the player's sources compile with: the headers generated from them
+    (sandbox/release/gl_functions.py, written into `folder`/generated), then their own."""
+    generated = write_header(player_dir, folder / "generated")
+    return [f"-I{generated}", f"-I{player_dir}"]
 
 
 def _temps_in(folder: Path) -> dict[str, str]:
