@@ -12,9 +12,10 @@
  *   usually follows this recent history);
  * - a match model: the byte after the longest earlier occurrence (at least MATCH_MIN bytes) of
  *   the bytes just before, with a probability learned per match length.
- * Two logistic mixers weigh those predictions in the stretched (log-odds) domain, one with
- * weights chosen by the bits of the byte so far and the match length, one by the previous
- * byte; their average goes through an adaptive probability map keyed by the previous byte.
+ * Four logistic mixers weigh those predictions in the stretched (log-odds) domain, each with
+ * weights chosen by a context of its own (the bits of the byte so far and the match length;
+ * the previous byte; the byte before it; the position mod 8 and the bit), and a final mixer
+ * weighs the four; that goes through an adaptive probability map keyed by the previous byte.
  * The binary arithmetic coder is carry-less, 32 bits wide, with 12-bit probabilities.
  *
  * Tables are zero-initialised (static storage; the stub's are in .bss), and a zero slot means
@@ -27,11 +28,14 @@
 #define INPUTS (2 * CONTEXTS + 2)
 #define TABLE_BITS 21     /* slots per context table: 2^21 (8 MiB each) */
 #define SLOT_LIMIT 15     /* a slot's adaptation rate stops falling after this many updates */
-#define MAP_LIMIT 1023    /* the history maps' */
+#define MAP_LIMIT 127     /* the history maps' */
 #define MATCH_BITS 20     /* entries of the match model's hash of earlier positions */
 #define MATCH_MIN 5       /* bytes a match must have to be followed */
 #define MATCH_VERIFY 32   /* the longest match length the model tells apart */
+#define MIXERS 4
+#define MIXER_SETS (1024 + 256 + 256 + 64) /* the weight sets of the four, one after another */
 #define MIXER_SHIFT 10    /* mixer learning rate: error * input >> MIXER_SHIFT */
+#define FINAL_SHIFT 13    /* the final mixer's */
 #define MAX_INPUT (64u << 20)
 
 /* Each context is the bytes chosen by its selector out of 16: the last eight bytes (bit 0: the
@@ -64,8 +68,9 @@ typedef struct {
     uint32_t *match_slot;
     int match_ptr, match_len;
     int inputs[INPUTS];
-    int *weights1, *weights2;
-    int p1, p2, p_mix;
+    int *weights[MIXERS];
+    int mixed[MIXERS]; /* each mixer's probability, then its log-odds for the final mixer */
+    int p_mix;
     uint16_t *apm;
     int apm_index, apm_weight;
 } Model;
@@ -80,7 +85,8 @@ static uint32_t model_tables[CONTEXTS][1u << TABLE_BITS] __attribute__((aligned(
 static uint32_t model_maps[CONTEXTS][256];
 static uint32_t model_match_positions[1u << MATCH_BITS];
 static uint32_t model_match_map[MATCH_VERIFY * 2];
-static int model_weights1[1024][INPUTS], model_weights2[256][INPUTS];
+static int model_weights[MIXER_SETS][INPUTS];
+static int model_final[MIXERS];
 static uint16_t model_apm[65536][33];
 static short model_stretch[4096];
 static int model_rate[1024]; /* 2/(2n+3) in 1/65536: a count's adaptation rate */
@@ -102,10 +108,9 @@ static void model_init(Model *m, uint8_t *out) {
         for (int v = squash(x); next <= v; next++) model_stretch[next] = (short)x;
     while (next < 4096) model_stretch[next++] = 2047;
     for (int n = 0; n < 1024; n++) model_rate[n] = 131072 / (2 * n + 3);
-    for (int i = 0; i < INPUTS; i++) {
-        for (int s = 0; s < 1024; s++) model_weights1[s][i] = 1 << 14;
-        for (int s = 0; s < 256; s++) model_weights2[s][i] = 1 << 14;
-    }
+    for (int s = 0; s < MIXER_SETS; s++)
+        for (int i = 0; i < INPUTS; i++) model_weights[s][i] = 1 << 14;
+    for (int k = 0; k < MIXERS; k++) model_final[k] = 1 << 15;
     for (int c = 0; c < 65536; c++)
         for (int j = 0; j < 33; j++) model_apm[c][j] = (uint16_t)(squash((j - 16) * 128) * 16);
 }
@@ -141,16 +146,21 @@ static int model_predict(Model *m) {
     }
     m->inputs[2 * CONTEXTS + 1] = 256;
     int length_class = !m->match_len ? 0 : m->match_len < 16 ? 1 : m->match_len < 32 ? 2 : 3;
-    m->weights1 = model_weights1[m->partial + 256 * length_class];
-    m->weights2 = model_weights2[m->seen.history & 255];
-    int64_t dot1 = 0, dot2 = 0;
-    for (int i = 0; i < INPUTS; i++) {
-        dot1 += (int64_t)m->inputs[i] * m->weights1[i];
-        dot2 += (int64_t)m->inputs[i] * m->weights2[i];
+    int selected[MIXERS] = {
+        (int)m->partial + 256 * length_class,
+        1024 + (int)(m->seen.history & 255),
+        1280 + (int)(m->seen.history >> 8 & 255),
+        1536 + (int)(m->pos & 7) + 8 * m->bit,
+    };
+    int64_t final = 0;
+    for (int k = 0; k < MIXERS; k++) {
+        int *w = m->weights[k] = model_weights[selected[k]];
+        int64_t dot = 0;
+        for (int i = 0; i < INPUTS; i++) dot += (int64_t)m->inputs[i] * w[i];
+        m->mixed[k] = squash((int)(dot >> 16));
+        final += (int64_t)model_stretch[m->mixed[k]] * model_final[k];
     }
-    m->p1 = squash((int)(dot1 >> 16));
-    m->p2 = squash((int)(dot2 >> 16));
-    m->p_mix = squash((int)((dot1 + dot2) >> 17));
+    m->p_mix = squash((int)(final >> 16));
     int s = model_stretch[m->p_mix] + 2048;
     m->apm_weight = s & 127;
     m->apm_index = s >> 7;
@@ -189,10 +199,10 @@ static void model_update(Model *m, int y) {
         update_map(m->maps[c], y, MAP_LIMIT);
     }
     if (m->match_slot) update_map(m->match_slot, y, MAP_LIMIT);
-    int err1 = (y << 12) - m->p1, err2 = (y << 12) - m->p2;
-    for (int i = 0; i < INPUTS; i++) {
-        m->weights1[i] += (m->inputs[i] * err1) >> MIXER_SHIFT;
-        m->weights2[i] += (m->inputs[i] * err2) >> MIXER_SHIFT;
+    for (int k = 0; k < MIXERS; k++) {
+        int err = (y << 12) - m->mixed[k];
+        for (int i = 0; i < INPUTS; i++) m->weights[k][i] += (m->inputs[i] * err) >> MIXER_SHIFT;
+        model_final[k] += (model_stretch[m->mixed[k]] * ((y << 12) - m->p_mix)) >> FINAL_SHIFT;
     }
     int target = y ? 65535 : 0;
     m->apm[m->apm_index] += (target - m->apm[m->apm_index]) * (128 - m->apm_weight) >> 13;
