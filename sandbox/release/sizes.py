@@ -7,7 +7,8 @@ What each figure means:
   code's constants, the ELF's headers and dynamic-linking tables, alignment padding);
 - its *packed* is the bits the coder spent on those bytes, so the rows add up to the payload
   (code + ELF also carries the payload's 12-byte header and the coder's last bytes);
-- *stub* is what runs first: our ELF header and the decoder; *total* is the size of DIR/intro.
+- *stub* is what runs first: our ELF header and the decoder, and the packed opcode tables its
+  model reads; *total* is the size of DIR/intro.
 """
 
 from __future__ import annotations
@@ -107,14 +108,16 @@ def size_table(
     for part in parts:
         raw, share = totals.get(part.name, (0, 0.0))
         data_rows.append(SizeRow(part.name, raw, round(share)))
+    tables = round(packed.coded.table_bits / 8)  # the decoder's opcode tables: the stub's
+    payload = packed.payload - tables
     code = SizeRow(
         CODE_ROW,
         len(blob) - sum(r.raw for r in data_rows),
-        packed.payload - sum(r.packed for r in data_rows),
+        payload - sum(r.packed for r in data_rows),
     )
     items = found.items if detail else ()
     return SizeTable(
-        (code, *data_rows), len(blob), packed.payload, packed.stub, packed.options, limit, items
+        (code, *data_rows), len(blob), payload, packed.stub + tables, packed.options, limit, items
     )
 
 

@@ -29,7 +29,8 @@ STUB_FLAGS = (
     "-Wall",
     "-Wextra",
     "-Werror",
-    "-Os",
+    "-Oz",  # smaller than -Os (the stub is not packed: every byte of it counts)
+    "-fno-jump-tables",
     "-fwrapv",  # model.h's arithmetic defined on overflow, as in the encoder
     "-ffreestanding",
     "-nostdlib",

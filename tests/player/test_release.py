@@ -70,7 +70,7 @@ def test_release_builds_prints_the_table_and_fits_64_kib(release):
     blob = packed.read_bytes()
     image = stub_image()
     assert blob[:4] == b"\x7fELF" and blob[120 : image.size] == image.image
-    assert os.access(packed, os.X_OK) and rows["stub"][0] == image.size
+    assert os.access(packed, os.X_OK) and image.size < rows["stub"][0] < image.size + 256
     assert sum(v[1] for k, v in rows.items() if k in ("code + ELF", "params", "timeline",
                "audio", "render")) == rows["payload (one stream)"][1]  # fmt: skip
     assert not list(out.glob(".intro-build-*"))

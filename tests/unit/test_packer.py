@@ -94,7 +94,9 @@ def test_costs_are_one_per_byte_and_add_up_to_the_coded_bits(tmp_path):
     assert coded.costs.dtype == np.float32 and len(coded.costs) == len(data)
     assert np.all(coded.costs >= 0)
     coded_bits = (len(coded.payload) - cm.HEADER_BYTES) * 8
-    assert abs(coded.bits(0, len(data)) - coded_bits) < 64  # the coder's flush and rounding
+    spent = coded.bits(0, len(data)) + coded.table_bits  # the opcode tables come first
+    assert abs(spent - coded_bits) < 64  # the coder's flush and rounding
+    assert 0 < coded.table_bits < cm.X86_TABLES * 8 / 2  # the tables pack to under half
     # Zeros after zeros are nearly free; the ELF header, new to the model, is not.
     zeros = data.rfind(bytes(64))
     assert coded.bits(zeros, zeros + 64) < coded.bits(0, 64) / 10

@@ -1,7 +1,8 @@
 /* The intro packer's encoder (run by sandbox/release/cm.py at release time):
  *   encode IN OUT COSTS CODE_LO CODE_HI
- * codes IN with model.h (the model the stub decodes with) into OUT, the stub's payload: the
- * size, the machine code's range [CODE_LO, CODE_HI) for the x86 filter, then the coded bits.
+ * codes IN (model.h's X86_TABLES, then the file) with model.h (the model the stub decodes
+ * with) into OUT, the stub's payload: IN's size, the machine code's range [CODE_LO, CODE_HI)
+ * in IN for the x86 filter and model, then the coded bits.
  * COSTS gets one float32 per input byte: the bits the coder spent on it (-log2 of the
  * probabilities it gave that byte's bits), which the size profile adds up per function and
  * per data part. Exit status 0, or 1 with a message. */
@@ -39,6 +40,7 @@ int main(int argc, char **argv) {
     static uint8_t model_out[MAX_INPUT];
     static Model m;
     model_init(&m, model_out);
+    m.code_lo = lo, m.code_hi = hi;
     uint8_t *out = malloc(size + size / 2 + 64);
     float *costs = calloc(size + 1, sizeof(float));
     if (!out || !costs) return fail("out of memory for", argv[1]);

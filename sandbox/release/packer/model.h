@@ -4,8 +4,10 @@
  * compiled with -fwrapv on both sides; no libc.
  *
  * Bit by bit, each byte is predicted from:
- * - eleven contexts of the bytes before it (orders 0-4 and 6, two sparse ones, the letters of
- *   the current word, and a column context for 8-byte records), each hashed with the bits of
+ * - thirteen contexts of the bytes before it (orders 0-4 and 6, two sparse ones, the letters
+ *   of the current word, a column context for 8-byte records, and inside the machine code
+ *   where the byte is in its instruction, alone and with the byte before: see X86 below),
+ *   each hashed with the bits of
  *   the byte so far into a table of its own. A slot holds a fast-adapting probability (its
  *   rate falls from 1/1.5 to 1/16.5 as it is seen) and the last seven bits seen there; those
  *   bits index a slower, per-context map to a second probability ("indirect" modelling: what
@@ -16,6 +18,9 @@
  * weights chosen by a context of its own (the bits of the byte so far and the match length;
  * the previous byte; the byte before it; the position mod 8 and the bit), and a final mixer
  * weighs the four; that goes through an adaptive probability map keyed by the previous byte.
+ *
+ * The stream decodes to X86_TABLES bytes of opcode tables (X86 below: the encoder writes them
+ * first, so they cost the stub their packed size, not 256 bytes), then the file.
  * The binary arithmetic coder is carry-less, 32 bits wide, with 12-bit probabilities.
  *
  * Tables are zero-initialised (static storage; the stub's are in .bss), and a zero slot means
@@ -24,7 +29,7 @@
 #define PACKER_MODEL_H
 #include <stdint.h>
 
-#define CONTEXTS 11
+#define CONTEXTS 13
 #define INPUTS (2 * CONTEXTS + 2)
 #define TABLE_BITS 21     /* slots per context table: 2^21 (8 MiB each) */
 #define SLOT_LIMIT 15     /* a slot's adaptation rate stops falling after this many updates */
@@ -39,16 +44,23 @@
 #define MAX_INPUT (64u << 20)
 
 /* Each context is the bytes chosen by its selector out of 16: the last eight bytes (bit 0: the
- * latest), the hash of the current word's letters (bits 8-11), the position mod 8 (bit 12). */
+ * latest), the hash of the current word's letters (bits 8-11), the position mod 8 (bit 12),
+ * the instruction context (bits 13-15). */
 static const uint16_t CONTEXT_BYTES[CONTEXTS] = {
     0x0000, 0x0001, 0x0003, 0x0007, 0x000f, 0x003f, /* orders 0-4, 6 */
     0x0002, 0x000c,                                 /* sparse: byte 2; bytes 3-4 */
     0x0f00,                                         /* the word */
     0x0011,                                         /* bytes 1 and 5 */
     0x1080,                                         /* column: byte 8 and the position mod 8 */
+    0xe000, 0xe001,                                 /* the instruction; with the last byte */
 };
 
-typedef struct {
+typedef struct { /* the instruction state first: short offsets from the pointer to it */
+    uint32_t code_lo, code_hi; /* where the machine code is in the stream */
+    struct {
+        int state, left, opcode, modrm, imm, operand16, rex_w, last;
+        uint32_t context;
+    } x86;
     uint8_t *out;     /* the bytes coded so far (the decoder's output) */
     uint32_t pos;     /* how many */
     uint32_t partial; /* the bits of the current byte so far, after a leading 1 */
@@ -59,7 +71,7 @@ typedef struct {
         struct {
             uint64_t history; /* the last eight bytes, the latest in the low byte */
             uint32_t word;    /* hash of the letters of the current word */
-            uint32_t column;  /* the position mod 8 */
+            uint32_t column;  /* the position mod 8, then X86.context */
         };
     } seen;
     uint32_t hashes[CONTEXTS];
@@ -85,9 +97,14 @@ static uint32_t model_tables[CONTEXTS][1u << TABLE_BITS] __attribute__((aligned(
 static uint32_t model_maps[CONTEXTS][256];
 static uint32_t model_match_positions[1u << MATCH_BITS];
 static uint32_t model_match_map[MATCH_VERIFY * 2];
+/* Weights and the probability map are kept as their offsets from where they start (weights
+ * 1/4, final weights 1/2, each map bin at its own point of the curve), so zeroed tables start
+ * there with no code to fill them. */
+#define WEIGHT_START (1 << 14)
+#define FINAL_START (1 << 15)
 static int model_weights[MIXER_SETS][INPUTS];
 static int model_final[MIXERS];
-static uint16_t model_apm[65536][33];
+static uint16_t model_apm[65536][33]; /* mod 2^16 */
 static short model_stretch[4096];
 static int model_rate[1024]; /* 2/(2n+3) in 1/65536: a count's adaptation rate */
 
@@ -108,16 +125,17 @@ static void model_init(Model *m, uint8_t *out) {
         for (int v = squash(x); next <= v; next++) model_stretch[next] = (short)x;
     while (next < 4096) model_stretch[next++] = 2047;
     for (int n = 0; n < 1024; n++) model_rate[n] = 131072 / (2 * n + 3);
-    for (int s = 0; s < MIXER_SETS; s++)
-        for (int i = 0; i < INPUTS; i++) model_weights[s][i] = 1 << 14;
-    for (int k = 0; k < MIXERS; k++) model_final[k] = 1 << 15;
-    for (int c = 0; c < 65536; c++)
-        for (int j = 0; j < 33; j++) model_apm[c][j] = (uint16_t)(squash((j - 16) * 128) * 16);
 }
 
 /* A slot's or map's probability as a 12-bit number: stored as its offset from 1/2, so that a
  * zeroed table starts at 1/2. */
 static int probability(uint32_t value) { return (int)((value >> 20) ^ 0x800); }
+
+/* The probability map's bin `k` (0: below the mixed probability, 1: above) in 1/65536. */
+static int apm_bin(const Model *m, int k) {
+    int j = m->apm_index + k;
+    return (uint16_t)(m->apm[j] + SQUASH_KNOTS[j] * 16);
+}
 
 /* The probability that the next bit is 1, in 1..4095. */
 static int model_predict(Model *m) {
@@ -150,34 +168,33 @@ static int model_predict(Model *m) {
         (int)m->partial + 256 * length_class,
         1024 + (int)(m->seen.history & 255),
         1280 + (int)(m->seen.history >> 8 & 255),
-        1536 + (int)(m->pos & 7) + 8 * m->bit,
+        1536 + (m->x86.context ? m->x86.state + 2 : (int)m->pos & 1) * 8 + m->bit,
     };
     int64_t final = 0;
     for (int k = 0; k < MIXERS; k++) {
         int *w = m->weights[k] = model_weights[selected[k]];
         int64_t dot = 0;
-        for (int i = 0; i < INPUTS; i++) dot += (int64_t)m->inputs[i] * w[i];
+        for (int i = 0; i < INPUTS; i++) dot += (int64_t)m->inputs[i] * (w[i] + WEIGHT_START);
         m->mixed[k] = squash((int)(dot >> 16));
-        final += (int64_t)model_stretch[m->mixed[k]] * model_final[k];
+        final += (int64_t)model_stretch[m->mixed[k]] * (model_final[k] + FINAL_START);
     }
     m->p_mix = squash((int)(final >> 16));
     int s = model_stretch[m->p_mix] + 2048;
     m->apm_weight = s & 127;
     m->apm_index = s >> 7;
     m->apm = model_apm[(m->partial | (uint32_t)(m->seen.history & 255) << 8) & 0xffff];
-    int refined = (m->apm[m->apm_index] * (128 - m->apm_weight) +
-                   m->apm[m->apm_index + 1] * m->apm_weight) >> 11;
+    int refined = (apm_bin(m, 0) * (128 - m->apm_weight) + apm_bin(m, 1) * m->apm_weight) >> 11;
     int p = (m->p_mix + 3 * refined) >> 2;
     return p < 1 ? 1 : p > 4095 ? 4095 : p;
 }
 
-/* A slot: the probability's offset from 1/2 (16 bits), its count (4 bits), its last bits. */
+/* A slot: the probability's offset from 1/2 (16 bits), its count (4 bits), and the bits seen
+ * there (shifted in from the right; once the top one is set, the last seven under it). */
 static void update_slot(uint32_t *slot, int y) {
     uint32_t v = *slot;
     int n = (v >> 8) & 15, p = (int)((v >> 16) ^ 0x8000), bits = v & 255;
     p += (int)((int64_t)((y ? 65535 : 0) - p) * model_rate[n] >> 16);
     if (n < SLOT_LIMIT) n++;
-    if (!bits) bits = 1;
     bits = bits >= 128 ? 128 | ((bits << 1 | y) & 127) : bits << 1 | y;
     *slot = ((uint32_t)p ^ 0x8000) << 16 | (uint32_t)n << 8 | (uint32_t)bits;
 }
@@ -192,6 +209,71 @@ static void update_map(uint32_t *entry, int y, int limit) {
 }
 
 
+/* x86-64 instructions, followed byte by byte as they are coded (so the decoder can follow them
+ * too): where the next byte is in its instruction (a prefix or opcode, a ModRM or SIB byte, a
+ * displacement or immediate byte and which), with the opcode, ModRM's mod and reg, REX.W and
+ * the previous instruction's opcode, is one context; an opcode says what follows it.
+ * X86_TABLES: a nibble per opcode of the one-byte map, then of the 0F map: bit 0 a ModRM
+ * byte follows, bits 1-2 the immediate: none, one byte, four (two after 66), four or eight
+ * (REX.W). Getting an instruction wrong costs bits, never correctness: both sides err alike. */
+#define X86_TABLES 256
+enum { X86_START, X86_ESCAPE, X86_ESCAPE2, X86_MODRM, X86_SIB, X86_FIELD };
+
+static void x86_after_address(Model *m, int displacement) {
+    if (!displacement && !m->x86.imm) {
+        m->x86.last = m->x86.opcode; /* the instruction is over */
+        m->x86.state = X86_START;
+        m->x86.operand16 = m->x86.rex_w = 0;
+        return;
+    }
+    m->x86.state = X86_FIELD;
+    m->x86.left = displacement + m->x86.imm;
+}
+
+static void x86_opcode(Model *m, int opcode) {
+    m->x86.opcode = opcode;
+    int map = opcode >> 8, low = opcode & 255;
+    int entry = map > 1 ? 1 | (map == 3) << 1 : m->out[map * 128 + low / 2] >> (low & 1) * 4;
+    int immediate = entry >> 1 & 3;
+    m->x86.imm = immediate == 1 ? 1
+                 : immediate == 2 ? 4 - 2 * m->x86.operand16
+                 : immediate == 3 ? 4 + 4 * m->x86.rex_w : 0;
+    if (entry & 1) m->x86.state = X86_MODRM;
+    else x86_after_address(m, 0);
+}
+
+static void x86_step(Model *m, int byte) {
+    int mod = m->x86.modrm >> 6;
+    switch (m->x86.state) {
+    case X86_START:
+        if ((byte & 0xf0) == 0x40) m->x86.rex_w = byte & 8;
+        else if (byte == 0x66) m->x86.operand16 = 1;
+        else if (byte == 0x0f) m->x86.state = X86_ESCAPE;
+        else if (byte != 0xf2 && byte != 0xf3 && byte != 0x67 && byte != 0xf0 && byte != 0x64)
+            x86_opcode(m, byte);
+        break;
+    case X86_ESCAPE:
+        if (byte == 0x38 || byte == 0x3a) m->x86.state = X86_ESCAPE2, m->x86.opcode = byte;
+        else x86_opcode(m, 0x100 | byte);
+        break;
+    case X86_ESCAPE2: x86_opcode(m, (m->x86.opcode == 0x38 ? 0x200 : 0x300) | byte); break;
+    case X86_MODRM:
+        m->x86.modrm = byte, mod = byte >> 6;
+        if ((m->x86.opcode | 1) == 0xf7 && !(byte & 0x30)) /* test r/m, imm */
+            m->x86.imm = m->x86.opcode & 1 ? 4 - 2 * m->x86.operand16 : 1;
+        if (mod != 3 && (byte & 7) == 4) m->x86.state = X86_SIB;
+        else x86_after_address(m, mod == 1 ? 1 : mod == 2 || (!mod && (byte & 7) == 5) ? 4 : 0);
+        break;
+    case X86_SIB: x86_after_address(m, mod == 1 ? 1 : mod == 2 || (!mod && (byte & 7) == 5) ? 4 : 0); break;
+    default: if (!--m->x86.left) m->x86.imm = 0, x86_after_address(m, 0);
+    }
+    int state = m->x86.state, opcode = state == X86_START ? m->x86.last : m->x86.opcode;
+    m->x86.context = (uint32_t)(state + 1) | (uint32_t)opcode << 4 |
+                     (uint32_t)(state == X86_FIELD ? m->x86.left : 0) << 14 |
+                     (uint32_t)(state >= X86_SIB ? m->x86.modrm >> 3 : 0) << 18 |
+                     (uint32_t)(m->x86.rex_w != 0) << 23;
+}
+
 /* Learn from the coded bit `y`; after the eighth, the byte is stored and the contexts move. */
 static void model_update(Model *m, int y) {
     for (int c = 0; c < CONTEXTS; c++) {
@@ -205,8 +287,8 @@ static void model_update(Model *m, int y) {
         model_final[k] += (model_stretch[m->mixed[k]] * ((y << 12) - m->p_mix)) >> FINAL_SHIFT;
     }
     int target = y ? 65535 : 0;
-    m->apm[m->apm_index] += (target - m->apm[m->apm_index]) * (128 - m->apm_weight) >> 13;
-    m->apm[m->apm_index + 1] += (target - m->apm[m->apm_index + 1]) * m->apm_weight >> 13;
+    m->apm[m->apm_index] += (target - apm_bin(m, 0)) * (128 - m->apm_weight) >> 13;
+    m->apm[m->apm_index + 1] += (target - apm_bin(m, 1)) * m->apm_weight >> 13;
     m->partial = m->partial << 1 | (uint32_t)y;
     m->nibble = m->nibble << 1 | (uint32_t)y;
     if (m->bit == 3) m->nibble = 1;
@@ -230,7 +312,9 @@ static void model_update(Model *m, int y) {
         if (len >= MATCH_MIN) m->match_len = len, m->match_ptr = (int)*last;
     }
     *last = m->pos;
-    m->seen.column = m->pos & 7;
+    if (m->pos > m->code_lo && m->pos <= m->code_hi) x86_step(m, byte);
+    else m->x86.state = X86_START, m->x86.context = 0;
+    m->seen.column = (m->pos & 7) | m->x86.context << 8;
     for (int c = 0; c < CONTEXTS; c++) {
         uint32_t h = (uint32_t)c;
         for (int j = 0; j < 16; j++)

@@ -29,15 +29,15 @@
 #define EINVAL 22
 #define SPARE_FD 9
 
-/* The payload as sandbox/release/cm.py writes it: the decoded size, the machine code's range
- * for the x86 filter, then the arithmetic-coded bits. */
+/* The payload as sandbox/release/cm.py writes it: the decoded size (the model's X86_TABLES,
+ * then the ELF), the machine code's range in it, then the arithmetic-coded bits. */
 typedef struct {
     uint32_t size, code_lo, code_hi;
     uint8_t bits[];
 } Payload;
 
 extern const Payload payload; /* stub.ld: right after the stub's own bytes */
-static uint8_t elf[MAX_INPUT];
+static uint8_t decoded[MAX_INPUT];
 static Model model;
 
 static long sys(long n, long a, long b, long c, long d, long e) {
@@ -51,7 +51,8 @@ static long sys(long n, long a, long b, long c, long d, long e) {
 }
 
 static void decode(void) {
-    model_init(&model, elf);
+    model_init(&model, decoded);
+    model.code_lo = payload.code_lo, model.code_hi = payload.code_hi;
     const uint8_t *in = payload.bits;
     uint32_t x1 = 0, x2 = 0xffffffff, x = 0;
     for (int i = 0; i < 4; i++) x = x << 8 | *in++;
@@ -62,13 +63,13 @@ static void decode(void) {
         model_update(&model, y);
         while (!((x1 ^ x2) >> 24)) x1 <<= 8, x2 = x2 << 8 | 255, x = x << 8 | *in++;
     }
-    x86_filter(elf, payload.code_lo, payload.code_hi, 1);
+    x86_filter(decoded, payload.code_lo, payload.code_hi, 1);
 }
 
 /* The whole ELF into fd; 0, or the negative errno of the write that failed. */
 static long write_all(long fd) {
-    for (uint32_t done = 0; done < payload.size;) {
-        long n = sys(SYS_write, fd, (long)(elf + done), payload.size - done, 0, 0);
+    for (uint32_t done = X86_TABLES; done < payload.size;) {
+        long n = sys(SYS_write, fd, (long)(decoded + done), payload.size - done, 0, 0);
         if (n <= 0) return n ? n : -28; /* no progress: as ENOSPC */
         done += (uint32_t)n;
     }
@@ -135,9 +136,10 @@ __attribute__((noreturn, used)) void start(long *stack) {
     __builtin_unreachable();
 }
 
-__asm__(".section .text.start,\"ax\"\n"
+__asm__(".pushsection .text.start,\"ax\"\n"
         ".globl _start\n"
         "_start:\n"
         "  mov %rsp, %rdi\n"
         "  and $-16, %rsp\n"
-        "  call start\n");
+        "  call start\n"
+        ".popsection\n");
