@@ -1,4 +1,5 @@
-/* Parameter lookup by id (mirrors sandbox/params.py's registry, read-only). */
+/* Parameter lookup by id (mirrors sandbox/params.py's registry, read-only), through the hash of
+ * the id (sandbox/release/data_params.py): the release carries the values, not the ids. */
 #ifndef PARAMS_H
 #define PARAMS_H
 

@@ -55,7 +55,14 @@ SIZE_FLAGS = (
 # whole program is compiled into one object (which the cache keeps).
 LTO_FLAGS = ("-flto", "-flto-partition=one")
 
-CHECKED_FLAGS = ("-O1", "-g", "-fno-omit-frame-pointer", "-fsanitize=address,undefined")
+# INTRO_CHECKED: the parameter table keeps its ids, and each lookup checks it found its id.
+CHECKED_FLAGS = (
+    "-O1",
+    "-g",
+    "-fno-omit-frame-pointer",
+    "-fsanitize=address,undefined",
+    "-DINTRO_CHECKED",
+)
 # No -lGL: the GL functions come from eglGetProcAddress (gl_loader.c).
 LIBS = ("-lEGL", "-lX11", "-lasound", "-lpthread", "-lm")
 
