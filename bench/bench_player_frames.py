@@ -23,6 +23,7 @@ from pathlib import Path
 from benchlib import median_seconds, parse_size
 
 from sandbox.gl.offscreen import Offscreen
+from sandbox.release.build import player_names
 from sandbox.release.compile import (
     LIBS,
     PLAYER_DIR,
@@ -30,9 +31,11 @@ from sandbox.release.compile import (
     WARNINGS,
     find_gcc,
     player_includes,
+    rewritten_player,
 )
 from sandbox.release.data import generate_parts, write_data
 from sandbox.release.inputs import load_inputs
+from sandbox.release.names import rewrite_c
 
 TIMES = (12.0, 30.0, 47.0, 65.0)  # one per scene: sunrise, departure, deep space, Earth
 
@@ -85,10 +88,14 @@ int main(int argc, char **argv) {  /* W H REPEATS T... : one "T SECONDS" line pe
 
 
 def build_driver(folder: Path, inputs) -> Path:
-    """The frame driver: the player's sources but main.c, the release's data, size flags."""
+    """The frame driver: the player's sources but main.c, the release's data, size flags, the
+    release's names (its data is made with them)."""
     data_c = write_data(generate_parts(inputs), folder)
+    names, salt = player_names(inputs, PLAYER_DIR)
+    data_c.write_text(rewrite_c(data_c.read_text(), data_c, names.interface))
     (folder / "bench_frames.c").write_text(DRIVER)
-    sources = [p for p in sorted(PLAYER_DIR.glob("*.c")) if p.name != "main.c"]
+    code = rewritten_player(PLAYER_DIR, folder / "player", names.interface, salt)
+    sources = [p for p in code if p.name != "main.c"]
     out = folder / "bench_frames"
     includes = player_includes(PLAYER_DIR, folder)
     command = [find_gcc(), *WARNINGS, *SIZE_FLAGS, *includes, *map(str, sources)]

@@ -94,15 +94,18 @@ def _is_identifier(token: str) -> bool:
     return token[0].isalpha() or token[0] == "_"
 
 
-def shared_names(shaders: Sequence[Sequence[Unit]]) -> dict[str, str]:
-    """Preferred short names for every identifier of `shaders` (each as its units), the most
-    used first, clear of every name any of them keeps."""
+def shared_names(
+    shaders: Sequence[Sequence[Unit]], interface: frozenset[str] = frozenset()
+) -> dict[str, str]:
+    """Preferred short names for every identifier of `shaders` (each as its units), and for the
+    `interface` names that may be renamed too, the most used first, clear of every name any of
+    them keeps."""
     counts: Counter[str] = Counter()
     keep: set[str] = {"main"}
     members: set[str] = set()
     for units in shaders:
         code = [u for u in units if isinstance(u, str)]
-        keep |= _interface(code)
+        keep |= _interface(code) - interface
         members |= _members(code)
         counts.update(identifiers(units))
     keep |= {name for name in counts if is_reserved(name)}
@@ -141,6 +144,13 @@ def _rename_tokens(tokens: Sequence[str], mapping: Mapping[str, str]) -> list[st
 
 def _members(code: Sequence[str]) -> set[str]:
     return {code[i + 1] for i, token in enumerate(code[:-1]) if token == "."}
+
+
+def interface_names(units: Sequence[Unit]) -> set[str]:
+    """The names of `units`' interface: what its top-level in/out/uniform/... declarations
+    mention, GLSL's own names aside."""
+    code = [u for u in units if isinstance(u, str)]
+    return {n for n in _interface(code) if not is_reserved(n)}
 
 
 def _interface(code: Sequence[str]) -> set[str]:

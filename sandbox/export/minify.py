@@ -138,8 +138,7 @@ def minify(
     text = text.replace("\r\n", "\n").replace("\\\n", "")
     if constants:
         text = fold_uniforms(text, constants)
-    text = _COMMENT.sub(lambda m: " " + "\n" * m.group().count("\n"), text)
-    units = glsl_units.parse(text, tokens)
+    units = glsl_units.parse(strip_comments(text), tokens)
     if prune:  # a condition beyond the evaluator: the driver evaluates it, nothing is pruned
         with contextlib.suppress(glsl_conditionals.Unresolved):
             units = glsl_prune.prune(glsl_conditionals.resolve(units))
@@ -151,6 +150,12 @@ def minify(
 SHADER_SUFFIXES = (".glsl", ".vert", ".frag", ".geom", ".comp", ".tesc", ".tese")
 
 
+def strip_comments(text: str) -> str:
+    """`text` without comments and line continuations (a block comment keeps its line breaks)."""
+    text = text.replace("\r\n", "\n").replace("\\\n", "")
+    return _COMMENT.sub(lambda m: " " + "\n" * m.group().count("\n"), text)
+
+
 def shared_names(project_root: Path) -> dict[str, str]:
     """One short name for each identifier of the project's shaders (every file under
     `shaders/`), for `minify(names=...)`: a library included by several programs then reads
@@ -158,7 +163,7 @@ def shared_names(project_root: Path) -> dict[str, str]:
     shaders = []
     for path in sorted((project_root / "shaders").rglob("*")):
         if path.suffix in SHADER_SUFFIXES and path.is_file():
-            text = _COMMENT.sub(" ", path.read_text(errors="replace").replace("\\\n", ""))
+            text = strip_comments(path.read_text(errors="replace"))
             shaders.append(glsl_units.parse(text, tokens))
     return glsl_rename.shared_names(shaders)
 

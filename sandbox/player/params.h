@@ -7,4 +7,7 @@
  * (the data and the code disagree: a build error, never a silent default). */
 const double *param_values(const char *id);
 double param(const char *id);  /* the first component */
+/* The same by the id's hash (the size build's form of a call with a literal id). */
+const double *param_values_hashed(unsigned hash);
+double param_hashed(unsigned hash);
 #endif

@@ -138,10 +138,10 @@ static double knob(const Kind *kind, const char *name) {
     return param(id);
 }
 
-static void colour(const Kind *kind, const char *name) {
-    char id[64], uniform[64];
+/* The uniform as one literal: the release renames it (sandbox/release/names.py). */
+static void colour(const Kind *kind, const char *name, const char *uniform) {
+    char id[64];
     snprintf(id, sizeof id, "%s.%s", kind->name, name);
-    snprintf(uniform, sizeof uniform, "u_%s", name);
     uniform_3f(program, uniform, param_values(id));
 }
 
@@ -179,9 +179,9 @@ int particles_draw(const Frame *frame, const ObjectState *const *fleets, int cou
         uniform_1f(program, "u_spread", knob(kind, "spread"));
         uniform_2f(program, "u_size", knob(kind, "size_birth"), knob(kind, "size_death"));
         uniform_1f(program, "u_intensity", knob(kind, "intensity"));
-        colour(kind, "color_birth");
-        colour(kind, "color_mid");
-        colour(kind, "color_death");
+        colour(kind, "color_birth", "u_color_birth");
+        colour(kind, "color_mid", "u_color_mid");
+        colour(kind, "color_death", "u_color_death");
         uniform_1i(program, "u_count", particles);
         if (kind->index == 3) {
             glActiveTexture(GL_TEXTURE0);

@@ -21,7 +21,9 @@ from pathlib import Path
 from sandbox.release.cm import code_range
 from sandbox.release.compile import PLAYER_DIR, compile_player, find_gcc, find_tool, strip_elf
 from sandbox.release.data import DataPart, generate_parts
+from sandbox.release.data_params import salt_for
 from sandbox.release.inputs import load_inputs
+from sandbox.release.names import ReleaseNames, check_param_ids, release_names
 from sandbox.release.pack import pack
 from sandbox.release.sizes import LIMIT, SizeTable, size_table
 
@@ -55,8 +57,9 @@ def build_release(
         step("writing the data (parameters, calendar, music, shaders)…")
         parts = generate_parts(inputs)
         sources = write_part_sources(parts, work)
+        names, salt = player_names(inputs, player_dir)
         step("compiling the player (gcc, size flags; its code comes from the cache when built)…")
-        unstripped = compile_player(sources, work / "intro.full", player_dir=player_dir)
+        unstripped = compile_player(sources, work / "intro.full", False, player_dir, names, salt)
         step("stripping…")
         elf = strip_elf(unstripped, work / "intro.elf")
         step("packing (context mixing behind our stub)…")
@@ -69,6 +72,15 @@ def build_release(
     step(f"wrote {out_dir / 'intro'} ({table.total:,} bytes) and {out_dir / 'intro.elf'} "
          f"({table.elf:,} bytes)")  # fmt: skip
     return table
+
+
+def player_names(inputs, player_dir: Path) -> tuple[ReleaseNames, int]:
+    """The release's renamings (the data was made with them, so the player's C is compiled
+    with them too) and the parameters' hash salt, after checking that every parameter the
+    player's C names by a literal id is in the project."""
+    ids = [p.spec.id for p in inputs.export.params]
+    check_param_ids(player_dir, set(ids))
+    return release_names(inputs.engine.project.root, player_dir), salt_for(ids)
 
 
 def write_part_sources(parts: Sequence[DataPart], folder: Path) -> list[Path]:

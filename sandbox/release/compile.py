@@ -22,12 +22,13 @@ import re
 import shutil
 import subprocess
 import tempfile
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 from sandbox.errors import SandboxError
 from sandbox.release import elf as elffile
 from sandbox.release.gl_functions import write_header
+from sandbox.release.names import ReleaseNames, rewrite_c
 from sandbox.release.toolcache import cached, compiler_identity, content_key
 
 PLAYER_DIR = Path(__file__).resolve().parent.parent / "player"
@@ -85,21 +86,48 @@ def find_gcc() -> str:
 
 
 def compile_player(
-    data: Path | Sequence[Path], out: Path, checked: bool = False, player_dir: Path = PLAYER_DIR
+    data: Path | Sequence[Path],
+    out: Path,
+    checked: bool = False,
+    player_dir: Path = PLAYER_DIR,
+    names: ReleaseNames | None = None,
+    param_salt: int | None = None,
 ) -> Path:
     """Compile the player with the generated data `data` (one C file or several) into the
     executable `out`; SandboxError with gcc's message (and the Debian package to install for a
-    missing header or library). The size build also writes the link map `out`.map."""
+    missing header or library). `names` are the release's renamings the data was made with
+    (its C literals are rewritten in place, the player's in copies beside `out`); the size
+    build with `param_salt` calls literal parameter ids by hash, and writes the link map
+    `out`.map."""
     sources = [data] if isinstance(data, Path) else list(data)
+    interface = names.interface if names else {}
+    for source in sources:
+        source.write_text(rewrite_c(source.read_text(), source, interface))
+    salt = None if checked else param_salt
+    code = rewritten_player(player_dir, out.parent / "player", interface, salt)
     if checked:
         command = [find_gcc(), *WARNINGS, *CHECKED_FLAGS, *player_includes(player_dir, out.parent)]
-        command += [*map(str, player_sources(player_dir)), *map(str, sources)]
+        command += [*map(str, code), *map(str, sources)]
         _gcc([*command, "-o", str(out), *LIBS], out.parent)
         return out
     objects = [_compile_data(source, player_dir) for source in sources]
-    code = player_code(player_dir, objects)
-    link = [find_gcc(), *SIZE_FLAGS, f"-Wl,-Map={out}.map", str(code), *map(str, objects)]
+    compiled = player_code(player_dir, objects, code)
+    link = [find_gcc(), *SIZE_FLAGS, f"-Wl,-Map={out}.map", str(compiled), *map(str, objects)]
     _gcc([*link, "-o", str(out), *LIBS], out.parent)
+    return out
+
+
+def rewritten_player(
+    player_dir: Path, folder: Path, interface: Mapping[str, str], param_salt: int | None
+) -> list[Path]:
+    """The player's C files as they are compiled: copies in `folder` with the release's names
+    (sandbox/release/names.py)."""
+    folder.mkdir(parents=True, exist_ok=True)
+    out = []
+    for path in player_sources(player_dir):
+        copy = folder / path.name
+        copy.write_text(rewrite_c(path.read_text(), path, interface, param_salt))
+        out.append(copy)
     return out
 
 
@@ -117,20 +145,20 @@ def _compile_data(source: Path, player_dir: Path) -> Path:
     return obj
 
 
-def player_code(player_dir: Path = PLAYER_DIR, data_objects: Sequence[Path] = ()) -> Path:
+def player_code(player_dir: Path, data_objects: Sequence[Path], sources: Sequence[Path]) -> Path:
     """The player's code compiled as one program (an object file in the tool cache), made on
-    first use for these sources; `data_objects` (any data with the parts' symbols) complete
-    the program that first link needs."""
+    first use for these `sources` (its C files as rewritten) and the headers of `player_dir`;
+    `data_objects` (any data with the parts' symbols) complete the program that first link
+    needs."""
     gcc = find_gcc()
-    files = sorted(player_dir.glob("*.[ch]"))
+    files = [*sorted(player_dir.glob("*.h")), *sources]
     flags = (*WARNINGS, *SIZE_FLAGS, *LTO_FLAGS)
     key = content_key([compiler_identity(gcc), " ".join(flags), *files])
 
     def make(path: Path) -> None:
         with tempfile.TemporaryDirectory(prefix="intro-lto-", dir=path.parent) as folder:
             work = Path(folder)
-            command = [gcc, *flags, *player_includes(player_dir, work)]
-            command += map(str, player_sources(player_dir))
+            command = [gcc, *flags, *player_includes(player_dir, work), *map(str, sources)]
             command += [*map(str, data_objects), "-save-temps", "-o", str(work / "intro")]
             result = subprocess.run(
                 [*command, *LIBS], capture_output=True, text=True, cwd=work, env=_temps_in(work)

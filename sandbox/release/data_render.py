@@ -13,12 +13,14 @@ from collections.abc import Iterable
 from pathlib import Path
 
 from sandbox import bake
-from sandbox.export.minify import minify, shared_names
+from sandbox.export.minify import minify
 from sandbox.gl import offscreen
 from sandbox.gl.source import expand
 from sandbox.params import Registry
 from sandbox.procgen.ships import SHIP_PARAMS
+from sandbox.release.compile import PLAYER_DIR
 from sandbox.release.data import DataPart, c_string
+from sandbox.release.names import release_names
 from sandbox.render import frame, planets
 from sandbox.render.fleets import SHIP_MATERIAL_PARAMS
 
@@ -38,14 +40,17 @@ class _Writer:
     """C definitions collected in order, with a count of the bytes of data they hold."""
 
     def __init__(self, root: Path) -> None:
-        self.names = shared_names(root)  # one spelling of each library in every program
+        self.names = release_names(root, PLAYER_DIR)  # short names, one spelling everywhere
         self.lines: list[str] = []
         self.size = 0
         self.items: list[tuple[str, bytes]] = []  # each shader's text, for the size profile
 
     def shader(self, path: Path, root: Path, defines: dict[str, str] | None = None) -> str:
         """A C string literal of the minified, expanded shader (what the sandbox compiles)."""
-        text = minify(expand(path, root, defines).text, names=self.names)
+        names = self.names
+        text = minify(
+            expand(path, root, defines).text, names=names.preferred, interface=names.interface
+        )
         self.size += len(text) + 1
         label = path.relative_to(root).as_posix() + (f" [{', '.join(defines)}]" if defines else "")
         self.items.append((label, text.encode()))

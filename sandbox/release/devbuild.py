@@ -7,6 +7,7 @@ import argparse
 import sys
 from pathlib import Path
 
+from sandbox.release.build import player_names
 from sandbox.release.compile import PLAYER_DIR, compile_player
 from sandbox.release.data import generate_parts, write_data
 from sandbox.release.inputs import load_inputs
@@ -25,7 +26,8 @@ def build_unpacked(
     out.parent.mkdir(parents=True, exist_ok=True)
     inputs = load_inputs(project, preset, sets)
     data_c = write_data(generate_parts(inputs), out.parent)
-    return compile_player(data_c, out, checked=checked, player_dir=player_dir)
+    names, salt = player_names(inputs, player_dir)
+    return compile_player(data_c, out, checked, player_dir, names, salt)
 
 
 def main(argv=None) -> int:
