@@ -31,6 +31,8 @@ import re
 from collections.abc import Iterable, Mapping
 from pathlib import Path
 
+import numpy as np
+
 from sandbox.export import glsl_conditionals, glsl_prune, glsl_rename, glsl_units
 from sandbox.export.glsl_defines import glsl_literal
 from sandbox.gl.source import expand
@@ -61,9 +63,30 @@ def tokens(code: str) -> list[str]:
 
 
 def shorten_number(token: str) -> str:
-    """The shortest spelling of a decimal float literal with the same value; others unchanged."""
+    """The shortest spelling of a decimal float literal that the compiler reads as the same
+    float (GLSL's unsuffixed literals are 32-bit: `3.14159265359` is `3.1415927`); others
+    unchanged."""
     match = _FLOAT.fullmatch(token)
     if match is None or not any(c.isdigit() for c in token):
+        return token
+    spelt = _decimal_spelling(token)
+    suffix = match.group(5) or ""
+    if suffix.lower() == "lf":
+        return spelt  # a double: every digit counts
+    single = np.float32(float(token.rstrip("fF")))
+    if not np.isfinite(single):
+        return spelt
+    shortest = [
+        _decimal_spelling(np.format_float_positional(single, unique=True, trim="0") + suffix),
+        _decimal_spelling(np.format_float_scientific(single, unique=True, trim="0") + suffix),
+    ]
+    return min([spelt, *(c for c in shortest if "." in c or "e" in c)], key=len)
+
+
+def _decimal_spelling(token: str) -> str:
+    """`token` with what adds nothing to its decimal value dropped (`0.50` → `.5`)."""
+    match = _FLOAT.fullmatch(token)
+    if match is None:
         return token
     whole, frac, sign, exponent, suffix = match.groups()
     whole, frac = whole.lstrip("0"), frac.rstrip("0")

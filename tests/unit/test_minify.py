@@ -54,7 +54,7 @@ def test_minified_text():
     assert "#define EMPTY" in lines
     assert "#if defined(HALF)&&EMPTY 1>0" in lines
     assert "return a- -b+a+++ ++b-(-1)/2;" in out
-    assert "vec2(0.,1.5e2)" in out
+    assert "vec2(0.,150.)" in out
     assert len(out) < 0.7 * len(SOURCE)
 
 
@@ -76,7 +76,12 @@ def test_numbers():
     assert shorten_number("0.0") == "0."
     assert shorten_number("10.25f") == "10.25f"
     assert shorten_number("2.0e+05") == "2e5"
-    assert shorten_number("1.5E-03") == "1.5e-3"
+    assert shorten_number("1.5E-03") == ".0015"
+    assert shorten_number("100000.0") == "1e5"
+    # 32-bit floats: the shortest spelling of the same float; doubles keep every digit
+    assert shorten_number("3.14159265359") == "3.1415927"
+    assert shorten_number("0.333333333333") == ".33333334"
+    assert shorten_number("0.333333333333lf") == ".333333333333lf"
     assert shorten_number("3.0e0") == "3."
     for unchanged in ("10", "0x1F", "7u", "1e5", "."):
         assert shorten_number(unchanged) == unchanged

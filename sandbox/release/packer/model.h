@@ -106,7 +106,7 @@ static int model_weights[MIXER_SETS][INPUTS];
 static int model_final[MIXERS];
 static uint16_t model_apm[65536][33]; /* mod 2^16 */
 static short model_stretch[4096];
-static int model_rate[1024]; /* 2/(2n+3) in 1/65536: a count's adaptation rate */
+static int model_rate[128]; /* 2/(2n+3) in 1/65536: a count's adaptation rate */
 
 /* Log-odds d (in 1/256 units, clamped to +-2047) to a 12-bit probability. */
 static int squash(int d) {
@@ -124,11 +124,10 @@ static void model_init(Model *m, uint8_t *out) {
     for (int x = -2047; x <= 2047; x++) /* stretch: squash's inverse */
         for (int v = squash(x); next <= v; next++) model_stretch[next] = (short)x;
     while (next < 4096) model_stretch[next++] = 2047;
-    for (int n = 0; n < 1024; n++) model_rate[n] = 131072 / (2 * n + 3);
+    for (int n = 0; n < 128; n++) model_rate[n] = 131072 / (2 * n + 3);
 }
 
-/* A slot's or map's probability as a 12-bit number: stored as its offset from 1/2, so that a
- * zeroed table starts at 1/2. */
+/* A counter's probability as a 12-bit number (see update). */
 static int probability(uint32_t value) { return (int)((value >> 20) ^ 0x800); }
 
 /* The probability map's bin `k` (0: below the mixed probability, 1: above) in 1/65536. */
@@ -188,26 +187,18 @@ static int model_predict(Model *m) {
     return p < 1 ? 1 : p > 4095 ? 4095 : p;
 }
 
-/* A slot: the probability's offset from 1/2 (16 bits), its count (4 bits), and the bits seen
- * there (shifted in from the right; once the top one is set, the last seven under it). */
-static void update_slot(uint32_t *slot, int y) {
-    uint32_t v = *slot;
-    int n = (v >> 8) & 15, p = (int)((v >> 16) ^ 0x8000), bits = v & 255;
+/* A counter (a slot, a history map's entry, the match model's): the probability's offset from
+ * 1/2 (bits 16-31), its count (bits 8-14, up to `limit`: the rate falls from 1/1.5 to
+ * 1/(limit+1.5)), and the bits seen there (bits 0-7, shifted in from the right; once the top
+ * one is set, the last seven under it: what indexes a slot's history map). */
+static void update(uint32_t *counter, int y, int limit) {
+    uint32_t v = *counter;
+    int n = (v >> 8) & 127, p = (int)((v >> 16) ^ 0x8000), bits = v & 255;
     p += (int)((int64_t)((y ? 65535 : 0) - p) * model_rate[n] >> 16);
-    if (n < SLOT_LIMIT) n++;
-    bits = bits >= 128 ? 128 | ((bits << 1 | y) & 127) : bits << 1 | y;
-    *slot = ((uint32_t)p ^ 0x8000) << 16 | (uint32_t)n << 8 | (uint32_t)bits;
-}
-
-/* A map entry: the probability's offset from 1/2 (22 bits) and its count (10 bits). */
-static void update_map(uint32_t *entry, int y, int limit) {
-    uint32_t v = *entry;
-    int n = v & 1023, p = (int)((v >> 10) ^ 0x200000);
-    p += (int)((int64_t)((y ? (1 << 22) - 1 : 0) - p) * model_rate[n] >> 16);
     if (n < limit) n++;
-    *entry = ((uint32_t)p ^ 0x200000) << 10 | (uint32_t)n;
+    bits = bits >= 128 ? 128 | ((bits << 1 | y) & 127) : bits << 1 | y;
+    *counter = ((uint32_t)p ^ 0x8000) << 16 | (uint32_t)n << 8 | (uint32_t)bits;
 }
-
 
 /* x86-64 instructions, followed byte by byte as they are coded (so the decoder can follow them
  * too): where the next byte is in its instruction (a prefix or opcode, a ModRM or SIB byte, a
@@ -277,10 +268,10 @@ static void x86_step(Model *m, int byte) {
 /* Learn from the coded bit `y`; after the eighth, the byte is stored and the contexts move. */
 static void model_update(Model *m, int y) {
     for (int c = 0; c < CONTEXTS; c++) {
-        update_slot(m->slots[c], y);
-        update_map(m->maps[c], y, MAP_LIMIT);
+        update(m->slots[c], y, SLOT_LIMIT);
+        update(m->maps[c], y, MAP_LIMIT);
     }
-    if (m->match_slot) update_map(m->match_slot, y, MAP_LIMIT);
+    if (m->match_slot) update(m->match_slot, y, MAP_LIMIT);
     for (int k = 0; k < MIXERS; k++) {
         int err = (y << 12) - m->mixed[k];
         for (int i = 0; i < INPUTS; i++) m->weights[k][i] += (m->inputs[i] * err) >> MIXER_SHIFT;
