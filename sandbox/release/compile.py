@@ -44,6 +44,7 @@ SIZE_FLAGS = (
     "-fomit-frame-pointer",
     "-fvisibility=hidden",  # nothing exported from the executable
     "-fno-plt",  # library calls through the GOT, no PLT stubs
+    "-fno-math-errno",  # sqrt and the like as instructions: only errno is not set (same values)
     "-no-pie",  # a fixed load address: no relocations of our own code and data
     "-fno-pie",
     "-Wl,--gc-sections",

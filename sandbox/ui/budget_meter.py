@@ -69,7 +69,13 @@ class BudgetMeter:
         with tempfile.TemporaryDirectory(prefix="sandbox-budget-") as folder:
             preset = Path(folder) / "values.toml"
             save_preset(preset, engine.registry)  # the values as tuned now, saved or not
-            command = [sys.executable, "-m", "sandbox.export.budget", str(engine.project.root)]
+            command = [
+                sys.executable,
+                "-P",
+                "-m",
+                "sandbox.export.budget",
+                str(engine.project.root),
+            ]
             result = subprocess.run(
                 [*command, "--preset", str(preset)], capture_output=True, text=True
             )
@@ -104,39 +110,46 @@ class BudgetMeter:
         imgui.progress_bar(min(table.fraction, 1.0), imgui.ImVec2(-1, 0), label)
         imgui.pop_style_color()
         verdict = "OVER THE LIMIT by" if table.over_limit else "headroom"
-        imgui.text(f"{verdict} {abs(table.headroom):,} bytes (packed release build)")
+        imgui.text_wrapped(f"{verdict} {abs(table.headroom):,} bytes (packed release build)")
         for row in table.rows:
-            imgui.text(f"{row.name:<12} {row.packed:>7,} B packed  ({row.raw:,} in ELF)")
-        imgui.text(f"{'stub':<12} {table.stub:>7,} B (headers and decoder)")
+            imgui.text_wrapped(f"{row.name:<12} {row.packed:>7,} B packed  ({row.raw:,} in ELF)")
+        imgui.text_wrapped(f"{'stub':<12} {table.stub:>7,} B (headers and decoder)")
         if self.error:
             imgui.text_colored(imgui.ImVec4(1.0, 0.5, 0.3, 1.0), self.error)
         if table.items:
             imgui.separator()
-            imgui.text(f"where the bytes go: the {min(TOP_ITEMS, len(table.items))} largest")
+            imgui.text_wrapped(
+                f"where the bytes go: the {min(TOP_ITEMS, len(table.items))} largest"
+            )
             draw_profile(table)
 
 
-def profile_rows(table: SizeTable, top: int = TOP_ITEMS) -> list[tuple[str, str, str, str]]:
-    """(packed, share, in ELF, item) cells of the `top` largest items of the profile."""
+def profile_rows(table: SizeTable, top: int = TOP_ITEMS) -> list[tuple[str, str]]:
+    """(packed bytes, what and where, with its share and its bytes in the ELF) of the `top`
+    largest items of the profile."""
     rows = []
     for item in table.items[:top]:
         share = item.packed / table.payload if table.payload else 0.0
-        name = f"{item.group}: {item.name}" + (f" ({item.where})" if item.where else "")
-        rows.append((f"{item.packed:,.0f}", f"{share:.1%}", f"{item.raw:,}", name))
+        where = f" ({item.where})" if item.where else ""
+        text = f"{item.group}: {item.name}{where}, {share:.1%}, {item.raw:,} B in ELF"
+        rows.append((f"{item.packed:,.0f}", text))
     return rows
 
 
 def draw_profile(table: SizeTable) -> None:
-    """The profile's largest items as a table; the item names give way in a narrow panel."""
-    if not imgui.begin_table("profile", 4, imgui.TableFlags_.row_bg):
+    """The profile's largest items as a table: the packed bytes, then what it is, wrapped to
+    the panel's width (the names are what a person acts on, so they are never cut off)."""
+    if not imgui.begin_table("profile", 2, imgui.TableFlags_.row_bg):
         return
-    for label in ("packed", "share", "in ELF"):
-        imgui.table_setup_column(label, imgui.TableColumnFlags_.width_fixed)
-    imgui.table_setup_column("item (defined in)", imgui.TableColumnFlags_.width_stretch)
+    imgui.table_setup_column("packed", imgui.TableColumnFlags_.width_fixed)
+    imgui.table_setup_column(
+        "item (defined in), share, in ELF", imgui.TableColumnFlags_.width_stretch
+    )
     imgui.table_headers_row()
-    for row in profile_rows(table):
+    for packed, text in profile_rows(table):
         imgui.table_next_row()
-        for cell in row:
-            imgui.table_next_column()
-            imgui.text(cell)
+        imgui.table_next_column()
+        imgui.text(packed)
+        imgui.table_next_column()
+        imgui.text_wrapped(text)
     imgui.end_table()

@@ -33,10 +33,12 @@ def test_meter_measures_and_follows_a_shader_edit(tmp_path: Path):
     assert before.total == sum(r.packed for r in before.rows) + before.stub
     assert before.items and before.items[0].packed >= before.items[-1].packed  # the profile
 
-    noise = project.shaders / "lib" / "noise.glsl"
-    # Incompressible-ish extra code: a table of distinct constants.
-    extra = "".join(f"const float K{i} = {i * 0.7310585:.7f};\n" for i in range(400))
-    noise.write_text(noise.read_text() + extra)
+    sun = project.shaders / "textures" / "sun.glsl"
+    # Incompressible-ish extra code: a table of distinct constants that main reads (so the
+    # minifier's pruning keeps it).
+    table = ",".join(f"{i * 0.7310585:.7f}" for i in range(400))
+    extra = f"const float K[400] = float[400]({table});\nvoid main() {{\n    float extra = K[7];"
+    sun.write_text(sun.read_text().replace("void main() {", extra, 1))
     meter.request(engine)
     meter.request(engine)  # a second save during the build queues one more, not two
     assert meter._again and meter.wait(360)

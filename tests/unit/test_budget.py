@@ -155,3 +155,10 @@ def test_stripping_drops_the_section_headers_and_keeps_every_segment(linked):
         if section.flags & elf.SHF_ALLOC and kept:
             start, end = section.offset, section.offset + section.size
             assert blob[start:end] == full.read_bytes()[start:end], section.name
+
+
+def test_the_panels_profile_rows_name_each_item_with_its_share():
+    from sandbox.ui.budget_meter import profile_rows
+
+    rows = profile_rows(table(30_000), top=1)
+    assert rows == [("500", "code: play() (play.c), 1.7%, 900 B in ELF")]
