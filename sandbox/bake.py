@@ -300,17 +300,28 @@ class BakeCache:
         baked: list[str] = []
         for name in self._order():
             item = self._passes[name]
-            rebuilt = False
-            if item.reload_pending:
-                item.reload_pending = False
-                rebuilt = item.slot.reload()
-                if rebuilt and item.measure is not None:
-                    item.measure.seen = None
+            rebuilt = self._rebuild(item)
             if rebuilt or item.serial == 0 or self._stale(item):
                 with self.timer.section(f"bake {name}"):
                     self._bake(item)
                 baked.append(name)
         return baked
+
+    def compile(self) -> None:
+        """Rebuild what changed without baking: what `problems()` reports, and all a release
+        needs (it bakes in the player), without seconds of rendering."""
+        for name in self._order():
+            self._rebuild(self._passes[name])
+
+    def _rebuild(self, item: _Pass) -> bool:
+        """Recompile `item`'s program if a change is pending; True when it was rebuilt."""
+        if not item.reload_pending:
+            return False
+        item.reload_pending = False
+        rebuilt = item.slot.reload()
+        if rebuilt and item.measure is not None:
+            item.measure.seen = None
+        return rebuilt
 
     def read(self, name: str) -> np.ndarray:
         """The texture `name` as an image: (height, width, 4) uint8, first row at v = 1."""

@@ -49,7 +49,7 @@ def load_inputs(
         raise SandboxError("preset not found", preset_path)
     engine = Engine(headless_context(), project, preset=preset_path, overrides=list(sets))
     engine.load()
-    engine.bakes.update()
+    engine.bakes.compile()  # the player bakes; the release needs the programs checked
     problems = engine.problems()
     if problems:
         raise ProjectRefused(problems)
