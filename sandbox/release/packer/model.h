@@ -4,10 +4,10 @@
  * compiled with -fwrapv on both sides; no libc.
  *
  * Bit by bit, each byte is predicted from:
- * - thirteen contexts of the bytes before it (orders 0-4 and 6, two sparse ones, the letters
- *   of the current word, a column context for 8-byte records, and inside the machine code
- *   where the byte is in its instruction, alone and with the byte before: see X86 below),
- *   each hashed with the bits of
+ * - thirteen contexts of the bytes before it (selections of the last eight bytes, the letters
+ *   of the current word, the position in 8-byte records, and inside the machine code where
+ *   the byte is in its instruction, alone and with the byte before: see X86 below), each
+ *   hashed with the bits of
  *   the byte so far into a table of its own. A slot holds a fast-adapting probability (its
  *   rate falls from 1/1.5 to 1/16.5 as it is seen) and the last seven bits seen there; those
  *   bits index a slower, per-context map to a second probability ("indirect" modelling: what
@@ -47,11 +47,9 @@
  * latest), the hash of the current word's letters (bits 8-11), the position mod 8 (bit 12),
  * the instruction context (bits 13-15). */
 static const uint16_t CONTEXT_BYTES[CONTEXTS] = {
-    0x0000, 0x0001, 0x0003, 0x0007, 0x000f, 0x003f, /* orders 0-4, 6 */
-    0x0002, 0x000c,                                 /* sparse: byte 2; bytes 3-4 */
-    0x0f00,                                         /* the word */
-    0x0011,                                         /* bytes 1 and 5 */
-    0x1080,                                         /* column: byte 8 and the position mod 8 */
+    /* chosen by a greedy search over byte selections on the bundled intro (bench/README.md) */
+    0x1001, 0x0f01, 0x0003, 0x0006, 0x0005, 0x0060, 0x0002, 0x000c, /* bytes (1: the latest) */
+    0x0f00, 0x0009, 0x1008,                                         /* the word; columns */
     0xe000, 0xe001,                                 /* the instruction; with the last byte */
 };
 
