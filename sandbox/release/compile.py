@@ -45,6 +45,7 @@ SIZE_FLAGS = (
     "-fvisibility=hidden",  # nothing exported from the executable
     "-fno-plt",  # library calls through the GOT, no PLT stubs
     "-fno-math-errno",  # sqrt and the like as instructions: only errno is not set (same values)
+    "-malign-data=abi",  # arrays at their type's alignment, not padded out to 32 bytes
     "-no-pie",  # a fixed load address: no relocations of our own code and data
     "-fno-pie",
     "-Wl,--gc-sections",

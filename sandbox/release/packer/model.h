@@ -9,7 +9,7 @@
  *   the byte is in its instruction, alone and with the byte before: see X86 below), each
  *   hashed with the bits of
  *   the byte so far into a table of its own. A slot holds a fast-adapting probability (its
- *   rate falls from 1/1.5 to 1/16.5 as it is seen) and the last seven bits seen there; those
+ *   rate falls from 1/1.5 to 1/61.5 as it is seen) and the last seven bits seen there; those
  *   bits index a slower, per-context map to a second probability ("indirect" modelling: what
  *   usually follows this recent history);
  * - a match model: the byte after the longest earlier occurrence (at least MATCH_MIN bytes) of
@@ -32,7 +32,7 @@
 #define CONTEXTS 13
 #define INPUTS (2 * CONTEXTS + 2)
 #define TABLE_BITS 21     /* slots per context table: 2^21 (8 MiB each) */
-#define SLOT_LIMIT 15     /* a slot's adaptation rate stops falling after this many updates */
+#define SLOT_LIMIT 60     /* a slot's adaptation rate stops falling after this many updates */
 #define MAP_LIMIT 127     /* the history maps' */
 #define MATCH_BITS 20     /* entries of the match model's hash of earlier positions */
 #define MATCH_MIN 5       /* bytes a match must have to be followed */
