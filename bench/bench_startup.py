@@ -32,8 +32,8 @@ def xvfb(size: tuple[int, int]) -> Iterator[str]:
     """A private X server; yields its DISPLAY."""
     number = next(n for n in range(90, 200) if not Path(f"/tmp/.X{n}-lock").exists())
     screen = f"{size[0]}x{size[1]}x24"
-    server = subprocess.Popen(
-        ["Xvfb", f":{number}", "-screen", "0", screen, "-nolisten", "tcp"],
+    server = subprocess.Popen(  # -br: a black root, so a run's leftovers never look lit
+        ["Xvfb", f":{number}", "-screen", "0", screen, "-nolisten", "tcp", "-br"],
         stdout=subprocess.DEVNULL,
         stderr=subprocess.DEVNULL,
     )
@@ -86,6 +86,8 @@ def start_up(intro: Path, display: str, size: tuple[int, int], shot: Path) -> di
     finally:
         process.kill()
         process.wait()
+        while lit_share(display, shot) > 0.0:  # the window gone before the next run starts
+            time.sleep(0.1)
     return marks
 
 

@@ -5,7 +5,7 @@ Run, the file decodes the player into memory and runs it from there (memfd_creat
 execveat; an unnamed O_TMPFILE in $XDG_RUNTIME_DIR or /tmp where memory files are refused), so
 it needs no shell, no `xzcat` and no path anyone else can write to, and leaves nothing behind.
 Against xz (the shell dropper it replaces) it is smaller by more than the stub's own bytes:
-the measurements are in bench/README.md ("packer").
+the measurements are in bench/README.md ("release").
 """
 
 from __future__ import annotations

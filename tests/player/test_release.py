@@ -181,7 +181,7 @@ def test_over_the_limit_exits_1_with_the_table(tmp_path):
 def test_missing_compiler_names_the_package(tmp_path, capsys, monkeypatch):
     bare = tmp_path / "bin"  # a PATH with the shell tools but no gcc
     bare.mkdir()
-    for tool in ("sh", "strip", "xzcat"):
+    for tool in ("sh", "strip"):
         (bare / tool).symlink_to(shutil.which(tool))
     monkeypatch.setenv("PATH", str(bare))
     assert main(["release", "--out", str(tmp_path / "dist")]) == 2
