@@ -36,7 +36,7 @@ int main(int argc, char **argv) {
 }
 """
 MEMFD_CREATE = 319  # x86-64
-ENOSYS = 38
+ENOSYS, EINVAL = 38, 22
 
 
 @pytest.fixture(scope="module")
@@ -46,30 +46,51 @@ def intro(tmp_path_factory) -> Path:
     return packed_program(folder, build_program(folder, WAITER))
 
 
-def refuse_memfd() -> None:
-    """In the child before exec: memfd_create fails with ENOSYS, as on a kernel without it."""
+class _Filter(ctypes.Structure):
+    _fields_ = [("code", ctypes.c_ushort), ("jt", ctypes.c_ubyte), ("jf", ctypes.c_ubyte),
+                ("k", ctypes.c_uint)]  # fmt: skip
+
+
+class _Program(ctypes.Structure):
+    _fields_ = [("len", ctypes.c_ushort), ("filter", ctypes.POINTER(_Filter))]
+
+
+RET_ERRNO, RET_ALLOW = 0x00050000, 0x7FFF0000
+MFD_EXEC = 0x10
+
+
+def install_seccomp(rules: list[tuple[int, int, int, int]]) -> None:
+    """In the child before exec: a seccomp filter of classic BPF `rules` (code, jt, jf, k)."""
     libc = ctypes.CDLL(None, use_errno=True)
     pr_set_no_new_privs, pr_set_seccomp, seccomp_mode_filter = 38, 22, 2
-    ret_errno, ret_allow = 0x00050000, 0x7FFF0000
-
-    class Filter(ctypes.Structure):
-        _fields_ = [("code", ctypes.c_ushort), ("jt", ctypes.c_ubyte), ("jf", ctypes.c_ubyte),
-                    ("k", ctypes.c_uint)]  # fmt: skip
-
-    class Program(ctypes.Structure):
-        _fields_ = [("len", ctypes.c_ushort), ("filter", ctypes.POINTER(Filter))]
-
-    rules = (Filter * 4)(
-        Filter(0x20, 0, 0, 0),  # load the system call number
-        Filter(0x15, 0, 1, MEMFD_CREATE),  # memfd_create?
-        Filter(0x06, 0, 0, ret_errno | ENOSYS),  # then fail with ENOSYS
-        Filter(0x06, 0, 0, ret_allow),  # everything else runs
-    )
-    program = Program(4, rules)
+    program = _Program(len(rules), (_Filter * len(rules))(*(_Filter(*r) for r in rules)))
     if libc.prctl(pr_set_no_new_privs, 1, 0, 0, 0) or libc.prctl(
         pr_set_seccomp, seccomp_mode_filter, ctypes.byref(program), 0, 0
     ):
         raise OSError(ctypes.get_errno(), "seccomp filter refused")
+
+
+def refuse_memfd() -> None:
+    """In the child before exec: memfd_create fails with ENOSYS, as on a kernel without it."""
+    install_seccomp([
+        (0x20, 0, 0, 0),  # load the system call number
+        (0x15, 0, 1, MEMFD_CREATE),  # memfd_create?
+        (0x06, 0, 0, RET_ERRNO | ENOSYS),  # then fail with ENOSYS
+        (0x06, 0, 0, RET_ALLOW),  # everything else runs
+    ])  # fmt: skip
+
+
+def refuse_mfd_exec() -> None:
+    """In the child before exec: memfd_create with MFD_EXEC fails with EINVAL, as on a kernel
+    older than that flag (6.3); without it, it works."""
+    install_seccomp([
+        (0x20, 0, 0, 0),  # load the system call number
+        (0x15, 0, 3, MEMFD_CREATE),  # memfd_create?
+        (0x20, 0, 0, 24),  # load its flags (the second argument's low half)
+        (0x45, 0, 1, MFD_EXEC),  # MFD_EXEC set?
+        (0x06, 0, 0, RET_ERRNO | EINVAL),  # then fail with EINVAL
+        (0x06, 0, 0, RET_ALLOW),
+    ])  # fmt: skip
 
 
 def run(intro: Path, *args: str, env=None, preexec=None, timeout: float = 60):
@@ -132,6 +153,19 @@ def test_planted_symlinks_and_files_at_the_old_paths_are_left_alone(intro, tmp_p
             assert victim.read_text() == "precious\n"
         finally:
             Path(f"/tmp/I{child.pid}").unlink()
+
+
+def test_a_kernel_without_mfd_exec_still_runs_it_from_memory(intro):
+    probe = (
+        "import os; from tests.unit.test_stub_safety import refuse_mfd_exec; refuse_mfd_exec()\n"
+    )
+    probe += "try:\n    os.memfd_create('x', 0x10)\nexcept OSError as e:\n    print(e.errno)\n"
+    probe += "print(os.memfd_create('y', 0) >= 0)"
+    seen = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True)
+    assert seen.stdout.split() == [str(EINVAL), "True"], seen.stderr  # the filter is in force
+    result = run(intro, preexec=refuse_mfd_exec)
+    assert result.returncode == 0, result.stderr
+    assert result.stdout == "exe=/memfd:intro (deleted)\n"
 
 
 def test_runs_with_nothing_on_the_path(intro):
