@@ -49,7 +49,7 @@ from pathlib import Path
 import moderngl
 import numpy as np
 
-from sandbox.errors import ParamError, Problem, SandboxError
+from sandbox.errors import Problem, SandboxError
 from sandbox.gl.annotations import parse_annotations
 from sandbox.gl.programs import ProgramSlot, error_program
 from sandbox.gl.textures import FORMATS, BakeTarget, fullscreen_quad
@@ -225,7 +225,6 @@ class BakeCache:
         self.vertex = project.shaders / VERTEX_SHADER
         self.bakes: Counter[str] = Counter()
         self._passes: dict[str, _Pass] = {}
-        self._owned: dict[str, set[str]] = {}  # pass → param ids it declared
         self._serial = 0
         self._quad = fullscreen_quad(ctx)
         self._error_program: moderngl.Program | None = None
@@ -336,7 +335,7 @@ class BakeCache:
                         "colour, not the field: write the field to red when it is 1",
                     )
                 )
-            if f"{name}.seed" not in self._owned.get(name, ()) and item.error is None:
+            if f"{name}.seed" not in self._owned(name) and item.error is None:
                 out.append(
                     Problem(
                         str(item.info.path),
@@ -371,8 +370,7 @@ class BakeCache:
     def _remove(self, name: str) -> None:
         self.textures.pop(name, None)
         self._release_pass(self._passes.pop(name))
-        for param_id in self._owned.pop(name, set()):
-            self.registry.remove(param_id)
+        self.registry.release_owner(_owner(name))
 
     def _release_pass(self, item: _Pass) -> None:
         if item.vao is not None:
@@ -398,31 +396,17 @@ class BakeCache:
         except SandboxError as exc:
             item.error = exc
             return
-        item.error = None
-        declared: set[str] = set()
-        for spec in (info.resolution_spec, *info.params):
-            owner = self._owner(spec.id)
-            if owner not in (None, name):
-                where, _, line = spec.origin.rpartition(":")
-                item.error = ParamError(
-                    f"parameter {spec.id} is already declared by bake pass {owner}",
-                    where,
-                    int(line) if line.isdigit() else 0,
-                )
-                continue
-            self.registry.declare(spec)
-            declared.add(spec.id)
-        for gone in self._owned.get(name, set()) - declared:
-            self.registry.remove(gone)
-        self._owned[name] = declared
+        errors = self.registry.claim(_owner(name), (info.resolution_spec, *info.params))
+        item.error = errors[-1] if errors else None
         item.info = info
         if info.levels and item.measure is None:
             item.measure = _Measure(BakeTarget(self.ctx))
         elif not info.levels:
             self._release_measure(item)
 
-    def _owner(self, param_id: str) -> str | None:
-        return next((n for n, ids in self._owned.items() if param_id in ids), None)
+    def _owned(self, name: str) -> set[str]:
+        """The parameter ids pass `name` declares."""
+        return self.registry.owned_by(_owner(name))
 
     def _get(self, name: str) -> _Pass:
         try:
@@ -434,7 +418,7 @@ class BakeCache:
 
     def _stale(self, item: _Pass) -> bool:
         name = item.info.name
-        for param_id in self._owned.get(name, ()):
+        for param_id in self._owned(name):
             if self.registry.revision(param_id) != item.seen.get(param_id):
                 return True
         return any(
@@ -450,7 +434,7 @@ class BakeCache:
         inputs: list[tuple[int, moderngl.Texture]] = []
         if item.slot.program is not None:
             uniforms: dict[str, object] = {"u_resolution": item.target.size}
-            for param_id in self._owned.get(info.name, ()):
+            for param_id in self._owned(info.name):
                 spec = self.registry.spec(param_id)
                 if spec.uniform:
                     uniforms[spec.uniform] = self.registry.values[param_id]
@@ -466,7 +450,7 @@ class BakeCache:
         item.target.render(self._vao(item), inputs)
         self._serial += 1
         item.serial = self._serial
-        item.seen = {pid: self.registry.revision(pid) for pid in self._owned.get(info.name, ())}
+        item.seen = {pid: self.registry.revision(pid) for pid in self._owned(info.name)}
         item.input_serials = {
             source: self._passes[source].serial
             for source in info.inputs.values()
@@ -489,7 +473,7 @@ class BakeCache:
         shares = set(item.info.levels.values())
         seen = {
             pid: self.registry.revision(pid)
-            for pid in self._owned.get(item.info.name, ())
+            for pid in self._owned(item.info.name)
             if pid not in shares
         }
         if measure.seen != seen:
@@ -572,3 +556,8 @@ def _distribution(field: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     # Midpoints: a value's own texel counts half below, half above it.
     cumulative = (cumulative - 0.5 * weights[order]) / cumulative[-1]
     return field.ravel()[order], cumulative
+
+
+def _owner(name: str) -> str:
+    """How the registry names the owner of a pass's parameters."""
+    return f"bake pass {name}"

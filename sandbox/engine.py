@@ -20,7 +20,7 @@ from sandbox.bake import BakeCache
 from sandbox.errors import MidiError, Problem, SandboxError, SceneError
 from sandbox.gl.offscreen import Offscreen
 from sandbox.gl.timings import FrameTimer
-from sandbox.params import Registry, parse_assignment
+from sandbox.params import SANDBOX_OWNER, Registry, parse_assignment
 from sandbox.presets import Preset, apply_preset, load_preset, save_preset
 from sandbox.project import Project
 from sandbox.render.scene import SceneRenderer
@@ -74,12 +74,12 @@ class Engine:
     # -- loading ---------------------------------------------------------------------------
     def load(self) -> None:
         """Declare every parameter, apply the preset and overrides, build programs and scenes."""
-        self.registry.declare_all(SceneRenderer.param_specs())
+        self.registry.claim(SANDBOX_OWNER, SceneRenderer.param_specs())
         self.bakes.discover()
+        self.renderer.reload_all()  # object programs declare their @param lines: before the preset
         self.load_preset(self.preset_path)
         for assignment in self.overrides:
             self.registry.set(*parse_assignment(assignment, self.registry))
-        self.renderer.reload_all()
         self.load_music()
         self.load_scenes()
 
@@ -190,7 +190,7 @@ class Engine:
 
     def warnings(self) -> list[Problem]:
         """Things worth showing that are not errors (a preset's unknown ids, kept on save)."""
-        return list(self.preset_warnings)
+        return [*self.preset_warnings, *self.renderer.warnings()]
 
     def release(self) -> None:
         """Free every GL object the engine made (textures, programs, meshes)."""

@@ -20,6 +20,8 @@ ParamType = Literal["float", "int", "bool", "vec2", "vec3", "vec4", "color"]
 ParamKind = Literal["uniform", "bake"]
 Value = float | int | bool | tuple[float, ...]
 
+# The registry's owner of the parameters declared in Python next to the code that reads them.
+SANDBOX_OWNER = "the sandbox's own code"
 ID_PATTERN = re.compile(r"^[a-z][a-z0-9_]*(\.[a-z][a-z0-9_]*)+$")
 VECTOR_SIZES = {"vec2": 2, "vec3": 3, "vec4": 4, "color": 3}
 INT_RANGE = (-(2**31), 2**31 - 1)
@@ -125,6 +127,9 @@ class Registry:
     specs: dict[str, ParamSpec] = field(default_factory=dict)
     values: dict[str, Value] = field(default_factory=dict)
     revisions: dict[str, int] = field(default_factory=dict)
+    # Who declared each id ("bake pass earth", "program ship", ...): an id may be claimed by
+    # several owners only with the very same declaration (one include read by two programs).
+    owners: dict[str, set[str]] = field(default_factory=dict)
     _clock: int = 0
 
     def declare(self, spec: ParamSpec) -> None:
@@ -148,7 +153,42 @@ class Registry:
     def remove(self, param_id: str) -> None:
         self.specs.pop(param_id, None)
         self.values.pop(param_id, None)
+        self.owners.pop(param_id, None)
         self._bump(param_id)
+
+    def claim(self, owner: str, specs: Iterable[ParamSpec]) -> list[ParamError]:
+        """Make `specs` exactly what `owner` declares: declare them, drop the ids it no longer
+        declares (removed with their last owner). An id another owner declares differently
+        is refused: the error names the declaration at its `path:line`."""
+        errors: list[ParamError] = []
+        claimed: set[str] = set()
+        for spec in specs:
+            others = self.owners.get(spec.id, set()) - {owner}
+            if others and self.specs.get(spec.id) != spec:
+                first = sorted(others)[0]
+                existing = self.specs.get(spec.id)
+                elsewhere = f" at {existing.origin}" if existing and existing.origin else ""
+                errors.append(
+                    _located(f"parameter {spec.id} is already declared by {first}{elsewhere}", spec)
+                )
+                continue
+            self.declare(spec)
+            self.owners.setdefault(spec.id, set()).add(owner)
+            claimed.add(spec.id)
+        self.release_owner(owner, keep=claimed)
+        return errors
+
+    def owned_by(self, owner: str) -> set[str]:
+        """The ids `owner` declares."""
+        return {param_id for param_id, who in self.owners.items() if owner in who}
+
+    def release_owner(self, owner: str, keep: set[str] | frozenset[str] = frozenset()) -> None:
+        """Forget `owner`'s declarations except `keep`; an id nobody declares any more goes."""
+        for param_id in self.owned_by(owner) - keep:
+            who = self.owners[param_id]
+            who.discard(owner)
+            if not who:
+                self.remove(param_id)
 
     def spec(self, param_id: str) -> ParamSpec:
         try:
@@ -195,6 +235,14 @@ class Registry:
     def _bump(self, param_id: str) -> None:
         self._clock += 1
         self.revisions[param_id] = self._clock
+
+
+def _located(message: str, spec: ParamSpec) -> ParamError:
+    """A ParamError at the spec's `path:line` origin."""
+    path, _, line = spec.origin.rpartition(":")
+    if not line.isdigit():
+        return ParamError(message, spec.origin)
+    return ParamError(message, path, int(line))
 
 
 def parse_assignment(text: str, registry: Registry) -> tuple[str, Value]:

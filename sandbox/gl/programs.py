@@ -9,7 +9,7 @@ for the console. A slot that never compiled has no program; render code then dra
 from __future__ import annotations
 
 import ctypes
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
 
@@ -21,6 +21,8 @@ from sandbox.gl.raw import context_loader, gl_function
 from sandbox.gl.source import ExpandedSource, IncludeError, expand
 
 STAGES = ("vertex_shader", "geometry_shader", "fragment_shader")
+# How a stage file becomes the driver's text: (path, project root, defines) → ExpandedSource.
+Expander = Callable[[Path, Path, Mapping[str, str]], ExpandedSource]
 
 
 class ProgramSlot:
@@ -37,7 +39,10 @@ class ProgramSlot:
         stages: Mapping[str, Path],
         project_root: Path,
         defines: Mapping[str, str] | None = None,
+        expander: Expander = expand,
     ):
+        """`expander` reads a stage file (default: `expand`, includes and defines; a
+        Shadertoy-style fragment shader is wrapped by sandbox.gl.shadertoy.expand_stage)."""
         unknown = set(stages) - set(STAGES)
         if unknown:
             raise ValueError(f"unknown shader stages {sorted(unknown)}")
@@ -46,6 +51,7 @@ class ProgramSlot:
         self.stages = dict(stages)
         self.project_root = project_root
         self.defines = dict(defines or {})
+        self.expander = expander
         self.program: moderngl.Program | None = None
         self.error: SandboxError | None = None
         self.generation = 0
@@ -59,6 +65,11 @@ class ProgramSlot:
     def files(self) -> frozenset[Path]:
         """Every file this slot depends on: those of the last good build and of the last try."""
         return self._good_files | self._tried_files
+
+    @property
+    def built_files(self) -> frozenset[Path]:
+        """The files of the program drawing now (empty until one compiled)."""
+        return self._good_files
 
     def uses(self, path: Path) -> bool:
         return path.resolve() in self.files
@@ -76,7 +87,7 @@ class ProgramSlot:
         sources: dict[str, ExpandedSource] = {}
         try:
             for stage, path in self.stages.items():
-                sources[stage] = expand(path, self.project_root, self.defines)
+                sources[stage] = self.expander(path, self.project_root, self.defines)
         except SandboxError as exc:
             # Keep watching what was read so far (and a missing include's candidates), so the
             # save that fixes the problem triggers the rebuild.

@@ -19,11 +19,13 @@ typedef struct {
     int count;
 } ParamUniforms;
 
-/* An object program (`programs.add(name, ...)` in sandbox/render/). */
+/* An object program (`programs.add(name, ...)` in sandbox/render/) and its `@param` uniforms
+ * (sandbox/render/program_params.py), set once when it is built: nothing else writes them. */
 typedef struct {
-    const char *name; /* "planet", "clouds", "atmosphere", "sky", "sun", "ship" */
+    const char *name; /* "planet", "clouds", "atmosphere", "sky", "sun", "ship", ... */
     const char *vertex;
     const char *fragment;
+    ParamUniforms params;
 } ProgramSource;
 
 extern const ProgramSource render_programs[];

@@ -55,8 +55,13 @@ static GLuint built[MAX_PROGRAMS];
 GLuint program_named(const char *name) {
     for (int i = 0; i < render_program_count && i < MAX_PROGRAMS; ++i) {
         if (strcmp(render_programs[i].name, name)) continue;
-        if (!built[i])
+        if (!built[i]) {
             built[i] = program_build(name, render_programs[i].vertex, render_programs[i].fragment);
+            if (built[i]) { /* its @param values: constant in the release */
+                glUseProgram(built[i]);
+                uniform_params(built[i], render_programs[i].params);
+            }
+        }
         return built[i];
     }
     fprintf(stderr, "intro: the release has no program %s\n", name);

@@ -15,6 +15,7 @@ from pathlib import Path
 from sandbox import bake
 from sandbox.export.minify import minify
 from sandbox.gl import offscreen
+from sandbox.gl.programs import Expander
 from sandbox.gl.source import expand
 from sandbox.params import Registry
 from sandbox.procgen.ships import SHIP_PARAMS
@@ -41,9 +42,10 @@ class _Writer:
         self.lines: list[str] = []
         self.size = 0
 
-    def shader(self, path: Path, root: Path, defines: dict[str, str] | None = None) -> str:
+    def shader(self, path: Path, root: Path, defines: dict[str, str] | None = None,
+               expander: Expander = expand) -> str:  # fmt: skip
         """A C string literal of the minified, expanded shader (what the sandbox compiles)."""
-        text = minify(expand(path, root, defines).text)
+        text = minify(expander(path, root, defines or {}).text)
         self.size += len(text) + 1
         return c_string(text)
 
@@ -86,10 +88,13 @@ def part(inputs) -> DataPart:
     out = _Writer()
 
     programs = []
-    for name, slot in engine.renderer.programs.slots.items():
-        vertex = out.shader(slot.stages["vertex_shader"], root, slot.defines)
-        fragment = out.shader(slot.stages["fragment_shader"], root, slot.defines)
-        programs.append(f"  {{{c_string(name)},\n{vertex},\n{fragment}}}")
+    objects = engine.renderer.programs
+    for index, (name, slot) in enumerate(objects.slots.items()):
+        vertex = out.shader(slot.stages["vertex_shader"], root, slot.defines, slot.expander)
+        fragment = out.shader(slot.stages["fragment_shader"], root, slot.defines, slot.expander)
+        pairs = [(s.uniform, s.id) for s in objects.params.specs(name) if s.uniform]
+        params = out.uniforms(f"program_params_{index}", pairs, registry)
+        programs.append(f"  {{{c_string(name)},\n{vertex},\n{fragment},\n  {params}}}")
 
     order = engine.bakes.names
     passes = []

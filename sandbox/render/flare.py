@@ -92,7 +92,7 @@ class FlareRenderer:
         self.ctx = ctx
         self.programs = programs
         self.registry = registry
-        programs.add("flare", "flare")
+        programs.add("flare", "flare", sets={"u_center", "u_radius", *(u for u, _ in _UNIFORMS)})
         self.depth = DepthCopy(ctx)
         self._vao: tuple[str, int, moderngl.VertexArray] | None = None
 

@@ -110,7 +110,7 @@ class FleetRenderer:
         self.ctx = ctx
         self.programs = programs
         self.registry = registry
-        programs.add("ship", "ship")
+        programs.add("ship", "ship", sets={u for u, _ in _UNIFORMS})
         self._batches: dict[int, _Batch] = {}
         self._failed: dict[int, tuple[tuple, Problem]] = {}  # seed → (key, why): not retried
         self.problems: list[Problem] = []

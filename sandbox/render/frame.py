@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -10,7 +10,11 @@ from typing import Any
 import moderngl
 from pyglm import glm
 
-from sandbox.gl.programs import ProgramSlot, error_program
+from sandbox.errors import Problem
+from sandbox.gl.programs import Expander, ProgramSlot, error_program
+from sandbox.gl.source import expand
+from sandbox.params import Registry
+from sandbox.render.program_params import ProgramParams
 from sandbox.timeline.state import Vec3
 
 # Scene scale: planets are a few units, ships 0.05–0.3; the sun sits at SUN_DISTANCE in front
@@ -45,33 +49,100 @@ class Frame:
 
 
 class Programs:
-    """The object program slots, plus the magenta stand-in for a slot that never compiled."""
+    """The object program slots, their `@param` parameters, and the magenta stand-in for a
+    slot that never compiled."""
 
-    def __init__(self, ctx: moderngl.Context, root: Path):
+    def __init__(self, ctx: moderngl.Context, root: Path, registry: Registry | None = None):
         self.ctx = ctx
         self.root = root
         self.slots: dict[str, ProgramSlot] = {}
+        self.params = ProgramParams(registry if registry is not None else Registry())
+        self._sets: dict[str, frozenset[str]] = {}
         self._error: moderngl.Program | None = None
 
-    def add(self, name: str, stem: str, defines: dict[str, str] | None = None) -> ProgramSlot:
-        """A slot over `shaders/objects/<stem>.vert` and `.frag`."""
+    def add(
+        self,
+        name: str,
+        stem: str,
+        defines: dict[str, str] | None = None,
+        sets: Iterable[str] = (),
+    ) -> ProgramSlot:
+        """A slot over `shaders/objects/<stem>.vert` and `.frag`. `sets`: the uniforms its
+        draw code writes besides the standard ones (a `@param` on them is refused)."""
         folder = self.root / "shaders" / "objects"
-        stages = {
-            "vertex_shader": folder / f"{stem}.vert",
-            "fragment_shader": folder / f"{stem}.frag",
-        }
-        slot = ProgramSlot(self.ctx, name, stages, self.root, defines)
+        return self.add_files(name, folder / f"{stem}.vert", folder / f"{stem}.frag", defines, sets)
+
+    def add_files(
+        self,
+        name: str,
+        vertex: Path,
+        fragment: Path,
+        defines: dict[str, str] | None = None,
+        sets: Iterable[str] = (),
+        expander: Expander = expand,
+    ) -> ProgramSlot:
+        """A slot over any two stage files (`expander` reads them: see ProgramSlot)."""
+        stages = {"vertex_shader": vertex, "fragment_shader": fragment}
+        slot = ProgramSlot(self.ctx, name, stages, self.root, defines, expander)
         self.slots[name] = slot
+        self._sets[name] = frozenset(sets)
         return slot
 
+    def sets(self, name: str) -> frozenset[str]:
+        """The uniforms slot `name`'s draw code writes besides the standard ones."""
+        return self._sets[name]
+
+    def remove(self, name: str) -> None:
+        """Drop slot `name` (its parameters go with it)."""
+        slot = self.slots.pop(name, None)
+        if slot is not None:
+            self.params.forget(slot)
+            slot.release()
+        self._sets.pop(name, None)
+
+    def reload(self, name: str) -> bool:
+        """Rebuild slot `name` from disk; a new program re-reads its `@param` lines."""
+        slot = self.slots[name]
+        generation = slot.generation
+        swapped = slot.reload()
+        if slot.generation != generation or not self.params.knows(name):
+            self.params.sync(slot, self._sets[name])
+        return swapped
+
+    def reload_all(self) -> None:
+        """Compile every slot (a failing one keeps its last good program)."""
+        for name in self.slots:
+            self.reload(name)
+
+    def files_changed(self, paths: Iterable[Path]) -> bool:
+        """Rebuild the slots that read any of `paths`; True if any was rebuilt (or tried)."""
+        touched = False
+        for name, slot in self.slots.items():
+            if any(slot.uses(path) for path in paths):
+                self.reload(name)
+                touched = True
+        return touched
+
     def use(self, name: str) -> tuple[moderngl.Program, str, int, bool]:
-        """(program, cache key, generation, is_error) to draw slot `name` with now."""
+        """(program, cache key, generation, is_error) to draw slot `name` with now; its
+        `@param` values are written to it first."""
         slot = self.slots[name]
         if slot.program is not None:
+            self.params.write(name, slot.program)
             return slot.program, slot.name, slot.generation, False
         if self._error is None:
             self._error = error_program(self.ctx, 3)
         return self._error, "error", 0, True
+
+    def problems(self) -> list[Problem]:
+        """Compile and `@param` problems of every slot, each once."""
+        found: list[Problem] = []
+        for name, slot in self.slots.items():
+            found += slot.problems + self.params.problems(name)
+        return list(dict.fromkeys(found))
+
+    def warnings(self) -> list[Problem]:
+        return self.params.unused(self.slots.values())
 
     def release(self) -> None:
         for slot in self.slots.values():

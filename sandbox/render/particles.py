@@ -140,7 +140,9 @@ class ParticleRenderer:
         self.programs = programs
         self.registry = registry
         self.textures = textures
-        programs.add("particles", "particles")
+        sets = {"u_kind", "u_lifetime", "u_speed", "u_spread", "u_size", "u_intensity",
+                "u_texture", *(f"u_{name}" for name in COLOR_NAMES)}  # fmt: skip
+        programs.add("particles", "particles", sets=sets)
         self._buffers = {"ships": GrowingBuffer(ctx), "planets": GrowingBuffer(ctx)}
         self._vaos: dict[str, tuple[int, moderngl.VertexArray]] = {}
         self.particles = 0  # particles and draw calls of the last frame (stats, tests)

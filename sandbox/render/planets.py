@@ -75,6 +75,7 @@ PLANET_PARAMS = [spec for name in MATERIALS for spec in _material_params(name)] 
 ATMOSPHERE_SHELL = 1.04
 ATMOSPHERE_DEPTH = 0.35
 _ATMOSPHERE = {"u_shell": ATMOSPHERE_SHELL, "u_depth": ATMOSPHERE_DEPTH}
+_ATMOSPHERE_SETS = {"u_center", "u_radius", "u_shell", "u_atmosphere"}
 # Clouds are lit but not shiny.
 _CLOUD_MATERIAL = {"u_ambient": 1.0, "u_diffuse": 1.0, "u_specular": 0.0, "u_shininess": 1.0}
 
@@ -97,9 +98,10 @@ class PlanetRenderer:
         self.programs = programs
         self.registry = registry
         self.textures = textures
-        programs.add("planet", "planet")
-        programs.add("clouds", "planet", {"CLOUDS": "1"})
-        programs.add("atmosphere", "atmosphere")
+        material = {s.uniform for s in PLANET_PARAMS if s.uniform} | {"u_texture", *_ATMOSPHERE}
+        programs.add("planet", "planet", sets=material)
+        programs.add("clouds", "planet", {"CLOUDS": "1"}, sets=material)
+        programs.add("atmosphere", "atmosphere", sets=_ATMOSPHERE_SETS)
         self.sphere = GpuMesh(ctx, uv_sphere(STACKS, SLICES))
         self._uniforms = {
             name: [(s.uniform, s.id) for s in PLANET_PARAMS if s.group == name and s.uniform]

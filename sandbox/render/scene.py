@@ -23,7 +23,7 @@ from pyglm import glm
 
 from sandbox.errors import Problem
 from sandbox.gl.timings import FrameTimer
-from sandbox.params import ParamSpec, Registry
+from sandbox.params import SANDBOX_OWNER, ParamSpec, Registry
 from sandbox.procgen.ships import SHIP_PARAMS
 from sandbox.project import Project
 from sandbox.render.camera import projection_matrix, view_matrix
@@ -67,10 +67,8 @@ class SceneRenderer:
         self.timer = timer or FrameTimer()
         self.project = project
         self.registry = registry
-        for spec in self.param_specs():  # keep a registry without them usable (tests, tools)
-            if spec.id not in registry.specs:
-                registry.declare(spec)
-        self.programs = Programs(ctx, project.root)
+        registry.claim(SANDBOX_OWNER, self.param_specs())
+        self.programs = Programs(ctx, project.root, registry)
         self.textures = TextureSource(ctx, textures)
         self.sky = SkyRenderer(ctx, self.programs, registry, self.textures)
         self.planets = PlanetRenderer(ctx, self.programs, registry, self.textures)
@@ -91,23 +89,17 @@ class SceneRenderer:
 
     def reload_all(self) -> None:
         """Compile every program slot (a failing one keeps its last good program)."""
-        for slot in self.programs.slots.values():
-            slot.reload()
+        self.programs.reload_all()
 
     def files_changed(self, paths: set[Path]) -> bool:
         """Rebuild the slots that read any of `paths`; True if any was rebuilt (or tried)."""
-        touched = False
-        for slot in self.programs.slots.values():
-            if any(slot.uses(path) for path in paths):
-                slot.reload()
-                touched = True
-        return touched
+        return self.programs.files_changed(paths)
 
     def problems(self) -> list[Problem]:
-        found: list[Problem] = []
-        for slot in self.programs.slots.values():
-            found += [p for p in slot.problems if p not in found]
-        return found + self.fleets.problems
+        return self.programs.problems() + self.fleets.problems
+
+    def warnings(self) -> list[Problem]:
+        return self.programs.warnings()
 
     def frame(self, world: WorldState, size: tuple[int, int], camera: CameraState | None) -> Frame:
         """Matrices and light of one frame."""

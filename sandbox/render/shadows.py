@@ -109,7 +109,8 @@ class ShadowRenderer:
         self.ctx = ctx
         self.registry = registry
         for receiver in RECEIVERS:
-            programs.add(f"{receiver}_caster", receiver, {"SHADOW_CASTER": "1"})
+            sets = programs.sets(receiver)  # what the receiver's own draw code writes
+            programs.add(f"{receiver}_caster", receiver, {"SHADOW_CASTER": "1"}, sets=sets)
         self.map: moderngl.Texture | None = None
         self._fbo: moderngl.Framebuffer | None = None
         # Bound while the map itself is drawn (a texture may not be read and written at once)

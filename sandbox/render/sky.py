@@ -57,8 +57,8 @@ class SkyRenderer:
         self.programs = programs
         self.registry = registry
         self.textures = textures
-        programs.add("sky", "sky")
-        programs.add("sun", "sun")
+        programs.add("sky", "sky", sets={"u_texture"})
+        programs.add("sun", "sun", sets={"u_center", "u_size", "u_intensity", "u_texture"})
         # Sampled by direction, so a coarse sphere is enough: it only has to cover the view.
         self.dome = GpuMesh(ctx, skydome(16, 32, 1.0), ("positions",))
         self.quad = GpuMesh(ctx, sun_quad(), ("positions",))
