@@ -17,17 +17,15 @@ import math
 import re
 import sys
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from sandbox.errors import Problem, SandboxError, SceneError
+from sandbox.kinds import GLOBAL_TARGETS, KINDS, Field
 from sandbox.timeline.actions import ACTIONS
 from sandbox.timeline.calendar import Timeline
 from sandbox.timeline.easing import EASINGS
-from sandbox.timeline.formations import FORMATION_KINDS, heading_to_euler
-from sandbox.timeline.model import GLOBAL_TARGETS, TYPE_CHANNELS, Event, ObjectDecl, Scene
-from sandbox.timeline.state import FormationState, LiftState
+from sandbox.timeline.model import TYPE_CHANNELS, Event, ObjectDecl, Scene
 from sandbox.tomlfile import KeyLines, read_toml
 
 BarBeat = Callable[[int, float], float]
@@ -35,80 +33,13 @@ BarBeat = Callable[[int, float], float]
 _BAR_BEAT = re.compile(r"^\s*(\d+)\s*:\s*(\d+(?:\.\d*)?)\s*$")
 _ID = re.compile(r"^[A-Za-z][A-Za-z0-9_\-]*$")
 _BAD = object()  # a field that was present but invalid (already reported)
-_SEED_MAX = 2**31 - 1
 _FLOAT_MAX = int(sys.float_info.max)
 
 
-@dataclass(frozen=True)
-class Field:
-    """One field of an object table: its kind, default (None: absent), range or choices."""
-
-    kind: str  # number | int | bool | string | vec3 | ints
-    default: Any = None
-    required: bool = False
-    low: float | None = None
-    high: float | None = None
-    choices: tuple[str, ...] = ()
-    nonzero: bool = False
-
-
-_COMMON = {
-    "position": Field("vec3"),
-    "rotation": Field("vec3"),
-    "scale": Field("number", low=0.0),
-    "opacity": Field("number", low=0.0, high=1.0),
+OBJECT_FIELDS: dict[str, Mapping[str, Field]] = {
+    name: kind.fields for name, kind in KINDS.items() if kind.declarable
 }
-
-OBJECT_FIELDS: dict[str, dict[str, Field]] = {
-    "planet": {
-        **_COMMON,
-        "texture": Field("string"),
-        "radius": Field("number", 1.0, low=1e-6),
-        "spin": Field("number", 0.0),
-        "clouds": Field("bool", False),
-    },
-    "fleet": {
-        **_COMMON,
-        "seeds": Field("ints", required=True, low=0, high=_SEED_MAX),
-        "count": Field("int", required=True, low=1, high=10000),
-        "formation": Field("string", "grid", choices=FORMATION_KINDS),
-        "spacing": Field("number", 2.0, low=0.0),
-        "radius": Field("number", 0.0, low=0.0),
-        "heading": Field("vec3", nonzero=True),
-        "landed_on": Field("string"),
-        "seed": Field("int", 1, low=0, high=_SEED_MAX),
-        "jitter": Field("number", 0.0, low=0.0),
-        "tilt_jitter": Field("number", 0.0, low=0.0),
-        "wobble": Field("number", 0.0, low=0.0),
-    },
-    "skydome": {
-        "rotation": Field("vec3"),
-        "opacity": Field("number", low=0.0, high=1.0),
-        "radius": Field("number", 500.0, low=1e-6),
-    },
-    "camera": {
-        "position": Field("vec3"),
-        "target": Field("vec3"),
-        "look_at": Field("vec3"),
-        "up": Field("vec3", nonzero=True),
-        "fov": Field("number", low=1.0, high=179.0),
-    },
-    "sun": {
-        "direction": Field("vec3", nonzero=True),
-        "position": Field("vec3", nonzero=True),
-        "distance": Field("number", low=1e-6),
-        "size": Field("number", low=0.0),
-        "opacity": Field("number", low=0.0, high=1.0),
-    },
-}
-
-_EXCLUSIVE = {
-    "fleet": ("heading", "rotation"),
-    "camera": ("target", "look_at"),
-    "sun": ("direction", "position"),
-}
-_SUN_DIRECTION = (0.0, 0.2, -1.0)
-_SUN_DISTANCE = 100.0
+_PATH = re.compile(r"^[A-Za-z0-9_][A-Za-z0-9_\-]*(/[A-Za-z0-9_][A-Za-z0-9_\-]*)*$")
 
 
 class _File:
@@ -137,17 +68,31 @@ class _File:
             return field.default
         raw = table[key]
         value = _convert(raw, field)
-        if isinstance(value, str) and field.kind != "string":
+        if isinstance(value, str) and field.kind not in ("string", "path", "strings"):
             self.report(f"{key}: {value}, got {_show(raw)}", *here)
             return _BAD
-        if field.kind == "string":
+        if field.kind in ("string", "path"):
             if not isinstance(raw, str) or not raw:
                 self.report(f"{key}: expected a non-empty string, got {_show(raw)}", *here)
                 return _BAD
             if field.choices and raw not in field.choices:
                 self.report(f"{key}: {raw!r} is not one of {', '.join(field.choices)}", *here)
                 return _BAD
+            if field.kind == "path" and not _PATH.match(raw):
+                self.report(f"{key}: expected a path under shaders/ like \"objects/ring\" "
+                            f"(no extension, no ..), got {_show(raw)}", *here)  # fmt: skip
+                return _BAD
             return raw
+        if field.kind == "strings":
+            names = raw if isinstance(raw, list) else None
+            if names is None or not all(isinstance(n, str) and n for n in names):
+                self.report(f"{key}: expected a list of names like [\"mars\"], got "
+                            f"{_show(raw)}", *here)  # fmt: skip
+                return _BAD
+            if field.max_items is not None and len(names) > field.max_items:
+                self.report(f"{key}: at most {field.max_items} names, got {len(names)}", *here)
+                return _BAD
+            return tuple(names)
         numbers = value if isinstance(value, tuple) else (value,)
         if field.kind != "bool":
             for number in numbers:
@@ -164,7 +109,7 @@ class _File:
 
 def _convert(raw: Any, field: Field) -> Any:
     """Convert to the field's kind; a string result is what was wrong (for non-strings)."""
-    if field.kind == "string":
+    if field.kind in ("string", "path", "strings"):
         return raw
     if field.kind == "bool":
         return raw if isinstance(raw, bool) else "expected true or false"
@@ -302,9 +247,10 @@ def _object(f: _File, table: dict[str, Any], i: int) -> ObjectDecl | None:
         else:
             f.report(f"unknown object type {_show(kind)} (known: {known})", *where, "type")
         return None
-    fields = OBJECT_FIELDS[kind]
+    spec = KINDS[kind]
+    fields = spec.fields
     ok = True
-    object_id = table.get("id", kind if kind in GLOBAL_TARGETS or kind == "skydome" else None)
+    object_id = table.get("id", kind if spec.default_id else None)
     if object_id is None:
         f.report(f"missing field 'id' of this {kind}", *where)
         ok = False
@@ -322,54 +268,20 @@ def _object(f: _File, table: dict[str, Any], i: int) -> ObjectDecl | None:
     for key, field in fields.items():
         values[key] = f.value(table, key, field, *where)
         ok = ok and values[key] is not _BAD
-    pair = _EXCLUSIVE.get(kind)
+    pair = spec.exclusive
     if pair and all(key in table for key in pair):
         f.report(f"give either {pair[0]} or {pair[1]}, not both", *where, pair[1])
         ok = False
     if not ok:
         return None
-    return _declaration(object_id, kind, values)
-
-
-def _declaration(object_id: str, kind: str, v: dict[str, Any]) -> ObjectDecl:
-    """Split checked fields into channel starting values and static properties."""
-    initial = {
-        k: v[k] for k in ("position", "rotation", "scale", "opacity") if v.get(k) is not None
-    }
-    props: dict[str, Any] = {}
-    if kind == "planet":
-        props = {
-            "texture": v["texture"] or object_id,
-            "radius": v["radius"],
-            "spin": v["spin"],
-            "clouds": v["clouds"],
-        }
-    elif kind == "fleet":
-        if v["heading"] is not None:
-            initial["rotation"] = heading_to_euler(v["heading"])
-        initial["formation"] = FormationState(v["formation"], v["spacing"], v["radius"])
-        landed = v["landed_on"]
-        initial["lift"] = LiftState(landed, 0.0) if landed else LiftState(None)
-        keys = ("seeds", "count", "seed", "jitter", "tilt_jitter", "wobble", "landed_on")
-        props = {k: v[k] for k in keys}
-    elif kind == "skydome":
-        props = {"radius": v["radius"]}
-    elif kind == "camera":
-        initial = {k: v[k] for k in ("position", "target", "up", "fov") if v[k] is not None}
-        if v["look_at"] is not None:
-            initial["target"] = v["look_at"]
-    elif kind == "sun":
-        initial = {k: v[k] for k in ("opacity",) if v[k] is not None}
-        if v["size"] is not None:
-            initial["scale"] = v["size"]
-        if v["position"] is not None:
-            initial["position"] = v["position"]
-        elif v["direction"] is not None or v["distance"] is not None:
-            direction = v["direction"] or _SUN_DIRECTION
-            distance = v["distance"] or _SUN_DISTANCE
-            length = math.hypot(*direction)  # squares of 1e-200 would underflow to 0
-            initial["position"] = tuple(c * distance / length for c in direction)
-    return ObjectDecl(object_id, kind, initial, props)
+    for key, message in spec.check(values) if spec.check else ():
+        f.report(f"{kind}: {message}", *where, key if key in table else "type")
+        ok = False
+    if not ok:
+        return None
+    initial, props = spec.declare(object_id, values)
+    origin = f"{f.path}:{f.line(*where, 'id') or f.line(*where)}"
+    return ObjectDecl(object_id, kind, initial, props, origin)
 
 
 def _events(

@@ -19,13 +19,14 @@ from __future__ import annotations
 import math
 import re
 import struct
-from collections.abc import Iterable, Mapping, Sequence
-from dataclasses import dataclass, field
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
 from typing import Any
 
 from sandbox.errors import SandboxError
+from sandbox.kinds import GLOBAL_TARGETS
 from sandbox.params import VECTOR_SIZES, ParamSpec, Registry, Value
-from sandbox.timeline.model import GLOBAL_TARGETS
+from sandbox.timeline.model import ObjectDecl
 from sandbox.timeline.state import FormationState, LiftState
 
 EVENT_INLINE_PARAMS = 3
@@ -52,25 +53,15 @@ class ExportEvent:
 
 
 @dataclass(frozen=True)
-class ExportObject:
-    """An object of a scene as the scene loader resolved it: `initial` maps a channel to its
-    value at the scene's start (numbers, 3-tuples, FormationState, LiftState; for camera and
-    sun only the fields the file sets), `props` the static properties (texture, seeds, ...)."""
-
-    id: str
-    type: str
-    initial: Mapping[str, Any] = field(default_factory=dict)
-    props: Mapping[str, Any] = field(default_factory=dict)
-
-
-@dataclass(frozen=True)
 class ExportScene:
-    """One scene: name, absolute span and its objects in file order."""
+    """One scene: name, absolute span and its objects in file order, as the scene loader
+    resolved them (`initial`: channel values at the scene's start; for camera and sun only
+    the fields the file sets; `props`: static properties)."""
 
     name: str
     start: float
     end: float
-    objects: tuple[ExportObject, ...] = ()
+    objects: tuple[ObjectDecl, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -201,7 +192,7 @@ def _check_event_scene(event: ExportEvent, scenes: Sequence[ExportScene], what: 
         raise SandboxError(f"{what}: scene {scene.name} has no object {event.target!r}")
 
 
-def _object_numbers(obj: ExportObject) -> list[float]:
+def _object_numbers(obj: ObjectDecl) -> list[float]:
     """Every number of an object's initial values and properties (for the finite check)."""
     numbers: list[float] = []
     for value in (*obj.initial.values(), *obj.props.values()):
@@ -279,9 +270,7 @@ def scenes_from_timeline(timeline: Any) -> list[ExportScene]:
             scene.name,
             scene.start,
             scene.end,
-            tuple(
-                ExportObject(d.id, d.type, dict(d.initial), dict(d.props)) for d in scene.objects
-            ),
+            scene.objects,
         )
         for scene in timeline.scenes
     ]

@@ -18,7 +18,8 @@ typedef struct {
     int first_object, object_count; /* into timeline_objects: planets, fleets, skydomes */
 } TimelineScene;
 
-/* An object at its scene's start: channel values (defaults filled in) and properties. */
+/* An object at its scene's start: channel values (defaults filled in) and its kind's
+ * properties (timeline_kinds.h; the release writes each row with designated initializers). */
 typedef struct {
     const char *id;
     ObjectType type;
@@ -27,13 +28,7 @@ typedef struct {
     double spacing, formation_radius;
     int lift_planet; /* the planet's index among its scene's objects, or -1: flying */
     double lift_progress, lift_stagger;
-    const char *texture; /* planet */
-    double radius;       /* planet or skydome radius */
-    double spin;         /* planet, degrees/s about its y axis */
-    int clouds;
-    int first_seed, seed_count; /* fleet: into timeline_seeds */
-    int count, seed;
-    double jitter, tilt_jitter, wobble;
+    ObjectProps props;
 } TimelineObject;
 
 /* A camera or sun channel's value: what a scene file sets at its start (timeline_sets) or the

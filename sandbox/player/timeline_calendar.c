@@ -5,6 +5,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 
+#include "data_render.h"
 #include "data_timeline.h"
 #include "timeline_calendar.h"
 #include "timeline_events.h"
@@ -19,8 +20,6 @@ static ChannelValue *start_values;
 static const char *const FORMATION_NAMES[] = {
     [FORMATION_GRID] = "grid", [FORMATION_V] = "v", [FORMATION_RING] = "ring",
     [FORMATION_SPHERE] = "sphere", [FORMATION_SCATTER] = "scatter"};
-static const char *const TYPE_NAMES[] = {
-    [OBJECT_PLANET] = "planet", [OBJECT_FLEET] = "fleet", [OBJECT_SKYDOME] = "skydome"};
 
 /* Objects own channels 0.., then camera, sun and music (target -1, -2, -3). */
 static int owner(int target) { return target >= 0 ? target : timeline_object_count - 1 - target; }
@@ -146,27 +145,15 @@ static ObjectState object_state(int index, const TimelineScene *scene, double t)
     s.scale = channel_value(channel_of(index, CHANNEL_SCALE), t).v[0];
     s.opacity = channel_value(channel_of(index, CHANNEL_OPACITY), t).v[0];
     s.visible = s.opacity > 0.0;
-    s.radius = o->radius;
-    s.lift.planet = -1;
-    if (o->type == OBJECT_PLANET) {
-        /* Spin turns about the planet's own y axis: tilt goes in rotation z (applied after y). */
-        s.rotation[1] = s.rotation[1] + o->spin * (t - scene->start);
-        s.texture = o->texture;
-        s.clouds = o->clouds;
-        s.explosion = channel_value(channel_of(index, CHANNEL_EXPLOSION), t).v[0];
-    } else if (o->type == OBJECT_FLEET) {
-        s.seeds = timeline_seeds + o->first_seed;
-        s.seed_count = o->seed_count;
-        s.count = o->count;
-        s.formation = channel_value(channel_of(index, CHANNEL_FORMATION), t).formation;
-        s.lift = channel_value(channel_of(index, CHANNEL_LIFT), t).lift;
-        s.seed = o->seed;
-        s.jitter = o->jitter;
-        s.tilt_jitter = o->tilt_jitter;
-        s.wobble = o->wobble;
-        s.time = t;
-        s.launch = channel_value(channel_of(index, CHANNEL_LAUNCH), t).launch;
-    }
+    object_props_copy(&s, &o->props);
+    s.seeds = timeline_seeds + o->props.first_seed;
+    s.time = t;
+    s.explosion = channel_value(channel_of(index, CHANNEL_EXPLOSION), t).v[0];
+    s.formation = channel_value(channel_of(index, CHANNEL_FORMATION), t).formation;
+    s.lift = channel_value(channel_of(index, CHANNEL_LIFT), t).lift;
+    s.launch = channel_value(channel_of(index, CHANNEL_LAUNCH), t).launch;
+    /* Spin turns about the planet's own y axis: tilt goes in rotation z (applied after y). */
+    if (o->type == OBJECT_PLANET) s.rotation[1] = s.rotation[1] + o->props.spin * (t - scene->start);
     return s;
 }
 
@@ -201,17 +188,39 @@ static void write3(FILE *out, const char *owner, const char *field, const double
     fprintf(out, "%s.%s %.17g %.17g %.17g\n", owner, field, v[0], v[1], v[2]);
 }
 
+/* The kind's static properties, as sandbox/kinds/ declares them (timeline_kinds.c). */
+static void write_props(const ObjectState *o, FILE *out) {
+    for (int i = 0; i < object_prop_field_count; ++i) {
+        const PropField *p = &object_prop_fields[i];
+        if (p->kind != o->type) continue;
+        const char *at = (const char *)o + p->offset;
+        const int *ints = (const int *)at;
+        fprintf(out, "%s.%s", o->id, p->name);
+        switch (p->type) {
+        case PROP_DOUBLE: fprintf(out, " %.17g", *(const double *)at); break;
+        case PROP_INT: fprintf(out, " %d", *ints); break;
+        case PROP_STRING: fprintf(out, " %s", *(const char *const *)at); break;
+        case PROP_ENUM: fprintf(out, " %s", p->choices[*ints]); break;
+        case PROP_PROGRAM: fprintf(out, " %s", render_programs[*ints].name); break;
+        case PROP_SEEDS:
+            for (int k = 0; k < o->seed_count; ++k) fprintf(out, " %d", o->seeds[k]);
+            break;
+        case PROP_TEXTURES:
+            for (int k = 0; k < p->size && ints[k] != TEXTURE_NONE; ++k)
+                fprintf(out, " %s", ints[k] == TEXTURE_SCENE ? "scene" : bake_passes[ints[k]].name);
+            break;
+        }
+        fputc('\n', out);
+    }
+}
+
 static void write_fleet(const ObjectState *o, const WorldState *world, FILE *out) {
-    fprintf(out, "%s.seeds", o->id);
-    for (int i = 0; i < o->seed_count; ++i) fprintf(out, " %d", o->seeds[i]);
-    fprintf(out, "\n%s.count %d\n%s.formation", o->id, o->count, o->id);
+    fprintf(out, "%s.formation", o->id);
     for (const FormationState *f = &o->formation; f; f = f->previous)
         fprintf(out, " %s %.17g %.17g %.17g", FORMATION_NAMES[f->kind], f->spacing, f->radius,
                 f->blend);
     const char *planet = o->lift.planet >= 0 ? world->objects[o->lift.planet].id : "none";
     fprintf(out, "\n%s.lift %s %.17g %.17g\n", o->id, planet, o->lift.progress, o->lift.stagger);
-    fprintf(out, "%s.seed %d\n%s.jitter %.17g\n%s.tilt_jitter %.17g\n%s.wobble %.17g\n", o->id,
-            o->seed, o->id, o->jitter, o->id, o->tilt_jitter, o->id, o->wobble);
     fprintf(out, "%s.time %.17g\n", o->id, o->time);
     const LaunchState *l = &o->launch;
     fprintf(out, "%s.launch %.17g %.17g %.17g %.17g %.17g\n", o->id, l->progress, l->target[0],
@@ -243,17 +252,13 @@ void state_write(const WorldState *world, FILE *out) {
         fputs("music.start none\n", out);
     for (int i = 0; i < world->object_count; ++i) {
         const ObjectState *o = &world->objects[i];
-        fprintf(out, "object.%s %s\n", o->id, TYPE_NAMES[o->type]);
+        fprintf(out, "object.%s %s\n", o->id, object_type_names[o->type]);
         write3(out, o->id, "position", o->position);
         write3(out, o->id, "rotation", o->rotation);
         fprintf(out, "%s.scale %.17g\n%s.opacity %.17g\n%s.visible %d\n", o->id, o->scale, o->id,
                 o->opacity, o->id, o->visible);
-        if (o->type == OBJECT_PLANET)
-            fprintf(out, "%s.texture %s\n%s.radius %.17g\n%s.clouds %d\n%s.explosion %.17g\n",
-                    o->id, o->texture, o->id, o->radius, o->id, o->clouds, o->id, o->explosion);
-        else if (o->type == OBJECT_SKYDOME)
-            fprintf(out, "%s.radius %.17g\n", o->id, o->radius);
-        else
-            write_fleet(o, world, out);
+        write_props(o, out);
+        if (o->type == OBJECT_PLANET) fprintf(out, "%s.explosion %.17g\n", o->id, o->explosion);
+        if (o->type == OBJECT_FLEET) write_fleet(o, world, out);
     }
 }

@@ -4,6 +4,8 @@
 #ifndef TIMELINE_STATE_H
 #define TIMELINE_STATE_H
 
+#include "timeline_kinds.h"
+
 #define MAX_OBJECTS 64
 
 typedef enum { FORMATION_GRID, FORMATION_V, FORMATION_RING, FORMATION_SPHERE, FORMATION_SCATTER } FormationKind;
@@ -47,29 +49,22 @@ typedef struct {
     double distance, size, opacity;
 } SunState;
 
-typedef enum { OBJECT_PLANET, OBJECT_FLEET, OBJECT_SKYDOME } ObjectType;
-
-typedef struct {
+/* An object of the playing scene: its channels' values at t and its kind's static properties
+ * (OBJECT_PROPS of timeline_kinds.h, generated from sandbox/kinds/: texture, radius, count,
+ * seed, program, mesh, ... each kind fills its own). */
+typedef struct ObjectState {
     const char *id;
     ObjectType type;
     double position[3], rotation[3];
     double scale, opacity;
     int visible;
-    /* planet */
-    const char *texture; /* "mars", "earth" */
-    double radius;       /* planet radius, or skydome radius */
-    int clouds;
-    double explosion; /* 0 intact .. 1: its explosion is over */
-    /* fleet */
-    const int *seeds; /* ship i uses seeds[i % seed_count] */
-    int seed_count;
-    int count;
-    FormationState formation;
+    double explosion; /* planet: 0 intact .. 1: its explosion is over */
+    FormationState formation; /* fleet */
     LiftState lift;
-    int seed;
-    double jitter, tilt_jitter, wobble;
-    double time;
     LaunchState launch;
+    double time;
+    const int *seeds; /* fleet: ship i uses seeds[i % seed_count] (into timeline_seeds) */
+    OBJECT_PROPS
 } ObjectState;
 
 typedef struct {

@@ -11,28 +11,23 @@ formation or option value that C does not implement fails to compile, naming it.
 from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
 from typing import Any
 
 from sandbox.errors import SandboxError
-from sandbox.export import ExportData, ExportEvent, ExportObject, c_identifier
+from sandbox.export import ExportData, ExportEvent, c_identifier
+from sandbox.kinds import GLOBAL_TARGETS, KINDS, CField
+from sandbox.kinds.base import COMMON_CHANNELS
+from sandbox.kinds.shader import SCENE_CHANNEL, slot_name
 from sandbox.release.data import DataPart, c_string
 from sandbox.timeline.actions import ACTIONS
-from sandbox.timeline.model import GLOBAL_TARGETS, TYPE_CHANNELS, channel_default
+from sandbox.timeline.model import TYPE_CHANNELS, ObjectDecl, channel_default
 from sandbox.timeline.state import FormationState, LiftState
 
 # The C enum each option of an action is written as (e.g. kind = "v" → FORMATION_V).
 OPTION_ENUMS = {"kind": "FORMATION", "curve": "CURVE"}
 TARGETS = {"camera": "TARGET_CAMERA", "sun": "TARGET_SUN", "music": "TARGET_MUSIC"}
-# Properties the calendar reads with a default (sandbox.timeline.calendar._object_state).
-PROP_DEFAULTS: dict[str, Any] = {
-    "spin": 0.0,
-    "clouds": False,
-    "seed": 1,
-    "jitter": 0.0,
-    "tilt_jitter": 0.0,
-    "wobble": 0.0,
-}
-RADIUS_DEFAULTS = {"planet": 1.0, "skydome": 500.0, "fleet": 0.0}
+_NO_FORMATION = FormationState("grid", 0.0)  # the formation columns of kinds without one
 DOUBLE_BYTES, INT_BYTES = 8, 4
 MAX_OBJECTS = 64  # WorldState's capacity (MAX_OBJECTS in the player's timeline_state.h)
 
@@ -59,12 +54,35 @@ def array(c_type: str, name: str, rows: Sequence[str]) -> str:
     return f"const {c_type} {name}[] = {{\n{body}\n}};\nconst int {count} = {len(rows)};\n"
 
 
+@dataclass(frozen=True)
+class Names:
+    """How a row names what the render part holds: programs and bake passes, by index."""
+
+    programs: tuple[str, ...] = ()  # render_programs' slot names, in order
+    textures: tuple[str, ...] = ()  # bake_passes' names, in order
+
+    def program(self, obj: ObjectDecl, program: str) -> int:
+        name = slot_name(program)
+        if name not in self.programs:
+            raise SandboxError(f"object {obj.id}: the release has no program {program}")
+        return self.programs.index(name)
+
+    def texture(self, obj: ObjectDecl, name: str) -> str:
+        if name == SCENE_CHANNEL:
+            return "TEXTURE_SCENE"
+        if name not in self.textures:
+            raise SandboxError(f"object {obj.id}: no baked texture {name!r}")
+        return str(self.textures.index(name))
+
+
 def part(inputs) -> DataPart:
     """Scenes, objects, camera/sun sets and defaults, events, params and seeds of the calendar."""
-    return timeline_part(inputs.export)
+    engine = inputs.engine
+    names = Names(tuple(engine.renderer.programs.slots), tuple(engine.bakes.names))
+    return timeline_part(inputs.export, names)
 
 
-def timeline_part(data: ExportData) -> DataPart:
+def timeline_part(data: ExportData, names: Names = Names()) -> DataPart:
     if not data.scenes:
         raise SandboxError("the export has no scenes: the release needs the whole calendar")
     scenes, objects, sets, seeds = [], [], [], []
@@ -80,7 +98,7 @@ def timeline_part(data: ExportData) -> DataPart:
         row = f"{{{c_string(scene.name)}, {d(scene.start)}, {d(scene.end)}, {len(objects)}, "
         scenes.append(row + f"{len(local)}}}")
         for obj in local:
-            objects.append(_object_row(obj, ids, seeds))
+            objects.append(_object_row(obj, ids, seeds, names))
         for obj in scene.objects:
             if obj.type in GLOBAL_TARGETS:
                 sets.extend(_set_row(scene_index, obj.type, k, v) for k, v in obj.initial.items())
@@ -112,45 +130,58 @@ def timeline_part(data: ExportData) -> DataPart:
     return DataPart("timeline", source, size)
 
 
-def _object_row(obj: ExportObject, ids: dict[str, int], seeds: list[int]) -> str:
-    def initial(channel: str) -> Any:
-        return obj.initial.get(channel, channel_default(obj.type, channel))
+def _object_row(obj: ObjectDecl, ids: dict[str, int], seeds: list[int], names: Names) -> str:
+    channels = KINDS[obj.type].channels
 
-    formation: FormationState = initial("formation")
-    lift: LiftState = initial("lift")
+    def initial(channel: str) -> Any:  # a kind without the channel: the common default
+        default = channels[channel] if channel in channels else COMMON_CHANNELS[channel]
+        return obj.initial.get(channel, default)
+
+    formation: FormationState = initial("formation") if "formation" in channels else _NO_FORMATION
+    lift: LiftState = initial("lift") if "lift" in channels else LiftState(None)
     if formation.previous is not None:
         raise SandboxError(f"object {obj.id}: a scene cannot start mid-way between formations")
-    props = {**PROP_DEFAULTS, **obj.props}
     planet = ids[lift.planet] if lift.planet is not None else -1
-    fleet_seeds = [int(s) for s in props.get("seeds", ())]
-    first_seed = len(seeds)
-    seeds.extend(fleet_seeds)
     fields = [
-        c_string(obj.id),
-        enum("OBJECT", obj.type),
-        vec(initial("position")),
-        vec(initial("rotation")),
-        d(initial("scale")),
-        d(initial("opacity")),
-        enum("FORMATION", formation.kind),
-        d(formation.spacing),
-        d(formation.radius),
-        str(planet),
-        d(lift.progress),
-        d(lift.stagger),
-        c_string(props["texture"]) if "texture" in props else "0",
-        d(props.get("radius", RADIUS_DEFAULTS[obj.type])),
-        d(props["spin"]),
-        str(int(props["clouds"])),
-        str(first_seed),
-        str(len(fleet_seeds)),
-        str(int(props.get("count", 0))),
-        str(int(props["seed"])),
-        d(props["jitter"]),
-        d(props["tilt_jitter"]),
-        d(props["wobble"]),
+        f".id = {c_string(obj.id)}",
+        f".type = {enum('OBJECT', obj.type)}",
+        f".position = {vec(initial('position'))}",
+        f".rotation = {vec(initial('rotation'))}",
+        f".scale = {d(initial('scale'))}",
+        f".opacity = {d(initial('opacity'))}",
+        f".formation = {enum('FORMATION', formation.kind)}",
+        f".spacing = {d(formation.spacing)}",
+        f".formation_radius = {d(formation.radius)}",
+        f".lift_planet = {planet}",
+        f".lift_progress = {d(lift.progress)}",
+        f".lift_stagger = {d(lift.stagger)}",
     ]
-    return "{" + ", ".join(fields) + "}"
+    props = [_prop(field, obj, seeds, names) for field in KINDS[obj.type].c_row]
+    return "{" + ", ".join(fields) + ", .props = {" + ", ".join(props) + "}}"
+
+
+def _prop(field: CField, obj: ObjectDecl, seeds: list[int], names: Names) -> str:
+    """One property of a row as a designated initializer (sandbox/kinds/ gives its type)."""
+    value = obj.props.get(field.key)
+    if value is None:
+        value = field.default
+    if field.c_type == "seeds":
+        first = len(seeds)
+        seeds.extend(int(s) for s in value or ())
+        return f".first_seed = {first}, .seed_count = {len(seeds) - first}"
+    if field.c_type == "textures":
+        items = [names.texture(obj, n) for n in value or ()]
+        padded = (items + ["TEXTURE_NONE"] * field.size)[: field.size]
+        return f".{field.name} = {{{', '.join(map(str, padded))}}}"
+    if field.c_type == "program":
+        return f".{field.name} = {names.program(obj, value)}"
+    if field.c_type == "enum":
+        return f".{field.name} = {enum(field.name, value)}"
+    if field.c_type == "string":
+        return f".{field.name} = {c_string(value) if value is not None else '0'}"
+    if field.c_type in ("int", "bool"):
+        return f".{field.name} = {int(value or 0)}"
+    return f".{field.name} = {d(value or 0.0)}"
 
 
 def _set_row(scene: int, target: str, channel: str, value: Any) -> str:

@@ -15,6 +15,7 @@ from math import sqrt
 from typing import Any
 
 from sandbox.errors import SceneError
+from sandbox.kinds import KINDS
 from sandbox.timeline.actions import ACTIONS
 from sandbox.timeline.easing import EASINGS
 from sandbox.timeline.events import Channel, EventSegment, Segment, SetSegment
@@ -26,16 +27,7 @@ from sandbox.timeline.model import (
     Scene,
     channel_default,
 )
-from sandbox.timeline.state import (
-    CameraState,
-    FleetState,
-    ObjectState,
-    PlanetState,
-    SceneRef,
-    SkydomeState,
-    SunState,
-    WorldState,
-)
+from sandbox.timeline.state import CameraState, ObjectState, SceneRef, SunState, WorldState
 
 
 def _segment(event: Event) -> EventSegment:
@@ -143,40 +135,6 @@ class Timeline:
 def _object_state(
     decl: ObjectDecl, values: dict[str, Any], t: float, scene: SceneRef
 ) -> ObjectState:
-    opacity = values["opacity"]
-    common: dict[str, Any] = {
-        "id": decl.id,
-        "type": decl.type,
-        "position": values.get("position", (0.0, 0.0, 0.0)),
-        "rotation": values["rotation"],
-        "scale": values.get("scale", 1.0),
-        "opacity": opacity,
-        "visible": opacity > 0.0,
-    }
-    props = decl.props
-    if decl.type == "planet":
-        rx, ry, rz = common["rotation"]
-        # Spin turns about the planet's own y axis: tilt goes in rotation z (applied after y).
-        common["rotation"] = (rx, ry + props.get("spin", 0.0) * (t - scene.start), rz)
-        return PlanetState(
-            **common,
-            texture=props["texture"],
-            radius=props.get("radius", 1.0),
-            clouds=props.get("clouds", False),
-            explosion=values["explosion"],
-        )
-    if decl.type == "fleet":
-        return FleetState(
-            **common,
-            seeds=tuple(props["seeds"]),
-            count=props["count"],
-            formation=values["formation"],
-            lift=values["lift"],
-            seed=props.get("seed", 1),
-            jitter=props.get("jitter", 0.0),
-            tilt_jitter=props.get("tilt_jitter", 0.0),
-            wobble=props.get("wobble", 0.0),
-            time=t,
-            launch=values["launch"],
-        )
-    return SkydomeState(**common, radius=props.get("radius", 500.0))
+    state = KINDS[decl.type].state
+    assert state is not None, f"{decl.type} is a global kind"
+    return state(decl, values, t, scene)

@@ -1,7 +1,8 @@
 """The validated content of scene files, as the timeline consumes it.
 
 `sandbox.scenes` builds these from TOML; tests and tools may build them directly. Times here are
-absolute seconds (the loader has already added the scene start and resolved bar:beat).
+absolute seconds (the loader has already added the scene start and resolved bar:beat). What
+each kind of object has (fields, channels and their defaults) is its record in sandbox/kinds/.
 """
 
 from __future__ import annotations
@@ -10,47 +11,18 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
-from sandbox.timeline.state import FormationState, LaunchState, LiftState
+from sandbox.kinds import GLOBAL_TARGETS, KINDS
 
 # The animatable channels of every target type. An action writes exactly one channel, so an
 # action applies to a target exactly when the target's type has that channel.
-TYPE_CHANNELS: dict[str, tuple[str, ...]] = {
-    "planet": ("position", "rotation", "scale", "opacity", "explosion"),
-    "fleet": ("position", "rotation", "scale", "opacity", "formation", "lift", "launch"),
-    "skydome": ("rotation", "opacity"),
-    "camera": ("position", "target", "up", "fov"),
-    "sun": ("position", "scale", "opacity"),
-    "music": ("start",),
-}
+TYPE_CHANNELS: dict[str, tuple[str, ...]] = {name: tuple(k.channels) for name, k in KINDS.items()}
 
-# Targets that exist in every scene and carry their values from one scene to the next.
-GLOBAL_TARGETS: tuple[str, ...] = ("camera", "sun", "music")
-
-CHANNEL_DEFAULTS: dict[str, Any] = {
-    "position": (0.0, 0.0, 0.0),
-    "rotation": (0.0, 0.0, 0.0),
-    "scale": 1.0,
-    "opacity": 1.0,
-    "target": (0.0, 0.0, -1.0),
-    "up": (0.0, 1.0, 0.0),
-    "fov": 60.0,
-    "formation": FormationState("grid", 2.0),
-    "lift": LiftState(None),
-    "launch": LaunchState(),
-    "explosion": 0.0,
-    "start": None,
-}
-
-# Per-target defaults that differ from CHANNEL_DEFAULTS.
-TARGET_DEFAULTS: dict[str, dict[str, Any]] = {
-    "camera": {"position": (0.0, 0.0, 10.0)},
-    "sun": {"position": (0.0, 20.0, -100.0), "scale": 4.0},
-}
+__all__ = ["GLOBAL_TARGETS", "TYPE_CHANNELS", "Event", "ObjectDecl", "Scene", "channel_default"]
 
 
 def channel_default(target_type: str, channel: str) -> Any:
     """The value a channel has before anything sets it."""
-    return TARGET_DEFAULTS.get(target_type, {}).get(channel, CHANNEL_DEFAULTS[channel])
+    return KINDS[target_type].channels[channel]
 
 
 @dataclass(frozen=True)
@@ -79,6 +51,7 @@ class ObjectDecl:
     type: str
     initial: Mapping[str, Any] = field(default_factory=dict)
     props: Mapping[str, Any] = field(default_factory=dict)
+    origin: str = ""  # "path:line" of its [[objects]] table
 
 
 @dataclass(frozen=True)

@@ -99,6 +99,7 @@ class PlanetState(ObjectState):
     texture: str
     radius: float
     clouds: bool
+    spin: float = 0.0  # degrees per second about its own y axis (already in `rotation`)
     explosion: float = 0.0  # how far its explosion has gone, [0, 1]; 0: intact
 
 
@@ -123,6 +124,22 @@ class FleetState(ObjectState):
 @dataclass(frozen=True, kw_only=True)
 class SkydomeState(ObjectState):
     radius: float
+
+
+@dataclass(frozen=True, kw_only=True)
+class ShaderState(ObjectState):
+    """A shader object (sandbox/kinds/shader.py): its program on a standard mesh."""
+
+    program: str  # shaders/<program>.frag (+ .vert)
+    mesh: str  # fullscreen | quad | sphere | ship | points
+    count: int  # instances (points: vertices)
+    blend: str  # opaque | alpha | add
+    layer: str  # scene | post
+    channels: tuple[str, ...]  # iChannel0..: baked textures by name, or "scene" (post only)
+    seed: int | None  # the ship generator's seed of mesh "ship"; u_seed
+    segments: int  # sphere detail: stacks (slices are twice as many)
+    time: float
+    origin: str = ""  # "path:line" of its scene-file table
 
 
 @dataclass(frozen=True)

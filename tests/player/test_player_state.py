@@ -20,6 +20,8 @@ import pytest
 from sandbox.audio.midi import load_midi
 from sandbox.engine import MUSIC_FILE
 from sandbox.errors import SandboxError
+from sandbox.kinds import KINDS, CField
+from sandbox.kinds.shader import slot_name
 from sandbox.project import bundled_project_dir
 from sandbox.release.compile import PLAYER_DIR
 from sandbox.release.data_timeline import MAX_OBJECTS, OPTION_ENUMS, enum, timeline_part
@@ -31,7 +33,6 @@ from sandbox.timeline import (
     FORMATION_KINDS,
     FleetState,
     PlanetState,
-    SkydomeState,
     Timeline,
     WorldState,
     fleet_instance_matrices,
@@ -510,16 +511,27 @@ def expected_state(world: WorldState) -> dict[str, list[str]]:
         state[f"{key}.scale"] = _numbers([obj.scale])
         state[f"{key}.opacity"] = _numbers([obj.opacity])
         state[f"{key}.visible"] = [str(int(obj.visible))]
+        for field in KINDS[obj.type].c_row:  # the kind's static properties (sandbox/kinds/)
+            state[f"{key}.{field.name}"] = _prop(field, getattr(obj, field.key))
         if isinstance(obj, PlanetState):
-            state[f"{key}.texture"] = [obj.texture]
-            state[f"{key}.radius"] = _numbers([obj.radius])
-            state[f"{key}.clouds"] = [str(int(obj.clouds))]
             state[f"{key}.explosion"] = _numbers([obj.explosion])
-        elif isinstance(obj, SkydomeState):
-            state[f"{key}.radius"] = _numbers([obj.radius])
         elif isinstance(obj, FleetState):
             state.update(_fleet_state(obj, world))
     return state
+
+
+def _prop(field: CField, value) -> list[str]:
+    """A property as the player writes it: numbers, names, seed lists; absent is the default."""
+    value = field.default if value is None else value
+    if field.c_type == "program":
+        return [slot_name(value)]
+    if field.c_type in ("seeds", "textures"):
+        return [str(v) for v in value]
+    if field.c_type in ("int", "bool"):
+        return [str(int(value))]
+    if field.c_type == "double":
+        return _numbers([value])
+    return [str(value)]
 
 
 def _fleet_state(fleet: FleetState, world: WorldState) -> dict[str, list[str]]:
@@ -531,14 +543,8 @@ def _fleet_state(fleet: FleetState, world: WorldState) -> dict[str, list[str]]:
         formation = formation.previous
     lift = fleet.lift
     state = {
-        f"{key}.seeds": [str(s) for s in fleet.seeds],
-        f"{key}.count": [str(fleet.count)],
         f"{key}.formation": chain,
         f"{key}.lift": [lift.planet or "none", *_numbers([lift.progress, lift.stagger])],
-        f"{key}.seed": [str(fleet.seed)],
-        f"{key}.jitter": _numbers([fleet.jitter]),
-        f"{key}.tilt_jitter": _numbers([fleet.tilt_jitter]),
-        f"{key}.wobble": _numbers([fleet.wobble]),
         f"{key}.time": _numbers([fleet.time]),
         f"{key}.launch": _numbers([fleet.launch.progress, *fleet.launch.target, fleet.launch.arc]),
     }
@@ -617,12 +623,13 @@ def test_every_registry_name_has_its_c_enum_constant():
 
 
 def test_timeline_data_refuses_what_the_player_cannot_hold():
-    from sandbox.export import ExportObject, ExportScene, build_export
+    from sandbox.export import ExportScene, build_export
     from sandbox.params import Registry
+    from sandbox.timeline.model import ObjectDecl
 
     with pytest.raises(SandboxError, match="no scenes"):
         timeline_part(build_export(Registry(), [], []))
-    domes = tuple(ExportObject(f"d{i}", "skydome") for i in range(MAX_OBJECTS + 1))
+    domes = tuple(ObjectDecl(f"d{i}", "skydome") for i in range(MAX_OBJECTS + 1))
     crowded = build_export(Registry(), [], [], [ExportScene("crowd", 0.0, 1.0, domes)])
     with pytest.raises(SandboxError, match="crowd has 65 objects"):
         timeline_part(crowded)

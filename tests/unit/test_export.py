@@ -274,7 +274,7 @@ def test_timeline_adapter():
 
 
 def test_scenes_and_options_travel_with_the_calendar():
-    from sandbox.export import ExportObject, ExportScene, events_from_timeline, scenes_from_timeline
+    from sandbox.export import ExportScene, events_from_timeline, scenes_from_timeline
     from sandbox.export.json_export import export_dict
     from sandbox.timeline import Event, FormationState, ObjectDecl, Scene, Timeline
 
@@ -286,8 +286,8 @@ def test_scenes_and_options_travel_with_the_calendar():
     timeline = Timeline([Scene("a", 0.0, 10.0, (camera, fleet), (shape,))])
     scenes = scenes_from_timeline(timeline)
     assert scenes == [
-        ExportScene("a", 0.0, 10.0, (ExportObject("camera", "camera", {"fov": 40.0}),
-                                     ExportObject("f", "fleet", fleet.initial, fleet.props)))
+        ExportScene("a", 0.0, 10.0, (ObjectDecl("camera", "camera", {"fov": 40.0}),
+                                     ObjectDecl("f", "fleet", fleet.initial, fleet.props)))
     ]  # fmt: skip
     data = build_export(Registry(), events_from_timeline(timeline), [3], scenes)
     assert data.events[0].options == (("kind", "v"),) and data.scenes == tuple(scenes)
@@ -296,6 +296,6 @@ def test_scenes_and_options_travel_with_the_calendar():
     assert doc["scenes"][0]["objects"][1]["initial"]["formation"]["kind"] == "ring"
     with pytest.raises(SandboxError, match="has no object 'g'"):
         build_export(Registry(), [ExportEvent(1.0, 2.0, "g", "fade", (0.0,))], [], scenes)
-    broken = ExportScene("a", 0.0, 10.0, (ExportObject("camera", "camera", {"fov": math.inf}),))
+    broken = ExportScene("a", 0.0, 10.0, (ObjectDecl("camera", "camera", {"fov": math.inf}),))
     with pytest.raises(SandboxError, match="object camera"):
         build_export(Registry(), [], [], [broken])

@@ -1,0 +1,28 @@
+"""The player's kind header and table (timeline_kinds.h/.c) are what the kind records in
+sandbox/kinds/ generate: `python -m sandbox.release.c_kinds` rewrites them after a change."""
+
+from sandbox.kinds import KINDS, LOCAL_KINDS
+from sandbox.release import c_kinds
+
+
+def test_the_checked_in_files_are_what_the_kinds_generate():
+    for path, text in ((c_kinds.HEADER, c_kinds.header()), (c_kinds.SOURCE, c_kinds.source())):
+        assert path.read_text() == text, f"{path.name} is stale: python -m sandbox.release.c_kinds"
+
+
+def test_every_local_kind_and_property_is_in_the_c_table():
+    source = c_kinds.source()
+    for kind in LOCAL_KINDS:
+        assert f"OBJECT_{kind.name.upper()}" in c_kinds.header()
+        for field in kind.c_row:
+            assert f'{{OBJECT_{kind.name.upper()}, "{field.name}"' in source
+    assert all(k.is_global for k in KINDS.values() if k not in LOCAL_KINDS)
+
+
+def test_every_kind_channel_has_a_default_and_every_field_a_known_kind():
+    for kind in KINDS.values():
+        for name, field in kind.fields.items():
+            assert field.kind in ("number", "int", "bool", "string", "vec3", "ints", "strings",
+                                  "path"), f"{kind.name}.{name}"  # fmt: skip
+        if not kind.is_global:
+            assert {"opacity"} <= set(kind.channels), kind.name
