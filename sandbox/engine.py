@@ -76,12 +76,14 @@ class Engine:
         """Declare every parameter, apply the preset and overrides, build programs and scenes."""
         self.registry.claim(SANDBOX_OWNER, SceneRenderer.param_specs())
         self.bakes.discover()
-        self.renderer.reload_all()  # object programs declare their @param lines: before the preset
+        # Every program declares its @param lines before the preset and the overrides set
+        # them: the object programs, and those of the scenes' shader objects.
+        self.renderer.reload_all()
+        self.load_music()
+        self.load_scenes()
         self.load_preset(self.preset_path)
         for assignment in self.overrides:
             self.registry.set(*parse_assignment(assignment, self.registry))
-        self.load_music()
-        self.load_scenes()
 
     def prewarm(self) -> None:
         """Draw the middle of every scene once into a tiny target, so that drivers which
@@ -126,12 +128,13 @@ class Engine:
         midi = self.project.music / MUSIC_FILE
         self.music_problems = []
         if not midi.exists():
-            self.song = None
+            self.song = self.renderer.song = None
             return
         try:
             self.song = load_midi(midi)
         except MidiError as exc:
             self.music_problems = [exc.problem]
+        self.renderer.song = self.song
 
     def load_scenes(self) -> bool:
         """(Re)load scenes/*.toml; on failure keep the last good timeline and keep the error."""
@@ -143,6 +146,7 @@ class Engine:
             return False
         self.timeline = timeline
         self.scene_problems = []
+        self.renderer.sync_objects(timeline, self.bakes.names)
         return True
 
     # -- live changes ----------------------------------------------------------------------
@@ -156,6 +160,10 @@ class Engine:
             reloaded += [f"texture {n}" for n in self.bakes.files_changed(shaders)]
             if self.renderer.files_changed(shaders):
                 reloaded.append("objects")
+            if self.timeline is not None and self.renderer.sync_objects(
+                self.timeline, self.bakes.names
+            ):
+                reloaded.append("shader objects")
         music = {p for p in paths if p.is_relative_to(project.music.resolve())}
         if music:
             self.load_music()

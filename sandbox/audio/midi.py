@@ -148,6 +148,28 @@ class TempoMap:
         bars, beat = divmod(beats, seg.beats_per_bar)
         return seg.bar + int(bars), beat + 1.0
 
+    def position_at(self, seconds: float) -> tuple[float, float]:
+        """(quarter-note beats, bars) since the start at `seconds`, both fractional and
+        0-based (bar "5:1" is 4.0); 0 before the start. What shaders get as u_beat, u_bar."""
+        tick = max(0.0, float(self.seconds_to_ticks(seconds)))
+        seg = self._meter[0]
+        for candidate in self._meter:
+            if candidate.tick <= tick:
+                seg = candidate
+        bars = (seg.bar - 1) + (tick - seg.tick) / (seg.ticks_per_beat * seg.beats_per_bar)
+        return tick / self.ticks_per_beat, bars
+
+    def tables(self) -> tuple[list[tuple[float, ...]], list[tuple[float, ...]]]:
+        """(tempo rows: tick, seconds, seconds per tick; meter rows: tick, bar, ticks per beat,
+        beats per bar), the float64 values `position_at` computes with (for the player)."""
+        tempo = [
+            (float(a), float(b), float(c))
+            for a, b, c in zip(self._ticks, self._seconds, self._sec_per_tick, strict=True)
+        ]
+        meter = [(float(m.tick), float(m.bar), float(m.ticks_per_beat), float(m.beats_per_bar))
+                 for m in self._meter]  # fmt: skip
+        return tempo, meter
+
     def beat_grid(self, start: float, end: float) -> list[GridLine]:
         """Every beat with `start` <= seconds <= `end`, for the timeline's ticks."""
         lines: list[GridLine] = []

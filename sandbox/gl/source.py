@@ -291,13 +291,16 @@ class _Brackets:
                 self.open.pop()
 
 
-def _split_version(path: Path, lines: list[str]) -> tuple[str, int]:
-    """The `#version` directive of a root shader (comments removed) and its 1-based line."""
+def _split_version(path: Path, lines: list[str], default: str | None = None) -> tuple[str, int]:
+    """The `#version` directive of a root shader (comments removed) and its 1-based line;
+    (`default`, 0) for a file without one when a default is given."""
     in_block = False
     for number, text in enumerate(lines, start=1):
         code, in_block_after = strip_comments(text, in_block)
         if code.strip():
             if not _VERSION_RE.match(code):
+                if default is not None:
+                    return default, 0
                 raise ShaderSourceError("the shader must start with a #version line", path, number)
             if in_block_after:
                 raise ShaderSourceError(
@@ -305,6 +308,8 @@ def _split_version(path: Path, lines: list[str]) -> tuple[str, int]:
                 )
             return code.strip(), number
         in_block = in_block_after
+    if default is not None:
+        return default, 0
     raise ShaderSourceError("the shader must start with a #version line", path, 1)
 
 
@@ -328,9 +333,12 @@ def expand(
     project_root: Path,
     defines: Mapping[str, str] | None = None,
     prelude: str = "",
+    epilogue: str = "",
+    version: str | None = None,
 ) -> ExpandedSource:
     """Expand the root shader `path`: `#version` first, then `defines` as `#define K V` lines and
-    `prelude`, then the root's text with every `#include` replaced by the included file.
+    `prelude`, then the root's text with every `#include` replaced by the included file, then
+    `epilogue`. `version`: the `#version` line of a root file that has none (else an error).
 
     `#line` directives keep every line of every file mappable back to (file, line); the defines
     and prelude come before the first of them, so they never shift line numbers. Raises
@@ -342,9 +350,11 @@ def expand(
     root = path.resolve()
     try:
         lines = _read_source(root).split("\n")
-        version, version_line = _split_version(root, lines)
+        version, version_line = _split_version(root, lines, version)
         expander.out = [version, *_header(defines or {}, prelude, root)]
         expander.emit_file(root, lines[version_line:], first=version_line + 1)
     except ShaderSourceError as exc:
         raise IncludeError(exc, frozenset(expander.files) | expander.tried | {root}) from None
+    if epilogue:
+        expander.out.extend(normalize_newlines(epilogue).rstrip("\n").split("\n"))
     return ExpandedSource("\n".join(expander.out) + "\n", tuple(expander.files))

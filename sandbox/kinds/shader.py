@@ -26,9 +26,10 @@ MAX_INSTANCES = 100_000
 _PROPS = ("program", "mesh", "count", "blend", "layer", "channels", "seed", "segments")
 
 
-def slot_name(program: str) -> str:
-    """The program slot (and the release's program name) of a shader object's program."""
-    return f"shader:{program}"
+def slot_name(program: str, mesh_vertex: str | None = None) -> str:
+    """The program slot (and the release's program name) of a shader object: its program,
+    and the stem of the mesh's default vertex shader when it has no .vert of its own."""
+    return f"shader:{program}" if mesh_vertex is None else f"shader:{program}+{mesh_vertex}"
 
 
 def _declare(object_id: str, v: dict[str, Any]) -> tuple[dict[str, Any], dict[str, Any]]:

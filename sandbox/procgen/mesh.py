@@ -154,3 +154,14 @@ def signed_volume(mesh: Mesh) -> float:
     """Volume enclosed by a closed mesh; positive when its triangles face outwards."""
     tri = mesh.positions.astype(np.float64)[mesh.indices]
     return float(np.einsum("ij,ij->i", tri[:, 0], np.cross(tri[:, 1], tri[:, 2])).sum() / 6.0)
+
+
+def unit_quad() -> Mesh:
+    """Two triangles over [-1, 1]², facing +z, uv over [0, 1]² (the sun, shader objects)."""
+    positions = np.array([[-1, -1, 0], [1, -1, 0], [1, 1, 0], [-1, 1, 0]], dtype=np.float32)
+    return Mesh(
+        positions=positions,
+        normals=np.tile(np.array([0, 0, 1], dtype=np.float32), (4, 1)),
+        uvs=(positions[:, :2] * 0.5 + 0.5).astype(np.float32),
+        indices=np.array([[0, 1, 2], [0, 2, 3]], dtype=np.uint32),
+    )

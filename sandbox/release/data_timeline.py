@@ -10,7 +10,7 @@ formation or option value that C does not implement fails to compile, naming it.
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -18,7 +18,8 @@ from sandbox.errors import SandboxError
 from sandbox.export import ExportData, ExportEvent, c_identifier
 from sandbox.kinds import GLOBAL_TARGETS, KINDS, CField
 from sandbox.kinds.base import COMMON_CHANNELS
-from sandbox.kinds.shader import SCENE_CHANNEL, slot_name
+from sandbox.kinds.shader import SCENE_CHANNEL
+from sandbox.release.c_kinds import enum_constant
 from sandbox.release.data import DataPart, c_string
 from sandbox.timeline.actions import ACTIONS
 from sandbox.timeline.model import TYPE_CHANNELS, ObjectDecl, channel_default
@@ -60,9 +61,10 @@ class Names:
 
     programs: tuple[str, ...] = ()  # render_programs' slot names, in order
     textures: tuple[str, ...] = ()  # bake_passes' names, in order
+    slot_of: Callable[[ObjectDecl], str] | None = None  # the slot drawing a shader object
 
     def program(self, obj: ObjectDecl, program: str) -> int:
-        name = slot_name(program)
+        name = self.slot_of(obj) if self.slot_of else program
         if name not in self.programs:
             raise SandboxError(f"object {obj.id}: the release has no program {program}")
         return self.programs.index(name)
@@ -78,7 +80,10 @@ class Names:
 def part(inputs) -> DataPart:
     """Scenes, objects, camera/sun sets and defaults, events, params and seeds of the calendar."""
     engine = inputs.engine
-    names = Names(tuple(engine.renderer.programs.slots), tuple(engine.bakes.names))
+    renderer = engine.renderer
+    names = Names(
+        tuple(renderer.programs.slots), tuple(engine.bakes.names), renderer.shaders.slot_for
+    )
     return timeline_part(inputs.export, names)
 
 
@@ -176,7 +181,7 @@ def _prop(field: CField, obj: ObjectDecl, seeds: list[int], names: Names) -> str
     if field.c_type == "program":
         return f".{field.name} = {names.program(obj, value)}"
     if field.c_type == "enum":
-        return f".{field.name} = {enum(field.name, value)}"
+        return f".{field.name} = {enum_constant(field.name, value)}"
     if field.c_type == "string":
         return f".{field.name} = {c_string(value) if value is not None else '0'}"
     if field.c_type in ("int", "bool"):

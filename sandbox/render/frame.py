@@ -8,8 +8,10 @@ from pathlib import Path
 from typing import Any
 
 import moderngl
+import numpy as np
 from pyglm import glm
 
+from sandbox.audio.music_clock import SILENCE, MusicValues, as_floats
 from sandbox.errors import Problem
 from sandbox.gl.programs import Expander, ProgramSlot, error_program
 from sandbox.gl.source import expand
@@ -35,6 +37,8 @@ class Frame:
     light_color: Vec3  # colour × intensity
     ambient_light: Vec3
     time: float
+    resolution: tuple[int, int] = (1, 1)  # the target's size in pixels
+    music: MusicValues = SILENCE
 
     @property
     def uniforms(self) -> dict[str, Any]:
@@ -45,6 +49,13 @@ class Frame:
             "u_light_dir": self.light_dir,
             "u_light_color": self.light_color,
             "u_ambient_light": self.ambient_light,
+            "u_time": self.time,
+            "u_resolution": tuple(float(v) for v in self.resolution),
+            "u_beat": self.music.beat,
+            "u_bar": self.music.bar,
+            "u_channel": as_floats(self.music),
+            "u_near": NEAR,
+            "u_far": FAR,
         }
 
 
@@ -152,12 +163,15 @@ class Programs:
 
 
 def set_uniforms(program: moderngl.Program, values: dict[str, Any]) -> None:
-    """Write uniforms by name (bytes: raw data, e.g. a matrix), skipping removed ones."""
+    """Write uniforms by name (bytes: raw data, e.g. a matrix; a numpy array: an array
+    uniform, as many items as the compiler kept), skipping removed ones."""
     for name, value in values.items():
         member = program.get(name, None)
         if isinstance(member, moderngl.Uniform):
             if isinstance(value, bytes):
                 member.write(value)
+            elif isinstance(value, np.ndarray):
+                member.write(value[: member.array_length].tobytes())
             else:
                 member.value = value
 

@@ -18,7 +18,7 @@ render_shadows.c does the same in double), then handed to GL as float32.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from dataclasses import replace
 
 import moderngl
@@ -135,11 +135,13 @@ class ShadowRenderer:
         target: moderngl.Framebuffer,
         programs: Programs,
         draw_casters: Callable[[Frame], int],
+        more_receivers: Iterable[str] = (),
     ) -> int:
         """Draw the map with `draw_casters(frame seen from the sun)`, bind `target` again and
-        give the RECEIVERS programs their uniforms. Returns the casters' draw calls."""
+        give the RECEIVERS programs (and the slots `more_receivers`: shader objects, which may
+        include lib/shadow.glsl) their uniforms. Returns the casters' draw calls."""
         values = self.registry.values
-        receivers = [programs.use(name)[0] for name in RECEIVERS]
+        receivers = [programs.use(name)[0] for name in (*RECEIVERS, *more_receivers)]
         calls = 0
         shadow = {"u_shadow_map": SHADOW_UNIT, "u_shadow_strength": 0.0}
         if self.enabled:

@@ -11,11 +11,10 @@ added on top with the sun texture's alpha; depth-tested, so planets in front hid
 from __future__ import annotations
 
 import moderngl
-import numpy as np
 from pyglm import glm
 
 from sandbox.params import ParamSpec, Registry
-from sandbox.procgen.mesh import Mesh
+from sandbox.procgen.mesh import unit_quad
 from sandbox.procgen.sphere import skydome
 from sandbox.render.camera import model_matrix
 from sandbox.render.frame import SUN_DISTANCE, Frame, Programs, TextureSource, set_uniforms
@@ -26,17 +25,6 @@ SKY_PARAMS = [
     ParamSpec("sun.billboard_size", "float", 2.5, 0.05, 10.0, "Sun billboard size"),
     ParamSpec("sun.intensity", "float", 1.5, 0.0, 8.0, "Sun brightness"),
 ]
-
-
-def sun_quad() -> Mesh:
-    """Two triangles over [-1, 1]², facing +z."""
-    positions = np.array([[-1, -1, 0], [1, -1, 0], [1, 1, 0], [-1, 1, 0]], dtype=np.float32)
-    return Mesh(
-        positions=positions,
-        normals=np.tile(np.array([0, 0, 1], dtype=np.float32), (4, 1)),
-        uvs=(positions[:, :2] * 0.5 + 0.5).astype(np.float32),
-        indices=np.array([[0, 1, 2], [0, 2, 3]], dtype=np.uint32),
-    )
 
 
 def sun_placement(sun: SunState, camera_pos: tuple[float, float, float], size_factor: float):
@@ -61,7 +49,7 @@ class SkyRenderer:
         programs.add("sun", "sun", sets={"u_center", "u_size", "u_intensity", "u_texture"})
         # Sampled by direction, so a coarse sphere is enough: it only has to cover the view.
         self.dome = GpuMesh(ctx, skydome(16, 32, 1.0), ("positions",))
-        self.quad = GpuMesh(ctx, sun_quad(), ("positions",))
+        self.quad = GpuMesh(ctx, unit_quad(), ("positions",))
 
     def draw_dome(self, frame: Frame, dome: SkydomeState) -> int:
         program, key, generation, _ = self.programs.use("sky")

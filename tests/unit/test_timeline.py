@@ -13,6 +13,7 @@ from sandbox.audio.midi import load_midi
 from sandbox.scenes import load_scenes
 from sandbox.timeline import (
     EASINGS,
+    TYPE_CHANNELS,
     Event,
     FleetState,
     FormationState,
@@ -189,12 +190,7 @@ def test_default_scenes_apply_at_most_one_segment_per_channel(monkeypatch, defau
     for t in (1.0, 70.0):
         calls.clear()
         state = default_timeline.evaluate(t)
-        channels = (
-            4
-            + 3
-            + 1
-            + sum({"planet": 4, "fleet": 6, "skydome": 2}[o.type] for o in state.objects.values())
-        )
+        channels = 4 + 3 + 1 + sum(len(TYPE_CHANNELS[o.type]) for o in state.objects.values())
         assert 0 < len(calls) <= channels
 
 
