@@ -67,6 +67,22 @@ extern const Material planet_materials[];
 extern const int planet_material_count;
 extern const ParamUniforms ship_uniforms;
 
+/* The tempo map of the music, for the shaders' u_beat and u_bar (render_music.c mirrors
+ * sandbox/audio/music_clock.py): tempo rows and meter rows as TempoMap.tables gives them. */
+typedef struct {
+    double tick, seconds, seconds_per_tick;
+} TempoRow;
+
+typedef struct {
+    double tick, bar, ticks_per_beat, beats_per_bar;
+} MeterRow;
+
+extern const TempoRow music_tempo[];
+extern const int music_tempo_count; /* 0: no music */
+extern const MeterRow music_meter[];
+extern const int music_meter_count;
+extern const double music_ticks_per_beat;
+
 /* Constants of the Python renderer, so the player cannot drift from them. */
 typedef struct {
     double near, far, sun_distance;           /* render/frame.py */

@@ -49,11 +49,17 @@ GLuint program_build(const char *name, const char *vertex, const char *fragment)
     return program;
 }
 
-#define MAX_PROGRAMS 16
-static GLuint built[MAX_PROGRAMS];
+static GLuint *built; /* render_program_count of them, 0 until built */
+
+int program_index(const char *name) {
+    for (int i = 0; i < render_program_count; ++i)
+        if (!strcmp(render_programs[i].name, name)) return i;
+    return -1;
+}
 
 GLuint program_named(const char *name) {
-    for (int i = 0; i < render_program_count && i < MAX_PROGRAMS; ++i) {
+    if (!built && !(built = calloc((size_t)render_program_count, sizeof *built))) return 0;
+    for (int i = 0; i < render_program_count; ++i) {
         if (strcmp(render_programs[i].name, name)) continue;
         if (!built[i]) {
             built[i] = program_build(name, render_programs[i].vertex, render_programs[i].fragment);
@@ -69,10 +75,10 @@ GLuint program_named(const char *name) {
 }
 
 void programs_free(void) {
-    for (int i = 0; i < MAX_PROGRAMS; ++i) {
+    for (int i = 0; built && i < render_program_count; ++i)
         if (built[i]) glDeleteProgram(built[i]);
-        built[i] = 0;
-    }
+    free(built);
+    built = NULL;
 }
 
 /* -1 (removed by the compiler, or never declared) makes every glUniform* a no-op. */
@@ -90,6 +96,9 @@ void uniform_3f(GLuint program, const char *name, const double v[3]) {
 }
 void uniform_3fv(GLuint program, const char *name, const float v[3]) {
     glUniform3fv(at(program, name), 1, v);
+}
+void uniform_1fv(GLuint program, const char *name, const float *v, int count) {
+    glUniform1fv(at(program, name), count, v);
 }
 void uniform_mat4(GLuint program, const char *name, const float m[16]) {
     glUniformMatrix4fv(at(program, name), 1, GL_FALSE, m);

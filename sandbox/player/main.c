@@ -9,6 +9,7 @@
 #include "gl_offscreen.h"
 #include "platform.h"
 #include "procgen_obj.h"
+#include "render_music.h"
 #include "timeline_calendar.h"
 
 int play(int width, int height); /* play.c */
@@ -41,6 +42,9 @@ int main(int argc, char **argv) {
         calendar_init();
         calendar_evaluate(atof(argv[2]), &world);
         state_write(&world, stdout);
+        if (music_init()) return 1;
+        music_write(atof(argv[2]), stdout);
+        music_free();
         return 0;
     }
     if (argc == 7 && !strcmp(argv[1], "--still") && !strcmp(argv[3], "--size") &&

@@ -4,6 +4,7 @@
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 
 void mesh_free(Mesh *mesh) {
     free(mesh->positions);
@@ -12,6 +13,24 @@ void mesh_free(Mesh *mesh) {
     free(mesh->part);
     free(mesh->indices);
     *mesh = (Mesh){0};
+}
+
+int unit_quad(Mesh *out) {
+    static const float positions[] = {-1, -1, 0, 1, -1, 0, 1, 1, 0, -1, 1, 0};
+    static const float normals[] = {0, 0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1};
+    static const float uvs[] = {0, 0, 1, 0, 1, 1, 0, 1};
+    static const unsigned indices[] = {0, 1, 2, 0, 2, 3};
+    *out = (Mesh){4, 2, malloc(sizeof positions), malloc(sizeof normals), malloc(sizeof uvs),
+                  NULL, malloc(sizeof indices)};
+    if (!out->positions || !out->normals || !out->uvs || !out->indices) {
+        mesh_free(out);
+        return 1;
+    }
+    memcpy(out->positions, positions, sizeof positions);
+    memcpy(out->normals, normals, sizeof normals);
+    memcpy(out->uvs, uvs, sizeof uvs);
+    memcpy(out->indices, indices, sizeof indices);
+    return 0;
 }
 
 void linspace(double *out, double start, double stop, int num) {

@@ -15,6 +15,9 @@ typedef struct {
 
 void mesh_free(Mesh *mesh); /* frees the arrays and zeroes *mesh; a zeroed Mesh is fine */
 
+/* unit_quad(): two triangles over [-1, 1]^2 facing +z, uv over [0, 1]^2; 0 on success. */
+int unit_quad(Mesh *out);
+
 /* A flat-shaded mesh from `count` float64 triangles (corners count * 9, uvs count * 6, part
  * count or NULL), as Python's flat_mesh: normals by the right-hand rule in float64, every
  * attribute stored as float32, three unshared vertices a triangle. 0 on success. */

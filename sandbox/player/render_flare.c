@@ -22,8 +22,8 @@ static const struct {
                 {"u_tint", "flare.tint", 3},               {"u_glare", "flare.glare", 1},
                 {"u_glare_size", "flare.glare_size", 1}};
 
-static GLuint program, vao, depth_texture, depth_framebuffer;
-static int depth_width, depth_height;
+static GLuint program, vao;
+static DepthCopy depth;
 
 int flare_init(void) {
     program = program_named("flare");
@@ -32,16 +32,15 @@ int flare_init(void) {
     return 0;
 }
 
-/* DepthCopy: a single-sample depth texture the size of the frame. */
-static void copy_depth(int width, int height) {
+void depth_copy(DepthCopy *copy, int width, int height) {
     GLint source = 0;
     glGetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &source);
-    if (!depth_texture || width != depth_width || height != depth_height) {
-        if (!depth_texture) {
-            glGenTextures(1, &depth_texture);
-            glGenFramebuffers(1, &depth_framebuffer);
+    if (!copy->texture || width != copy->width || height != copy->height) {
+        if (!copy->texture) {
+            glGenTextures(1, &copy->texture);
+            glGenFramebuffers(1, &copy->framebuffer);
         }
-        glBindTexture(GL_TEXTURE_2D, depth_texture);
+        glBindTexture(GL_TEXTURE_2D, copy->texture);
         glTexImage2D(GL_TEXTURE_2D, 0, GL_DEPTH_COMPONENT24, width, height, 0,
                      GL_DEPTH_COMPONENT, GL_UNSIGNED_INT, 0);
         glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
@@ -49,24 +48,30 @@ static void copy_depth(int width, int height) {
         glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
         glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
         glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_COMPARE_MODE, GL_NONE);
-        glBindFramebuffer(GL_FRAMEBUFFER, depth_framebuffer);
-        glFramebufferTexture2D(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_TEXTURE_2D, depth_texture,
+        glBindFramebuffer(GL_FRAMEBUFFER, copy->framebuffer);
+        glFramebufferTexture2D(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_TEXTURE_2D, copy->texture,
                                0);
         glDrawBuffer(GL_NONE);
         glReadBuffer(GL_NONE);
-        depth_width = width;
-        depth_height = height;
+        copy->width = width;
+        copy->height = height;
     }
     glBindFramebuffer(GL_READ_FRAMEBUFFER, (GLuint)source);
-    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, depth_framebuffer);
+    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, copy->framebuffer);
     glBlitFramebuffer(0, 0, width, height, 0, 0, width, height, GL_DEPTH_BUFFER_BIT, GL_NEAREST);
     glBindFramebuffer(GL_FRAMEBUFFER, (GLuint)source);
+}
+
+void depth_copy_free(DepthCopy *copy) {
+    if (copy->framebuffer) glDeleteFramebuffers(1, &copy->framebuffer);
+    if (copy->texture) glDeleteTextures(1, &copy->texture);
+    *copy = (DepthCopy){0};
 }
 
 int flare_draw(const Frame *frame, const SunState *sun, int width, int height) {
     if (sun->opacity <= 0.0 || sun->size <= 0.0) return 0;
     if (param("flare.glare") <= 0.0 && param("flare.ghost_strength") <= 0.0) return 0; /* off */
-    copy_depth(width, height);
+    depth_copy(&depth, width, height);
     double distance = render_constants.sun_distance;
     /* sun_placement(sun, camera, 1.0): the sun quad's centre, in float as glm computes it */
     Vec3f direction, centre;
@@ -88,7 +93,7 @@ int flare_draw(const Frame *frame, const SunState *sun, int width, int height) {
     uniform_1f(program, "u_opacity", fmin(sun->opacity, 1.0));
     uniform_1i(program, "u_depth", DEPTH_UNIT);
     glActiveTexture(GL_TEXTURE0 + DEPTH_UNIT);
-    glBindTexture(GL_TEXTURE_2D, depth_texture);
+    glBindTexture(GL_TEXTURE_2D, depth.texture);
     glActiveTexture(GL_TEXTURE0);
     glDisable(GL_DEPTH_TEST);
     glBindVertexArray(vao);
@@ -99,8 +104,6 @@ int flare_draw(const Frame *frame, const SunState *sun, int width, int height) {
 
 void flare_free(void) {
     glDeleteVertexArrays(1, &vao);
-    glDeleteFramebuffers(1, &depth_framebuffer);
-    glDeleteTextures(1, &depth_texture);
-    vao = depth_framebuffer = depth_texture = 0;
-    depth_width = depth_height = 0;
+    depth_copy_free(&depth);
+    vao = 0;
 }

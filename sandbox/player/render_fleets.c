@@ -132,6 +132,11 @@ int fleets_draw_casters(const Frame *frame, const ObjectState *const *fleets, in
     return draw_with(1, frame, fleets, count, world);
 }
 
+const GpuMesh *fleets_mesh(int seed) {
+    const Batch *b = batch_of(seed);
+    return b && b->ok ? &b->mesh : NULL;
+}
+
 void fleets_free(void) {
     for (int i = 0; i < batch_count; ++i) {
         Batch *b = &batches[i];

@@ -4,6 +4,7 @@
 #include <string.h>
 
 #include "bake.h"
+#include "data_render.h"
 #include "gl_programs.h"
 #include "gl_textures.h"
 
@@ -14,6 +15,15 @@ void frame_uniforms(const Frame *frame, GLuint program) {
     uniform_3fv(program, "u_light_dir", frame->light_dir);
     uniform_3f(program, "u_light_color", frame->light_color);
     uniform_3f(program, "u_ambient_light", frame->ambient_light);
+    uniform_1f(program, "u_time", frame->time);
+    uniform_2f(program, "u_resolution", frame->width, frame->height);
+    uniform_1f(program, "u_beat", frame->music.beat);
+    uniform_1f(program, "u_bar", frame->music.bar);
+    float channels[MUSIC_CHANNELS];
+    for (int c = 0; c < MUSIC_CHANNELS; ++c) channels[c] = (float)frame->music.channels[c];
+    uniform_1fv(program, "u_channel", channels, MUSIC_CHANNELS);
+    uniform_1f(program, "u_near", render_constants.near);
+    uniform_1f(program, "u_far", render_constants.far);
 }
 
 GLuint frame_texture(const char *name) {

@@ -3,6 +3,7 @@
 #define RENDER_FRAME_H
 #include "gl.h"
 #include "render_camera.h"
+#include "render_music.h"
 
 typedef struct {
     Mat4 view, proj;
@@ -11,6 +12,8 @@ typedef struct {
     double light_color[3];  /* colour × intensity */
     double ambient_light[3];
     double time;
+    int width, height;  /* the target's size in pixels (u_resolution) */
+    MusicValues music; /* u_beat, u_bar, u_channel */
 } Frame;
 
 /* Frame.uniforms into the program in use. */

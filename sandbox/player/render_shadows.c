@@ -11,13 +11,15 @@
 #include "gl_programs.h"
 #include "params.h"
 #include "render_fleets.h"
+#include "render_objects.h"
 #include "render_planets.h"
 
 #define SHADOW_REACH 200.0 /* shadows.py SHADOW_REACH */
 #define SHADOW_UNIT 6      /* shadows.py SHADOW_UNIT */
 
-static GLuint map, framebuffer, lit, receivers[2];
-static int map_size;
+#define MAX_RECEIVERS 64
+static GLuint map, framebuffer, lit, receivers[MAX_RECEIVERS];
+static int map_size, receiver_count;
 
 static GLuint depth_texture(int size, const float *data) {
     GLuint texture;
@@ -35,9 +37,10 @@ static GLuint depth_texture(int size, const float *data) {
 }
 
 int shadows_init(void) {
-    receivers[0] = program_named("planet"); /* shadows.py RECEIVERS */
+    receivers[0] = program_named("planet"); /* shadows.py RECEIVERS, then the shader objects */
     receivers[1] = program_named("ship");
     if (!receivers[0] || !receivers[1]) return 1;
+    receiver_count = 2 + objects_programs(receivers + 2, MAX_RECEIVERS - 2);
     static const float one = 1.0f;
     lit = depth_texture(1, &one);
     return 0;
@@ -105,7 +108,7 @@ static double shadow_matrix(Mat4 out, const Frame *frame, int resolution, double
 
 /* The receivers' uniforms (matrix 0: shadows off). */
 static void receiver_uniforms(const Mat4 matrix, double texel, double strength) {
-    for (int r = 0; r < 2; ++r) {
+    for (int r = 0; r < receiver_count; ++r) {
         GLuint p = receivers[r];
         glUseProgram(p);
         uniform_1i(p, "u_shadow_map", SHADOW_UNIT);
@@ -133,7 +136,8 @@ static void bind_unit(GLuint texture) {
 
 int shadows_render(const Frame *frame, const WorldState *world,
                    const ObjectState *const *planets, int planet_count,
-                   const ObjectState *const *fleets, int fleet_count) {
+                   const ObjectState *const *fleets, int fleet_count,
+                   const ObjectState *const *objects, int object_count) {
     double strength = param("shadows.strength");
     if (strength <= 0.0) {
         bind_unit(lit);
@@ -169,6 +173,7 @@ int shadows_render(const Frame *frame, const WorldState *world,
     mat4_identity(caster.proj);
     int calls = planets_draw_casters(&caster, planets, planet_count);
     calls += fleets_draw_casters(&caster, fleets, fleet_count, world);
+    calls += objects_draw(&caster, objects, object_count, 1);
     glBindFramebuffer(GL_FRAMEBUFFER, (GLuint)target);
     receiver_uniforms(matrix, texel, strength);
     bind_unit(map);

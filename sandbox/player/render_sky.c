@@ -22,11 +22,10 @@ int sky_init(void) {
     if (skydome(&mesh, 16, 32, 1.0)) return 1;
     gpu_mesh_upload(&dome, &mesh, ATTR_POSITIONS);
     mesh_free(&mesh);
-    /* sun_quad(): two triangles over [-1, 1]^2 facing +z */
-    float positions[] = {-1, -1, 0, 1, -1, 0, 1, 1, 0, -1, 1, 0};
-    unsigned indices[] = {0, 1, 2, 0, 2, 3};
-    Mesh square = {4, 2, positions, NULL, NULL, NULL, indices};
+    Mesh square = {0};
+    if (unit_quad(&square)) return 1;
     gpu_mesh_upload(&quad, &square, ATTR_POSITIONS);
+    mesh_free(&square);
     dome_vao = gpu_mesh_vao(&dome, sky_program, 0);
     quad_vao = gpu_mesh_vao(&quad, sun_program, 0);
     return 0;

@@ -137,6 +137,7 @@ def part(inputs) -> DataPart:
     source += "const Material planet_materials[] = {\n" + ",\n".join(materials) + "\n};\n"
     source += f"const int planet_material_count = {len(materials)};\n"
     source += f"const ParamUniforms ship_uniforms = {ships};\n"
+    source += _music_clock(engine.song, out)
     constants = (
         frame.NEAR,
         frame.FAR,
@@ -151,3 +152,21 @@ def part(inputs) -> DataPart:
         + f"{c_string(bake.MEASURE_UNIFORM)}, {offscreen.DEFAULT_SAMPLES}}};\n"
     )
     return DataPart("render", source, out.size)
+
+
+def _music_clock(song, out: _Writer) -> str:
+    """The tempo map's tables for render_music.c (empty without a song)."""
+    tempo, meter = song.tempo_map.tables() if song is not None else ([], [])
+    ticks_per_beat = song.tempo_map.ticks_per_beat if song is not None else 1
+    out.size += 8 * (3 * len(tempo) + 4 * len(meter) + 1)
+
+    def rows(items: list[tuple[float, ...]]) -> str:
+        return ",\n".join("  {" + ", ".join(repr(v) for v in row) + "}" for row in items) or "  {0}"
+
+    return (
+        f"const TempoRow music_tempo[] = {{\n{rows(tempo)}\n}};\n"
+        f"const int music_tempo_count = {len(tempo)};\n"
+        f"const MeterRow music_meter[] = {{\n{rows(meter)}\n}};\n"
+        f"const int music_meter_count = {len(meter)};\n"
+        f"const double music_ticks_per_beat = {float(ticks_per_beat)!r};\n"
+    )

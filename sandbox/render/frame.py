@@ -171,7 +171,7 @@ def set_uniforms(program: moderngl.Program, values: dict[str, Any]) -> None:
             if isinstance(value, bytes):
                 member.write(value)
             elif isinstance(value, np.ndarray):
-                member.write(value[: member.array_length].tobytes())
+                member.write(value[: member.array_length * member.dimension].tobytes())
             else:
                 member.value = value
 

@@ -60,9 +60,9 @@ class GpuMesh:
             return cached[1]
         if cached is not None:
             cached[1].release()
-        vao = self.ctx.vertex_array(
-            program, [self.layout, *extra], self.ibo, index_element_size=4, skip_errors=True
-        )
+        read = [read_by(program, binding) for binding in (self.layout, *extra)]
+        bindings = [binding for binding in read if len(binding) > 2]  # some attribute read
+        vao = self.ctx.vertex_array(program, bindings, self.ibo, index_element_size=4)
         self._vaos[slot] = (generation, vao)
         return vao
 
@@ -72,6 +72,24 @@ class GpuMesh:
         self._vaos.clear()
         self.vbo.release()
         self.ibo.release()
+
+
+def read_by(program: moderngl.Program, binding: Binding) -> Binding:
+    """`binding` with the attributes `program` does not read turned into padding.
+
+    moderngl's `skip_errors` would do it too, but on Mesa it then leaves GL_INVALID_VALUE
+    behind for a program that reads gl_VertexID or gl_InstanceID (listed as attributes)."""
+    buffer, layout, *names = binding
+    formats, kept = [], []
+    per_instance = layout.endswith("/i")
+    for part, name in zip(layout.removesuffix("/i").split(), names, strict=True):
+        if isinstance(program.get(name, None), moderngl.Attribute):
+            formats.append(part)
+            kept.append(name)
+        else:
+            count, kind = int(part[:-1] or 1), part[-1]
+            formats.append(f"{count * (2 if kind == 'd' else 1)}x4" if kind in "fiud" else part)
+    return (buffer, " ".join(formats) + ("/i" if per_instance else ""), *kept)
 
 
 class GrowingBuffer:

@@ -213,7 +213,7 @@ class SceneRenderer:
             calls += self.particles.draw(frame, fleets, world.objects)
         with timed("blended"):  # alpha and additive shader objects, in scene-file order
             calls += self.shaders.draw(frame, blended)
-        ctx.enable_only(moderngl.DEPTH_TEST | moderngl.BLEND)
+        ctx.enable_only(moderngl.DEPTH_TEST | moderngl.CULL_FACE | moderngl.BLEND)
         ctx.blend_func = moderngl.ONE, moderngl.ONE
         fbo.depth_mask = False
         with timed("flare"):  # additive, over everything: sandbox/render/flare.py

@@ -9,6 +9,7 @@ to Python alone cannot go untested in C.
 
 from __future__ import annotations
 
+import functools
 import random
 import re
 import shutil
@@ -18,6 +19,7 @@ import numpy as np
 import pytest
 
 from sandbox.audio.midi import load_midi
+from sandbox.audio.music_clock import MUSIC_PARAMS, MusicClock
 from sandbox.engine import MUSIC_FILE
 from sandbox.errors import SandboxError
 from sandbox.kinds import KINDS, CField
@@ -26,6 +28,7 @@ from sandbox.project import bundled_project_dir
 from sandbox.release.compile import PLAYER_DIR
 from sandbox.release.data_timeline import MAX_OBJECTS, OPTION_ENUMS, enum, timeline_part
 from sandbox.release.devbuild import build_unpacked
+from sandbox.render.shader_objects import mesh_vertex
 from sandbox.scenes import load_scenes
 from sandbox.timeline import (
     ACTIONS,
@@ -485,8 +488,11 @@ def _numbers(values) -> list[str]:
     return [repr(float(v)) for v in values]
 
 
-def expected_state(world: WorldState) -> dict[str, list[str]]:
-    """Python's world at one instant in the player's `--state` form."""
+def expected_state(world: WorldState, project: Path | None = None) -> dict[str, list[str]]:
+    """Python's world at one instant in the player's `--state` form, with the music uniforms
+    (`project`: the folder of the project, whose shaders and music the player has)."""
+    project = project or bundled_project_dir()
+    shaders = project / "shaders"
     scene = world.scene
     camera, sun = world.camera, world.sun
     music = "none" if world.music_start is None else repr(float(world.music_start))
@@ -503,6 +509,11 @@ def expected_state(world: WorldState) -> dict[str, list[str]]:
         "sun.opacity": _numbers([sun.opacity]),
         "music.start": [music],
     }
+    clock = music_clock(project)
+    values = clock.at(world.time)
+    state["music.beat"] = _numbers([values.beat])
+    state["music.bar"] = _numbers([values.bar])
+    state["music.channels"] = _numbers(values.channels)
     for obj in world.objects.values():
         key = obj.id
         state[f"object.{key}"] = [obj.type]
@@ -512,7 +523,7 @@ def expected_state(world: WorldState) -> dict[str, list[str]]:
         state[f"{key}.opacity"] = _numbers([obj.opacity])
         state[f"{key}.visible"] = [str(int(obj.visible))]
         for field in KINDS[obj.type].c_row:  # the kind's static properties (sandbox/kinds/)
-            state[f"{key}.{field.name}"] = _prop(field, getattr(obj, field.key))
+            state[f"{key}.{field.name}"] = _prop(field, getattr(obj, field.key), obj, shaders)
         if isinstance(obj, PlanetState):
             state[f"{key}.explosion"] = _numbers([obj.explosion])
         elif isinstance(obj, FleetState):
@@ -520,11 +531,20 @@ def expected_state(world: WorldState) -> dict[str, list[str]]:
     return state
 
 
-def _prop(field: CField, value) -> list[str]:
-    """A property as the player writes it: numbers, names, seed lists; absent is the default."""
+@functools.cache
+def music_clock(project: Path) -> MusicClock:
+    """The music uniforms of a project's song, at the default envelope decay."""
+    song = load_midi(project / "music" / MUSIC_FILE)
+    return MusicClock(song, MUSIC_PARAMS[0].default)
+
+
+def _prop(field: CField, value, obj, shaders: Path) -> list[str]:
+    """A property as the player writes it: numbers, names, seed lists; absent is the default.
+    A program is written as the slot that draws it (its own .vert, or the mesh's default)."""
     value = field.default if value is None else value
     if field.c_type == "program":
-        return [slot_name(value)]
+        own = (shaders / f"{value}.vert").is_file()
+        return [slot_name(value, None if own else mesh_vertex(obj.mesh))]
     if field.c_type in ("seeds", "textures"):
         return [str(v) for v in value]
     if field.c_type in ("int", "bool"):
@@ -668,7 +688,8 @@ def test_state_equals_python_at_random_times(scene_set_project):
     times += [s.start for s in timeline.scenes] + [e.start for e in timeline.events]
     times += [e.end for e in timeline.events]
     for t in times:
-        assert_same_state(player_state(player, t), expected_state(timeline.evaluate(t)), t)
+        world = timeline.evaluate(t)
+        assert_same_state(player_state(player, t), expected_state(world, root), t)
 
 
 def test_bundled_intro_state_equals_python(checked_player):
