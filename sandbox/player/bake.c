@@ -1,6 +1,8 @@
 /* Bake passes: a fullscreen quad per pass into its texture; @level by histogram. */
 #include "bake.h"
 
+#include "render_constants.h"
+
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -11,8 +13,6 @@
 #include "gl_textures.h"
 #include "params.h"
 
-#define MAX_PASSES 32
-#define MAX_INPUTS 8
 
 static BakeTarget targets[MAX_PASSES];
 static GLuint programs[MAX_PASSES];

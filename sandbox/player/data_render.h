@@ -65,7 +65,7 @@ typedef struct {
 
 extern const Material planet_materials[];
 extern const int planet_material_count;
-extern const ParamUniforms ship_uniforms;
+
 
 /* The tempo map of the music, for the shaders' u_beat and u_bar (render_music.c mirrors
  * sandbox/audio/music_clock.py): tempo rows and meter rows as TempoMap.tables gives them. */

@@ -6,6 +6,7 @@
 #include "audio_synth.h"
 #include "gl.h"
 #include "platform.h"
+#include "render_constants.h"
 #include "render_scene.h"
 #include "timeline_calendar.h"
 
@@ -18,7 +19,6 @@ static WorldState world;
  * and texture before the clock starts. The calendar names only the playing scene, so the
  * scenes' spans are found by sampling it. */
 #define PREWARM_STEP 0.125
-#define MAX_SCENES 64
 static void prewarm(int width, int height) {
     double first[MAX_SCENES], last[MAX_SCENES];
     int seen[MAX_SCENES] = {0};

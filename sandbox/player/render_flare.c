@@ -4,23 +4,12 @@
 #include "render_flare.h"
 
 #include <math.h>
-#include <stddef.h>
 
 #include "data_render.h"
 #include "gl_programs.h"
 #include "params.h"
+#include "render_constants.h"
 
-#define DEPTH_UNIT 5 /* flare.py DEPTH_UNIT */
-
-/* flare.py FLARE_PARAMS: uniform, parameter, components (1: float, 3: colour). */
-static const struct {
-    const char *uniform, *param;
-    int components;
-} UNIFORMS[] = {{"u_spacing", "flare.spacing", 1},       {"u_ghost_size", "flare.ghost_size", 1},
-                {"u_size_spread", "flare.size_spread", 1},
-                {"u_ghost_strength", "flare.ghost_strength", 1},
-                {"u_tint", "flare.tint", 3},               {"u_glare", "flare.glare", 1},
-                {"u_glare_size", "flare.glare_size", 1}};
 
 static GLuint program, vao;
 static DepthCopy depth;
@@ -78,16 +67,9 @@ int flare_draw(const Frame *frame, const SunState *sun, int width, int height) {
     vec3f_normalize(direction, sun->direction);
     float step = (float)distance;
     for (int i = 0; i < 3; ++i) centre[i] = (float)frame->camera_pos[i] + direction[i] * step;
-    glUseProgram(program);
+    glUseProgram(program); /* its look: the @param lines of flare.vert/.frag, set at build */
     frame_uniforms(frame, program);
-    for (size_t i = 0; i < sizeof UNIFORMS / sizeof UNIFORMS[0]; ++i) {
-        if (UNIFORMS[i].components == 3)
-            uniform_3f(program, UNIFORMS[i].uniform, param_values(UNIFORMS[i].param));
-        else
-            uniform_1f(program, UNIFORMS[i].uniform, param(UNIFORMS[i].param));
-    }
     int ghosts = (int)param("flare.ghosts");
-    uniform_1i(program, "u_ghosts", ghosts);
     uniform_3fv(program, "u_center", centre);
     uniform_1f(program, "u_radius", distance * sun->size / fmax(sun->distance, 1e-3));
     uniform_1f(program, "u_opacity", fmin(sun->opacity, 1.0));

@@ -9,11 +9,10 @@
 #include "data_render.h"
 #include "gl_programs.h"
 #include "procgen_ships.h"
+#include "render_constants.h"
 #include "render_meshes.h"
 #include "timeline_formations.h"
 
-#define INSTANCE_FLOATS 18
-#define MAX_SEEDS 64
 
 /* A ship mesh on the GPU, its instance buffer and VAO, and this frame's instance data. */
 typedef struct {
@@ -67,13 +66,13 @@ static Batch *batch_of(int seed) {
 static void append(Batch *b, const float *instance) {
     if (b->count == b->capacity) {
         b->capacity = b->capacity ? 2 * b->capacity : 64;
-        b->data = realloc(b->data, sizeof(float) * INSTANCE_FLOATS * (size_t)b->capacity);
+        b->data = realloc(b->data, sizeof(float) * SHIP_INSTANCE_FLOATS * (size_t)b->capacity);
         if (!b->data) {
             fputs("intro: out of memory for ship instances\n", stderr);
             exit(1);
         }
     }
-    memcpy(b->data + INSTANCE_FLOATS * b->count++, instance, sizeof(float) * INSTANCE_FLOATS);
+    memcpy(b->data + SHIP_INSTANCE_FLOATS * b->count++, instance, sizeof(float) * SHIP_INSTANCE_FLOATS);
 }
 
 static int draw_with(int caster, const Frame *frame, const ObjectState *const *fleets, int count,
@@ -96,7 +95,7 @@ static int draw_with(int caster, const Frame *frame, const ObjectState *const *f
             int seen = 0;
             for (int g = 0; g < groups; ++g) seen |= order[g] == b;
             if (!seen) order[groups++] = b;
-            float instance[INSTANCE_FLOATS];
+            float instance[SHIP_INSTANCE_FLOATS];
             memcpy(instance, matrices + 16 * s, sizeof(float) * 16);
             instance[16] = (float)fleet_colour_variation(fleet->seed, s);
             instance[17] = opacity;
@@ -108,13 +107,12 @@ static int draw_with(int caster, const Frame *frame, const ObjectState *const *f
     GLuint program = caster ? caster_program : ship_program;
     glUseProgram(program);
     frame_uniforms(frame, program);
-    uniform_params(program, ship_uniforms);
     int calls = 0;
     for (int g = 0; g < groups; ++g) {
         Batch *b = order[g];
         if (!b->ok || !b->count) continue;
         glBindBuffer(GL_ARRAY_BUFFER, b->instances);
-        glBufferData(GL_ARRAY_BUFFER, (GLsizeiptr)(sizeof(float) * INSTANCE_FLOATS * b->count),
+        glBufferData(GL_ARRAY_BUFFER, (GLsizeiptr)(sizeof(float) * SHIP_INSTANCE_FLOATS * b->count),
                      b->data, GL_DYNAMIC_DRAW);
         gpu_mesh_draw(&b->mesh, caster ? b->caster_vao : b->vao, b->count);
         ++calls;

@@ -1,10 +1,11 @@
 /* GPU meshes: interleaved float attributes, uint32 indices. */
 #include "render_meshes.h"
 
+#include "render_constants.h"
+
 #include <stdio.h>
 #include <stdlib.h>
 
-#define INSTANCE_FLOATS 18 /* mat4, variation, opacity */
 
 static int width_of(int attribute) {
     return attribute == ATTR_UVS ? 2 : attribute == ATTR_PART ? 1 : 3;
@@ -81,9 +82,9 @@ GLuint gpu_mesh_vao(const GpuMesh *gpu, GLuint program, GLuint instances) {
     }
     if (instances) {
         glBindBuffer(GL_ARRAY_BUFFER, instances);
-        attribute(program, "in_model", 16, INSTANCE_FLOATS, 0, 1);
-        attribute(program, "in_variation", 1, INSTANCE_FLOATS, 16, 1);
-        attribute(program, "in_opacity", 1, INSTANCE_FLOATS, 17, 1);
+        attribute(program, "in_model", 16, SHIP_INSTANCE_FLOATS, 0, 1);
+        attribute(program, "in_variation", 1, SHIP_INSTANCE_FLOATS, 16, 1);
+        attribute(program, "in_opacity", 1, SHIP_INSTANCE_FLOATS, 17, 1);
     }
     glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, gpu->ibo);
     glBindVertexArray(0);

@@ -14,15 +14,11 @@
 #include "gl_programs.h"
 #include "gl_textures.h"
 #include "procgen_sphere.h"
+#include "render_constants.h"
 #include "render_fleets.h"
 #include "render_meshes.h"
 
-#define FIRST_TEXTURE_UNIT 7 /* shader_objects.py FIRST_TEXTURE_UNIT */
-#define MAX_SAMPLERS 16
-#define MAX_SPHERES 8
 #define MAX_VAOS 64
-#define FRAME_RATE 60.0   /* sandbox/gl/shadertoy.py */
-#define SAMPLE_RATE 44100.0
 
 static GLuint *programs, *casters; /* by render_programs index, 0: none */
 static GpuMesh quad;

@@ -7,25 +7,11 @@
 
 #include "gl_programs.h"
 #include "params.h"
+#include "render_constants.h"
 #include "render_fleets.h"
 #include "timeline_formations.h"
 
-/* particles.py INSTANCE_FLOATS: model, (variation, opacity, arc, progress), ground, target */
-#define INSTANCE_FLOATS 27
-#define VERTICES_PER_PARTICLE 6
-#define FLASH_PARTICLES 2
-
-enum { OF_SHIPS, OF_PLANETS };
-
-/* particles.py KINDS, in drawing order: name, u_kind, what it belongs to, has a count. */
-typedef struct {
-    const char *name;
-    int index, of, counted;
-} Kind;
-
-static const Kind KINDS[] = {{"exhaust", 0, OF_SHIPS, 1},   {"dust", 1, OF_SHIPS, 1},
-                             {"missiles", 2, OF_SHIPS, 1},  {"debris", 3, OF_PLANETS, 1},
-                             {"shockwave", 4, OF_PLANETS, 1}, {"flash", 5, OF_PLANETS, 0}};
+static const ParticleKind KINDS[] = PARTICLE_KINDS;
 
 /* One instance buffer (ships or planets), its VAO and this frame's data. */
 typedef struct {
@@ -45,7 +31,7 @@ static void attribute(const char *name, int size, int offset) {
         GLuint at = (GLuint)location + (GLuint)c;
         glEnableVertexAttribArray(at);
         glVertexAttribPointer(at, columns == 4 ? 4 : size, GL_FLOAT, GL_FALSE,
-                              (GLsizei)(INSTANCE_FLOATS * sizeof(float)),
+                              (GLsizei)(PARTICLE_INSTANCE_FLOATS * sizeof(float)),
                               (const void *)(sizeof(float) * (size_t)(offset + 4 * c)));
         glVertexAttribDivisor(at, 1);
     }
@@ -72,14 +58,14 @@ int particles_init(void) {
 static float *row(Instances *set) {
     if (set->count == set->capacity) {
         set->capacity = set->capacity ? 2 * set->capacity : 64;
-        set->data = realloc(set->data, sizeof(float) * INSTANCE_FLOATS * (size_t)set->capacity);
+        set->data = realloc(set->data, sizeof(float) * PARTICLE_INSTANCE_FLOATS * (size_t)set->capacity);
         if (!set->data) {
             fputs("intro: out of memory for particle instances\n", stderr);
             exit(1);
         }
     }
-    float *r = set->data + INSTANCE_FLOATS * set->count++;
-    memset(r, 0, sizeof(float) * INSTANCE_FLOATS);
+    float *r = set->data + PARTICLE_INSTANCE_FLOATS * set->count++;
+    memset(r, 0, sizeof(float) * PARTICLE_INSTANCE_FLOATS);
     return r;
 }
 
@@ -100,7 +86,7 @@ static void ship_instances(const ObjectState *const *fleets, int count, const Wo
                 ? &world->objects[fleet->lift.planet]
                 : NULL;
         for (int s = 0; s < fleet->count; ++s) {
-            float *r = row(&sets[OF_SHIPS]);
+            float *r = row(&sets[PARTICLES_OF_SHIPS]);
             memcpy(r, matrices + 16 * s, sizeof(float) * 16);
             r[16] = (float)fleet_colour_variation(fleet->seed, s);
             r[17] = (float)opacity;
@@ -123,7 +109,7 @@ static const ObjectState *planet_instances(const WorldState *world) {
     for (int i = 0; i < world->object_count; ++i) {
         const ObjectState *o = &world->objects[i];
         if (o->type != OBJECT_PLANET || !(o->explosion > 0.0 && o->explosion < 1.0)) continue;
-        float *r = row(&sets[OF_PLANETS]);
+        float *r = row(&sets[PARTICLES_OF_PLANETS]);
         model_matrix(r, o->position, o->rotation, o->radius * o->scale);
         r[17] = 1.0f;
         r[19] = (float)o->explosion;
@@ -132,13 +118,13 @@ static const ObjectState *planet_instances(const WorldState *world) {
     return first;
 }
 
-static double knob(const Kind *kind, const char *name) {
+static double knob(const ParticleKind *kind, const char *name) {
     char id[64];
     snprintf(id, sizeof id, "%s.%s", kind->name, name);
     return param(id);
 }
 
-static void colour(const Kind *kind, const char *name) {
+static void colour(const ParticleKind *kind, const char *name) {
     char id[64], uniform[64];
     snprintf(id, sizeof id, "%s.%s", kind->name, name);
     snprintf(uniform, sizeof uniform, "u_%s", name);
@@ -147,7 +133,7 @@ static void colour(const Kind *kind, const char *name) {
 
 int particles_draw(const Frame *frame, const ObjectState *const *fleets, int count,
                    const WorldState *world) {
-    sets[OF_SHIPS].count = sets[OF_PLANETS].count = 0;
+    sets[PARTICLES_OF_SHIPS].count = sets[PARTICLES_OF_PLANETS].count = 0;
     ship_instances(fleets, count, world);
     const ObjectState *blast = planet_instances(world);
     int launching = 0, landed = 0;
@@ -161,7 +147,7 @@ int particles_draw(const Frame *frame, const ObjectState *const *fleets, int cou
     uniform_1i(program, "u_texture", 0);
     int written[2] = {0, 0}, calls = 0;
     for (size_t k = 0; k < sizeof KINDS / sizeof KINDS[0]; ++k) {
-        const Kind *kind = &KINDS[k];
+        const ParticleKind *kind = &KINDS[k];
         Instances *set = &sets[kind->of];
         int particles = kind->counted ? (int)knob(kind, "count") : FLASH_PARTICLES;
         int wanted = kind->index == 1 ? landed : kind->index == 2 ? launching : 1;
@@ -169,7 +155,7 @@ int particles_draw(const Frame *frame, const ObjectState *const *fleets, int cou
         if (!written[kind->of]) {
             glBindBuffer(GL_ARRAY_BUFFER, set->buffer);
             glBufferData(GL_ARRAY_BUFFER,
-                         (GLsizeiptr)(sizeof(float) * INSTANCE_FLOATS * (size_t)set->count),
+                         (GLsizeiptr)(sizeof(float) * PARTICLE_INSTANCE_FLOATS * (size_t)set->count),
                          set->data, GL_DYNAMIC_DRAW);
             written[kind->of] = 1;
         }

@@ -10,12 +10,11 @@
 #include "data_render.h"
 #include "gl_programs.h"
 #include "params.h"
+#include "render_constants.h"
 #include "render_fleets.h"
 #include "render_objects.h"
 #include "render_planets.h"
 
-#define SHADOW_REACH 200.0 /* shadows.py SHADOW_REACH */
-#define SHADOW_UNIT 6      /* shadows.py SHADOW_UNIT */
 
 #define MAX_RECEIVERS 64
 static GLuint map, framebuffer, lit, receivers[MAX_RECEIVERS];

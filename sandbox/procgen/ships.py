@@ -121,12 +121,6 @@ _RANGES = {  # spec field → (parameter bounds, label)
     "rib": (0.0, 0.3, "Rib at segment boundaries"),
 }
 
-_COLOURS = {  # silver saucers; engine: engines 1 and the drive under the dome; accent: dome 4
-    "hull": (0.72, 0.74, 0.78),
-    "engine": (0.95, 0.25, 0.18),
-    "wing": (0.45, 0.49, 0.56),
-    "accent": (0.4, 1.0, 0.55),
-}
 KINDS = ("hull", "engine", "joint", "wing")
 
 SHIP_PARAMS: list[ParamSpec] = [
@@ -144,11 +138,6 @@ SHIP_PARAMS: list[ParamSpec] = [
     ParamSpec("ships.dome_chance", "float", _DEFAULT.dome_chance, 0.0, 1.0, "Dome chance", "bake"),
     ParamSpec("ships.sides", "int", _DEFAULT.sides, 1, 16, "Sides per quarter turn", "bake"),
     ParamSpec("ships.rings", "int", _DEFAULT.rings, 1, 8, "Rings per sub-segment", "bake"),
-    *(
-        ParamSpec(f"ships.{k}_color", "color", rgb, 0.0, 1.0, f"{k.capitalize()} colour",
-                  "uniform", f"u_{k}_color")
-        for k, rgb in _COLOURS.items()
-    ),
 ]  # fmt: skip
 _BAKE = {p.name: p for p in SHIP_PARAMS if p.kind == "bake"}
 

@@ -18,10 +18,10 @@ from sandbox.gl import offscreen
 from sandbox.gl.programs import Expander
 from sandbox.gl.source import expand
 from sandbox.params import Registry
-from sandbox.procgen.ships import SHIP_PARAMS
+from sandbox.release.c_constants import check_limit
 from sandbox.release.data import DataPart, c_string
 from sandbox.render import frame, planets
-from sandbox.render.fleets import SHIP_MATERIAL_PARAMS
+from sandbox.render.shader_objects import GL_SAMPLER_2D
 
 UNIFORM_TYPES = {
     "float": "UNIFORM_FLOAT",
@@ -97,12 +97,15 @@ def part(inputs) -> DataPart:
         programs.append(f"  {{{c_string(name)},\n{vertex},\n{fragment},\n  {params}}}")
 
     order = engine.bakes.names
+    check_limit("MAX_PASSES", len(order), "bake passes")
+    _check_shader_objects(engine)
     passes = []
     for name in order:
         info = engine.bakes.info(name)
         params = [(s.uniform, s.id) for s in info.params if s.uniform]
         uniforms = out.uniforms(f"bake_uniforms_{name}", params, registry)
         samplers = sorted(info.inputs.items())
+        check_limit("MAX_INPUTS", len(samplers), f"@input samplers in one pass ({name})")
         levels = sorted(info.levels.items())
         passes.append(
             f"  {{{c_string(name)},\n{out.shader(info.path, root)},\n"
@@ -120,12 +123,6 @@ def part(inputs) -> DataPart:
         materials.append(
             f"  {{{c_string(name)}, {out.uniforms(f'material_{name}', pairs, registry)}}}"
         )
-    ship_pairs = [
-        (s.uniform, s.id)
-        for s in SHIP_PARAMS + SHIP_MATERIAL_PARAMS
-        if s.uniform and s.id in registry.values
-    ]
-    ships = out.uniforms("ship_uniform_items", ship_pairs, registry)
     vertex = out.shader(engine.bakes.vertex, root)
 
     source = "\n".join(out.lines) + "\n"
@@ -136,7 +133,6 @@ def part(inputs) -> DataPart:
     source += f"const int bake_pass_count = {len(passes)};\n"
     source += "const Material planet_materials[] = {\n" + ",\n".join(materials) + "\n};\n"
     source += f"const int planet_material_count = {len(materials)};\n"
-    source += f"const ParamUniforms ship_uniforms = {ships};\n"
     source += _music_clock(engine.song, out)
     constants = (
         frame.NEAR,
@@ -170,3 +166,20 @@ def _music_clock(song, out: _Writer) -> str:
         f"const int music_meter_count = {len(meter)};\n"
         f"const double music_ticks_per_beat = {float(ticks_per_beat)!r};\n"
     )
+
+
+def _check_shader_objects(engine) -> None:
+    """What the player's render_objects.c holds: sphere details and samplers per program."""
+    shaders = [
+        decl
+        for scene in (engine.timeline.scenes if engine.timeline else ())
+        for decl in scene.objects
+        if decl.type == "shader"
+    ]
+    spheres = {d.props["segments"] for d in shaders if d.props["mesh"] == "sphere"}
+    check_limit("MAX_SPHERES", len(spheres), "sphere details (segments) of shader objects")
+    for name in engine.renderer.shaders.slots:
+        program = engine.renderer.programs.slots[name].program
+        members = [program[m] for m in program] if program is not None else []
+        samplers = [m for m in members if getattr(m, "gl_type", None) == GL_SAMPLER_2D]
+        check_limit("MAX_SAMPLERS", len(samplers), f"sampler2D uniforms in {name}")

@@ -19,6 +19,7 @@ from sandbox.export import ExportData, ExportEvent, c_identifier
 from sandbox.kinds import GLOBAL_TARGETS, KINDS, CField
 from sandbox.kinds.base import COMMON_CHANNELS
 from sandbox.kinds.shader import SCENE_CHANNEL
+from sandbox.release.c_constants import check_limit
 from sandbox.release.c_kinds import enum_constant
 from sandbox.release.data import DataPart, c_string
 from sandbox.timeline.actions import ACTIONS
@@ -90,6 +91,8 @@ def part(inputs) -> DataPart:
 def timeline_part(data: ExportData, names: Names = Names()) -> DataPart:
     if not data.scenes:
         raise SandboxError("the export has no scenes: the release needs the whole calendar")
+    check_limit("MAX_SCENES", len(data.scenes), "scenes")
+    check_limit("MAX_SEEDS", len(set(data.seeds)), "distinct ship seeds")
     scenes, objects, sets, seeds = [], [], [], []
     object_index: list[dict[str, int]] = []  # per scene: object id → index in timeline_objects
     for scene_index, scene in enumerate(data.scenes):

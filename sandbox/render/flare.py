@@ -21,23 +21,9 @@ from sandbox.render.frame import SUN_DISTANCE, Frame, Programs, set_uniforms
 from sandbox.render.sky import sun_placement
 from sandbox.timeline.state import SunState
 
-FLARE_PARAMS = [
-    ParamSpec("flare.ghosts", "int", 6, 0, 16, "Ghost count", uniform="u_ghosts"),
-    ParamSpec("flare.spacing", "float", 0.38, 0.0, 2.0, "Ghost spacing (sun-to-centre lengths)",
-              uniform="u_spacing"),
-    ParamSpec("flare.ghost_size", "float", 0.06, 0.0, 1.0, "Ghost size (share of the height)",
-              uniform="u_ghost_size"),
-    ParamSpec("flare.size_spread", "float", 0.6, 0.0, 1.0, "Ghost size spread",
-              uniform="u_size_spread"),
-    ParamSpec("flare.ghost_strength", "float", 0.25, 0.0, 4.0, "Ghost strength",
-              uniform="u_ghost_strength"),
-    ParamSpec("flare.tint", "color", (0.55, 0.75, 1.0), 0.0, 1.0, "Ghost tint",
-              uniform="u_tint"),
-    ParamSpec("flare.glare", "float", 0.6, 0.0, 8.0, "Glare strength", uniform="u_glare"),
-    ParamSpec("flare.glare_size", "float", 0.35, 0.0, 2.0, "Glare size (share of the height)",
-              uniform="u_glare_size"),
-]  # fmt: skip
-_UNIFORMS = [(s.uniform, s.id) for s in FLARE_PARAMS]
+# The number of ghosts is the draw's instance count (the glare is instance 0); the rest of the
+# flare's look is the @param lines of flare.vert and flare.frag.
+FLARE_PARAMS = [ParamSpec("flare.ghosts", "int", 6, 0, 16, "Ghost count")]
 
 _READ_FRAMEBUFFER, _DRAW_FRAMEBUFFER, _FRAMEBUFFER = 0x8CA8, 0x8CA9, 0x8D40
 _DEPTH_BUFFER_BIT, _NEAREST = 0x100, 0x2600
@@ -92,7 +78,7 @@ class FlareRenderer:
         self.ctx = ctx
         self.programs = programs
         self.registry = registry
-        programs.add("flare", "flare", sets={"u_center", "u_radius", *(u for u, _ in _UNIFORMS)})
+        programs.add("flare", "flare", sets={"u_center", "u_radius"})
         self.depth = DepthCopy(ctx)
         self._vao: tuple[str, int, moderngl.VertexArray] | None = None
 
@@ -103,8 +89,8 @@ class FlareRenderer:
         values = self.registry.values
         if sun.opacity <= 0.0 or sun.size <= 0.0:
             return 0
-        if values["flare.glare"] <= 0.0 and values["flare.ghost_strength"] <= 0.0:
-            return 0  # off: no depth copy either
+        if values.get("flare.glare", 0.0) <= 0.0 and values.get("flare.ghost_strength", 0.0) <= 0.0:
+            return 0  # off (or its @param lines gone): no depth copy either
         program, key, generation, is_error = self.programs.use("flare")
         if is_error:
             return 0  # the stand-in reads geometry the flare does not have
@@ -114,12 +100,10 @@ class FlareRenderer:
                 self._vao[2].release()
             self._vao = (key, generation, self.ctx.vertex_array(program, []))
         centre, _ = sun_placement(sun, frame.camera_pos, 1.0)
-        uniforms = {u: values[i] for u, i in _UNIFORMS}
         set_uniforms(
             program,
             {
                 **frame.uniforms,
-                **uniforms,
                 "u_center": centre,
                 "u_radius": SUN_DISTANCE * sun.size / max(sun.distance, 1e-3),
                 "u_opacity": min(sun.opacity, 1.0),

@@ -19,7 +19,7 @@ import moderngl
 import numpy as np
 
 from sandbox.errors import Problem, SandboxError
-from sandbox.params import ParamSpec, Registry
+from sandbox.params import Registry
 from sandbox.procgen.ships import SHIP_PARAMS, generate_ship, ship_spec_from_params
 from sandbox.render.camera import numpy_to_glm
 from sandbox.render.frame import Frame, Programs, set_uniforms
@@ -30,20 +30,7 @@ from sandbox.timeline.state import FleetState, ObjectState
 INSTANCE_FLOATS = 18  # mat4, variation, opacity
 INSTANCE_LAYOUT = ("16f 1f 1f/i", "in_model", "in_variation", "in_opacity")
 
-SHIP_MATERIAL_PARAMS = [
-    ParamSpec("ships.ambient", "float", 1.0, 0.0, 4.0, "Ship ambient (ka)", uniform="u_ambient"),
-    ParamSpec("ships.diffuse", "float", 1.0, 0.0, 4.0, "Ship diffuse (kd)", uniform="u_diffuse"),
-    ParamSpec("ships.specular", "float", 0.6, 0.0, 4.0, "Ship specular (ks)",
-              uniform="u_specular"),
-    ParamSpec("ships.shininess", "float", 32.0, 1.0, 256.0, "Ship shininess (n)",
-              uniform="u_shininess"),
-    ParamSpec("ships.engine_glow", "float", 0.35, 0.0, 4.0, "Engine glow",
-              uniform="u_engine_glow"),
-    ParamSpec("ships.color_variation", "float", 0.3, 0.0, 1.0, "Colour variation per ship",
-              uniform="u_color_variation"),
-]  # fmt: skip
 _GENERATOR_IDS = tuple(s.id for s in SHIP_PARAMS if s.kind == "bake" and s.id != "ships.seed")
-_UNIFORMS = [(s.uniform, s.id) for s in SHIP_PARAMS + SHIP_MATERIAL_PARAMS if s.uniform]
 
 
 def colour_variation(seed: int, count: int) -> np.ndarray:
@@ -110,7 +97,7 @@ class FleetRenderer:
         self.ctx = ctx
         self.programs = programs
         self.registry = registry
-        programs.add("ship", "ship", sets={u for u, _ in _UNIFORMS})
+        programs.add("ship", "ship")  # its colours and material: @param lines of ship.frag
         self._batches: dict[int, _Batch] = {}
         self._failed: dict[int, tuple[tuple, Problem]] = {}  # seed → (key, why): not retried
         self.problems: list[Problem] = []
@@ -177,8 +164,7 @@ class FleetRenderer:
     ) -> int:
         """Draw prepared instance data (seed → (n, 18) float32); returns the draw calls."""
         program, key, generation, is_error = self.programs.use(slot)
-        uniforms = {u: self.registry.values[i] for u, i in _UNIFORMS if i in self.registry.values}
-        set_uniforms(program, {**frame.uniforms, **uniforms})
+        set_uniforms(program, frame.uniforms)
         calls = 0
         values = self._generator_values()
         for seed, data in groups.items():

@@ -30,7 +30,7 @@ from sandbox.procgen.ships import SHIP_PARAMS
 from sandbox.project import Project
 from sandbox.render.camera import projection_matrix, view_matrix
 from sandbox.render.flare import FLARE_PARAMS, FlareRenderer
-from sandbox.render.fleets import SHIP_MATERIAL_PARAMS, FleetRenderer
+from sandbox.render.fleets import FleetRenderer
 from sandbox.render.frame import FAR, NEAR, Frame, Programs, TextureMap, TextureSource
 from sandbox.render.particles import PARTICLE_PARAMS, ParticleRenderer
 from sandbox.render.planets import PLANET_PARAMS, PlanetRenderer
@@ -100,8 +100,8 @@ class SceneRenderer:
     def param_specs() -> list[ParamSpec]:
         """Every parameter the renderer reads: the ship generator's plus its own."""
         return [
-            *SHIP_PARAMS, *SHIP_MATERIAL_PARAMS, *PLANET_PARAMS, *SKY_PARAMS, *LIGHT_PARAMS,
-            *PARTICLE_PARAMS, *FLARE_PARAMS, *SHADOW_PARAMS, *MUSIC_PARAMS,
+            *SHIP_PARAMS, *PLANET_PARAMS, *SKY_PARAMS, *LIGHT_PARAMS, *PARTICLE_PARAMS,
+            *FLARE_PARAMS, *SHADOW_PARAMS, *MUSIC_PARAMS,
         ]  # fmt: skip
 
     def sync_objects(self, timeline: Timeline, texture_names: Iterable[str]) -> bool:

@@ -21,7 +21,7 @@ from sandbox.params import Registry
 from sandbox.procgen.mesh import Mesh
 from sandbox.procgen.ships import PART_NAMES, SHIP_PARAMS, generate_ship, ship_spec_from_params
 from sandbox.project import Project, bundled_project_dir
-from sandbox.render.fleets import INSTANCE_FLOATS, SHIP_MATERIAL_PARAMS, FleetRenderer
+from sandbox.render.fleets import INSTANCE_FLOATS, FleetRenderer
 from sandbox.render.frame import Frame, Programs
 from sandbox.timeline.formations import SHIP_BASIS
 
@@ -33,7 +33,7 @@ FOV = 35.0
 
 
 def _ship_registry(registry: Registry) -> Registry:
-    for spec in (*SHIP_PARAMS, *SHIP_MATERIAL_PARAMS):
+    for spec in SHIP_PARAMS:
         if spec.id not in registry.specs:
             registry.declare(spec)
     return registry
@@ -90,10 +90,10 @@ def render_ship_grid(
         raise SandboxError(f"cell size {cell} is too small (at least 16 pixels)")
     registry = _ship_registry(registry)
     root = project.root if project is not None else bundled_project_dir()
-    programs = Programs(ctx, root)
+    programs = Programs(ctx, root, registry)  # ship.frag's @param lines: colours, material
     fleets = FleetRenderer(ctx, programs, registry)
+    programs.reload("ship")
     slot = programs.slots["ship"]
-    slot.reload()
     if slot.program is None:
         raise slot.error or SandboxError("ship shaders did not compile")
     previous = ctx.fbo or ctx.detect_framebuffer()

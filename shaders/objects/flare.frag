@@ -5,9 +5,9 @@ in vec2 v_uv;
 flat in float v_visible;
 flat in int v_index;
 
-uniform vec3 u_tint;             // flare.tint
-uniform float u_glare;           // flare.glare: glare strength
-uniform float u_ghost_strength;  // flare.ghost_strength
+uniform vec3 u_tint;             // @param flare.tint = (0.55, 0.75, 1.0) color "Ghost tint"
+uniform float u_glare;           // @param flare.glare 0..8 = 0.6 "Glare strength"
+uniform float u_ghost_strength;  // @param flare.ghost_strength 0..4 = 0.25 "Ghost strength"
 uniform float u_opacity;         // the sun's opacity
 
 out vec4 f_color;

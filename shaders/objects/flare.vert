@@ -1,5 +1,5 @@
 #version 330 core
-// Lens flare: instance 0 is the glare on the sun, instances 1..u_ghosts the ghosts along the
+// Lens flare: instance 0 is the glare on the sun, instances 1..flare.ghosts the ghosts along the
 // line from the sun through the screen's centre. No vertex buffer: gl_VertexID makes a quad.
 // How much of the sun is visible is measured here, per vertex, from FLARE_SAMPLES depth samples
 // over the sun's disc (a copy of the scene's depth): no query, no read back to the CPU.
@@ -10,11 +10,10 @@ uniform mat4 u_proj;
 uniform vec3 u_center;        // the sun's centre (as the sun quad is placed)
 uniform float u_radius;       // the sun's own radius at that distance, world units
 uniform sampler2D u_depth;    // the scene's depth, resolved to one sample per pixel
-uniform int u_ghosts;         // flare.ghosts
-uniform float u_spacing;      // flare.spacing: ghost step, in sun-to-centre lengths
-uniform float u_ghost_size;   // flare.ghost_size: share of the screen height
-uniform float u_size_spread;  // flare.size_spread: 0 = all ghosts the same size
-uniform float u_glare_size;   // flare.glare_size: share of the screen height
+uniform float u_spacing;      // @param flare.spacing 0..2 = 0.38 "Ghost spacing (sun-to-centre lengths)"
+uniform float u_ghost_size;   // @param flare.ghost_size 0..1 = 0.06 "Ghost size (share of the height)"
+uniform float u_size_spread;  // @param flare.size_spread 0..1 = 0.6 "Ghost size spread"
+uniform float u_glare_size;   // @param flare.glare_size 0..2 = 0.35 "Glare size (share of the height)"
 
 out vec2 v_uv;                // [-1, 1]^2 over the quad
 flat out float v_visible;     // visible share of the sun's disc

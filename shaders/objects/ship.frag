@@ -15,16 +15,16 @@ uniform vec3 u_camera_pos;
 uniform vec3 u_light_dir;
 uniform vec3 u_light_color;
 uniform vec3 u_ambient_light;
-uniform vec3 u_hull_color;
-uniform vec3 u_wing_color;
-uniform vec3 u_engine_color;
-uniform vec3 u_accent_color;
-uniform float u_ambient;
-uniform float u_diffuse;
-uniform float u_specular;
-uniform float u_shininess;
-uniform float u_engine_glow;
-uniform float u_color_variation;
+uniform vec3 u_hull_color;    // @param ships.hull_color = (0.72, 0.74, 0.78) color "Hull colour"
+uniform vec3 u_wing_color;    // @param ships.wing_color = (0.45, 0.49, 0.56) color "Wing colour"
+uniform vec3 u_engine_color;  // @param ships.engine_color = (0.95, 0.25, 0.18) color "Engine colour"
+uniform vec3 u_accent_color;  // @param ships.accent_color = (0.4, 1.0, 0.55) color "Accent colour"
+uniform float u_ambient;      // @param ships.ambient 0..4 = 1.0 "Ship ambient (ka)"
+uniform float u_diffuse;      // @param ships.diffuse 0..4 = 1.0 "Ship diffuse (kd)"
+uniform float u_specular;     // @param ships.specular 0..4 = 0.6 "Ship specular (ks)"
+uniform float u_shininess;    // @param ships.shininess 1..256 = 32.0 "Ship shininess (n)"
+uniform float u_engine_glow;  // @param ships.engine_glow 0..4 = 0.35 "Engine glow"
+uniform float u_color_variation;  // @param ships.color_variation 0..1 = 0.3 "Colour variation per ship"
 
 out vec4 f_color;
 

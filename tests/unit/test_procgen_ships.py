@@ -110,9 +110,8 @@ def test_ship_params_declare_every_spec_field() -> None:
     assert len(ids) == len(set(ids)) and all(i.startswith("ships.") for i in ids)
     bake = {p.name for p in SHIP_PARAMS if p.kind == "bake"}
     assert all(p.uniform is None for p in SHIP_PARAMS if p.kind == "bake")
-    colours = {p.name for p in SHIP_PARAMS if p.type == "color"}
-    assert colours == {"hull_color", "wing_color", "engine_color", "accent_color"}
-    assert all(p.kind == "uniform" for p in SHIP_PARAMS if p.type == "color")
+    # The generator's parameters only: colours and material are ship.frag's @param lines.
+    assert all(p.kind == "bake" for p in SHIP_PARAMS)
     registry = Registry()
     registry.declare_all(SHIP_PARAMS)
     assert ship_spec_from_params(registry.group("ships")) == ShipSpec()

@@ -1,13 +1,16 @@
-"""The player's kind header and table (timeline_kinds.h/.c) are what the kind records in
-sandbox/kinds/ generate: `python -m sandbox.release.c_kinds` rewrites them after a change."""
+"""The player's generated files (the kind header and table from sandbox/kinds/, the renderer's
+constants) are what their generators write now: `python -m sandbox.release.c_generated`
+rewrites them after a change."""
 
 from sandbox.kinds import KINDS, LOCAL_KINDS
-from sandbox.release import c_kinds
+from sandbox.release import c_generated, c_kinds
 
 
-def test_the_checked_in_files_are_what_the_kinds_generate():
-    for path, text in ((c_kinds.HEADER, c_kinds.header()), (c_kinds.SOURCE, c_kinds.source())):
-        assert path.read_text() == text, f"{path.name} is stale: python -m sandbox.release.c_kinds"
+def test_the_checked_in_files_are_what_the_generators_write():
+    for path, generate in c_generated.FILES.items():
+        assert path.read_text() == generate(), (
+            f"{path.name} is stale: python -m sandbox.release.c_generated"
+        )
 
 
 def test_every_local_kind_and_property_is_in_the_c_table():
