@@ -20,7 +20,7 @@ uniform vec3 u_inner;      // @param nebula.inner = (0.95, 0.35, 0.55) color "In
 uniform vec3 u_outer;      // @param nebula.outer = (0.15, 0.45, 0.9) color "Outer colour"
 uniform float u_scale;     // @param nebula.scale 0.001..0.05 = 0.008 "Noise frequency"
 uniform float u_drift;     // @param nebula.drift 0..5 = 0.6 "Drift (units/s)"
-uniform int u_steps;       // @param nebula.steps 4..96 = 28 "March steps"
+uniform int u_steps;       // @param nebula.steps 4..96 = 24 "March steps"
 
 // The distance along `dir` to what the scene drew at this pixel (far plane: nothing).
 float scene_distance(vec2 uv, vec3 dir) {
@@ -37,7 +37,7 @@ float density(vec3 p) {
     if (falloff <= 0.0) return 0.0;
     vec3 drift = vec3(iTime * u_drift, 0.0, iTime * u_drift * 0.3);
     // Billows: fBm pushed through a threshold, then squared, so the cloud has gaps and edges.
-    float n = fbm((p + drift) * u_scale, 4, 2.2, 0.55, 7);
+    float n = fbm((p + drift) * u_scale, 3, 2.2, 0.55, 7);
     float cloud = max(n * 1.8 + 0.15 - 0.5 * length(q), 0.0);
     return cloud * cloud * 3.0 * falloff;
 }
