@@ -312,6 +312,7 @@ class IntroWindow(mglw.WindowConfig):
             "frames": self._frames,
             "problems": [str(p) for p in [*self.engine.problems(), *self.engine.warnings()]],
             "reloads": list(self.engine.stats.reloads),
+            "params": sorted(self.engine.registry.specs),
             "dirty": self.wb.dirty,
             "preset": str(self.engine.preset_path),
             "panel": self._panel_shown(),

@@ -101,3 +101,57 @@ def test_edit_break_and_fix_a_shader_in_the_running_window(launch, small_intro, 
     app.key("Escape")
     assert app.process.wait(timeout=20) == 0
     assert not list((root / "presets").glob("*.recovery.toml"))
+
+
+GLOW = """#version 330 core
+// A fullscreen background drawn after the skydome: covers the sky, not the ships.
+uniform vec3 u_colour; // @param {id} = (1.0, 0.0, 1.0) color "Colour"
+out vec4 f_color;
+void main() {{ f_color = vec4(u_colour, 1.0); }}
+"""
+BACKGROUND = """
+[[objects]]
+id = "glow"
+type = "shader"
+program = "objects/glow"
+"""
+
+
+def test_a_shader_object_added_while_the_window_runs(launch, small_intro, tmp_path):
+    """A new shader and its scene entry, saved into the running window: drawn at once, its
+    @param in the registry, renamed on the next save; the scene file broken and fixed."""
+    root = small_intro
+    tempo = load_midi(root / "music" / MUSIC_FILE).tempo_map
+    timeline = load_scenes(root / "scenes", tempo.bar_beat_to_seconds)
+    deep_space = timeline.scenes[len(timeline.scenes) // 2]
+    start = (deep_space.start + deep_space.end) / 2
+    scene = Path(deep_space.path)
+    env = {"SANDBOX_TIME": f"{start:.3f}", "XDG_CONFIG_HOME": str(tmp_path / "config")}
+    app = launch(root, "--size", "640x360", env=env)
+    app.wait_for(lambda s: s["frames"] >= 3, 90, "the first frames")
+    app.key("F1")
+    app.wait_for(lambda s: not s["panel"], 10, "F1 to hide the panel")
+    app.frames_later()
+    assert magenta_share(app.screenshot(tmp_path / "before.png")) < 0.01
+
+    (root / "shaders" / "objects" / "glow.frag").write_text(GLOW.format(id="glow.colour"))
+    scene.write_text(scene.read_text() + BACKGROUND)
+    app.wait_for(lambda s: "glow.colour" in s["params"], 30, "the shader object's @param")
+    app.frames_later()
+    assert magenta_share(app.screenshot(tmp_path / "added.png")) > 0.2, "drawn over the sky"
+
+    (root / "shaders" / "objects" / "glow.frag").write_text(GLOW.format(id="glow.tint"))
+    status = app.wait_for(lambda s: "glow.tint" in s["params"], 30, "the renamed @param")
+    assert "glow.colour" not in status["params"]
+
+    # A broken scene entry: reported at its line, the last good timeline keeps drawing.
+    good = scene.read_text()
+    scene.write_text(good.replace('program = "objects/glow"', 'program = "objects/glow"\nmesh = 3'))
+    app.wait_for(lambda s: any(scene.name in p and "mesh" in p for p in s["problems"]), 30,
+                 "the scene error")  # fmt: skip
+    app.frames_later()
+    assert magenta_share(app.screenshot(tmp_path / "broken.png")) > 0.2
+    scene.write_text(good)
+    app.wait_for(lambda s: not any(scene.name in p for p in s["problems"]), 30, "the fix")
+    app.key("Escape")
+    assert app.process.wait(timeout=20) == 0
