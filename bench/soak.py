@@ -59,10 +59,11 @@ EARTH = "shaders/textures/earth.glsl"
 NOISE = "shaders/lib/noise.glsl"
 PLANET = "shaders/objects/planet.frag"
 SCENE_GLOB = "scenes/02_*.toml"
-# Reference times: Mars and the departing fleets (scene 2, the one the soak edits), the missiles
-# of the finale and the exploding Earth (scene 4). Drawn at every cycle, they also make every
-# lazily built GL object (a vertex array per particle kind) exist before the warm-up count.
-REFERENCE_TIMES = (30.0, 58.0, 66.0)
+# Reference times: Mars and the departing fleets (scene 2, the one the soak edits), the nebula
+# of deep space (scene 3), the missiles of the finale and the exploding Earth (scene 4). Drawn
+# at every cycle, they also make every lazily built GL object (a vertex array per particle
+# kind, the nebula pass's) exist before the warm-up count.
+REFERENCE_TIMES = (30.0, 47.0, 58.0, 66.0)
 GL_KINDS = (
     "Buffer",
     "Texture",

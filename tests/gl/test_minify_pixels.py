@@ -9,6 +9,7 @@ import pytest
 
 from sandbox.export.minify import minify, minify_program
 from sandbox.gl.context import release_framebuffer
+from sandbox.gl.shadertoy import expand_stage
 from sandbox.gl.source import expand
 from sandbox.params import ParamSpec, Registry
 from sandbox.project import bundled_project_dir
@@ -139,10 +140,8 @@ def _project_shaders() -> list[tuple[Path, str]]:
 )
 def test_every_project_shader_compiles_minified(tmp_path, path, stage):
     root = bundled_project_dir()
-    for name, text in (
-        ("original", expand(path, root).text),
-        ("minified", minify_program(path, root)),
-    ):
+    expanded = expand_stage(path, root, {}).text  # a Shadertoy-style pass wrapped, as drawn
+    for name, text in (("original", expanded), ("minified", minify(expanded))):
         target = tmp_path / f"{name}.{stage}"
         target.write_text(text)
         result = subprocess.run([GLSLANG, "-S", stage, str(target)], capture_output=True, text=True)

@@ -99,31 +99,32 @@ OUT = "out vec4 f_color;\n"
 
 
 @pytest.mark.parametrize(
-    ("line_text", "replacement", "message"),
+    ("shader", "line_text", "replacement", "message"),
     [
-        (OUT, "uniform float u_time; // @param 0..1\n", "u_time is a standard uniform"),
-        ("uniform float u_ambient;\n", "uniform float u_ambient; // @param 0..1\n",
-         "draw code writes u_ambient"),
-        (OUT, "uniform float u_rim; // @param 0..4 bake\n", "nothing to re-bake"),
-        (OUT, "uniform float u_rim; // @param earth.fraction 0..4\n",
+        ("ship.frag", OUT, "uniform float u_time; // @param 0..1\n",
+         "u_time is a standard uniform"),
+        ("sun.frag", "uniform float u_intensity;\n", "uniform float u_intensity; // @param 0..1\n",
+         "draw code writes u_intensity"),
+        ("ship.frag", OUT, "uniform float u_rim; // @param 0..4 bake\n", "nothing to re-bake"),
+        ("ship.frag", OUT, "uniform float u_rim; // @param earth.fraction 0..4\n",
          "already declared by bake pass"),
-        (OUT, "uniform float u_rim; // @param 0..4 = 9\n", "outside 0.0..4.0"),
-        (OUT, "uniform mat3 u_rim; // @param\n", "supported types"),
+        ("ship.frag", OUT, "uniform float u_rim; // @param 0..4 = 9\n", "outside 0.0..4.0"),
+        ("ship.frag", OUT, "uniform mat3 u_rim; // @param\n", "supported types"),
     ],
 )  # fmt: skip
 def test_a_param_that_cannot_be_honoured_is_reported_at_its_line(
-    ctx, project, line_text, replacement, message
+    ctx, project, shader, line_text, replacement, message
 ):
-    ship = project.shaders / "objects" / "ship.frag"
-    text = ship.read_text()
+    path = project.shaders / "objects" / shader
+    text = path.read_text()
     line = text[: text.index(line_text)].count("\n") + 1
     keep = line_text if line_text == OUT else ""
-    ship.write_text(text.replace(line_text, replacement + keep, 1))
+    path.write_text(text.replace(line_text, replacement + keep, 1))
     engine = load(ctx, project)
     try:
         found = [p for p in engine.problems() if message in p.message]
         assert found, [str(p) for p in engine.problems()]
-        assert {(Path(p.path).name, p.line) for p in found} == {("ship.frag", line)}
+        assert {(Path(p.path).name, p.line) for p in found} == {(shader, line)}
     finally:
         engine.release()
 
