@@ -46,7 +46,7 @@ int obj_write_ship(int seed, const char *path) {
     if (ship_mesh(seed, &mesh)) return 1;
     char name[32];
     snprintf(name, sizeof name, "ship_%d", seed);
-    FILE *f = fopen(path, "w");
+    FILE *f = fopen(path, "wb"); /* "\n", not "\r\n" on Windows */
     int status = 1;
     if (!f) {
         fprintf(stderr, "intro: cannot write %s: %s\n", path, strerror(errno));

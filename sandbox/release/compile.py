@@ -39,9 +39,14 @@ CHECKED_FLAGS = ("-O1", "-g", "-fno-omit-frame-pointer", "-fsanitize=address,und
 LIBS = ("-lEGL", "-lGL", "-lX11", "-lasound", "-lpthread", "-lm")
 
 
-def player_sources(player_dir: Path = PLAYER_DIR) -> list[Path]:
-    """The player's C files, in a fixed order."""
-    return sorted(player_dir.glob("*.c"))
+# Each target's platform file; the rest of the player is shared by every target.
+PLATFORM_FILES = {"linux": "platform_linux.c", "windows": "platform_win32.c"}
+
+
+def player_sources(player_dir: Path = PLAYER_DIR, target: str = "linux") -> list[Path]:
+    """The player's C files for `target`, in a fixed order: the shared ones and its platform's."""
+    others = {name for key, name in PLATFORM_FILES.items() if key != target}
+    return sorted(p for p in player_dir.glob("*.c") if p.name not in others)
 
 
 def find_tool(name: str, package: str) -> str:
