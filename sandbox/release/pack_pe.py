@@ -43,10 +43,13 @@ STUB_FLAGS = (
     "-Wl,-e,stub_start",
     "-Wl,--image-base=0x400000",  # fixed, below the player's preferred 0x140000000
     "-Wl,--disable-dynamicbase",  # so no relocations of its own
+    f"-Wl,-T,{STUB_DIR / 'stub.ld'}",  # one section (see stub.ld)
     "-Wl,--subsystem,windows",
     "-s",
 )
 IMAGE_FILE_MACHINE_AMD64 = 0x8664
+# code, initialised data, execute, read, write: stub.ld's one section holds all of them
+ALL_IN_ONE_SECTION = 0x00000020 | 0x00000040 | 0x20000000 | 0x40000000 | 0x80000000
 TLS_DIRECTORY = 9
 
 
@@ -66,10 +69,9 @@ def pe_sections(data: bytes) -> list[PeSection]:
     if data[nt : nt + 4] != b"PE\0\0":
         raise SandboxError("not a PE file (no PE signature)")
     machine, count = struct.unpack_from("<HH", data, nt + 4)
-    optional_size = struct.unpack_from("<H", data, nt + 20)[0]
     if machine != IMAGE_FILE_MACHINE_AMD64 or struct.unpack_from("<H", data, nt + 24)[0] != 0x20B:
         raise SandboxError("the stub loads x86-64 (PE32+) executables only")
-    table = nt + 24 + optional_size
+    table = pe_section_table(data)
     sections = []
     for i in range(count):
         raw = struct.unpack_from("<8sIIIIIIHHI", data, table + 40 * i)
@@ -84,6 +86,12 @@ def has_tls(data: bytes) -> bool:
     directories = nt + 24 + 112  # PE32+ optional header: 112 bytes before the directories
     rva, size = struct.unpack_from("<II", data, directories + 8 * TLS_DIRECTORY)
     return bool(rva and size)
+
+
+def pe_section_table(data: bytes) -> int:
+    """The file offset of a PE file's section table."""
+    nt = struct.unpack_from("<I", data, 0x3C)[0]
+    return nt + 24 + struct.unpack_from("<H", data, nt + 20)[0]
 
 
 def code_range(data: bytes) -> tuple[int, int]:
@@ -202,6 +210,10 @@ def compile_stub(payload: Payload, out: Path, gcc: str) -> Path:
         result = subprocess.run(command, capture_output=True, text=True)
     if result.returncode != 0:
         raise SandboxError(f"the Windows stub did not compile:\n{result.stderr.strip()}")
+    # ld gives the section its name's flags (data); the stub's code runs from it too.
+    data = bytearray(out.read_bytes())
+    struct.pack_into("<I", data, pe_section_table(data) + 36, ALL_IN_ONE_SECTION)
+    out.write_bytes(data)
     return out
 
 

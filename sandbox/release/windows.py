@@ -35,9 +35,12 @@ WINDOWS_SIZE_FLAGS = (
     "-fno-unwind-tables",
     "-fno-stack-protector",
     "-fomit-frame-pointer",
+    "-fno-math-errno",  # sqrt as one instruction (errno is never read; results are the same)
     "-nostartfiles",
     "-Wl,-e,intro_start",
     "-Wl,--gc-sections",
+    "-Wl,--disable-dynamicbase",  # loaded at its fixed base (the stub maps it there), so
+    "-Wl,--disable-reloc-section",  # no relocation table
     "-Wl,--stack,8388608",  # Linux's 8 MiB main stack, not Windows' 1 MiB default
     "-mwindows",  # a GUI program: no console window of its own (stdio still reaches a parent's)
 )

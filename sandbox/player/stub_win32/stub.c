@@ -29,23 +29,6 @@ static void copy(unsigned char *to, const unsigned char *from, unsigned count) {
     while (count--) *to++ = *from++;
 }
 
-/* Base relocations, for an image that could not be placed at its preferred address. */
-static void relocate(unsigned char *image, const IMAGE_NT_HEADERS64 *nt) {
-    ULONGLONG delta = (ULONGLONG)image - nt->OptionalHeader.ImageBase;
-    const IMAGE_DATA_DIRECTORY *dir =
-        &nt->OptionalHeader.DataDirectory[IMAGE_DIRECTORY_ENTRY_BASERELOC];
-    unsigned char *block = image + dir->VirtualAddress, *end = block + dir->Size;
-    while (delta && block < end) {
-        const IMAGE_BASE_RELOCATION *head = (const IMAGE_BASE_RELOCATION *)block;
-        if (head->SizeOfBlock < sizeof *head) break;
-        const WORD *entry = (const WORD *)(head + 1);
-        for (unsigned n = (head->SizeOfBlock - sizeof *head) / 2; n--; entry++)
-            if (*entry >> 12 == IMAGE_REL_BASED_DIR64)
-                *(ULONGLONG *)(image + head->VirtualAddress + (*entry & 0xFFF)) += delta;
-        block += head->SizeOfBlock;
-    }
-}
-
 /* Every imported function's address into the image's import address tables. */
 static int import(unsigned char *image, const IMAGE_NT_HEADERS64 *nt) {
     const IMAGE_DATA_DIRECTORY *dir =
@@ -84,13 +67,11 @@ void stub_start(void) {
     const IMAGE_NT_HEADERS64 *nt =
         (const IMAGE_NT_HEADERS64 *)(file + ((const IMAGE_DOS_HEADER *)file)->e_lfanew);
     const IMAGE_OPTIONAL_HEADER64 *opt = &nt->OptionalHeader;
-    /* The whole image read-write-execute: the player never relies on page protections. */
+    /* At the player's own base (it has no relocations; the stub sits far below it), the
+     * whole image read-write-execute: the player never relies on page protections. */
     unsigned char *image = VirtualAlloc((void *)opt->ImageBase, opt->SizeOfImage,
                                         MEM_COMMIT | MEM_RESERVE, PAGE_EXECUTE_READWRITE);
-    if (!image)
-        image = VirtualAlloc(NULL, opt->SizeOfImage, MEM_COMMIT | MEM_RESERVE,
-                             PAGE_EXECUTE_READWRITE);
-    if (!image) ExitProcess(NO_MEMORY);
+    if (image != (void *)opt->ImageBase) ExitProcess(NO_MEMORY);
     copy(image, file, opt->SizeOfHeaders);
     const IMAGE_SECTION_HEADER *section = IMAGE_FIRST_SECTION(nt);
     for (int i = 0; i < nt->FileHeader.NumberOfSections; i++, section++)
@@ -99,7 +80,6 @@ void stub_start(void) {
                  ? section->SizeOfRawData
                  : section->Misc.VirtualSize);
     nt = (const IMAGE_NT_HEADERS64 *)(image + ((const IMAGE_DOS_HEADER *)image)->e_lfanew);
-    relocate(image, nt);
     if (import(image, nt)) ExitProcess(NO_IMPORT);
     ((void (*)(void))(image + nt->OptionalHeader.AddressOfEntryPoint))();
     ExitProcess(0);
