@@ -117,11 +117,21 @@ def build_parser() -> argparse.ArgumentParser:
 
     export = command("export", "write intro_params.h, intro_params.glsl and intro_params.json")
     export.add_argument("--out", default="export", help="output folder (export/)")
-    command("budget", "build the release in a temporary folder; its packed size, part by part")
+    budget = command(
+        "budget", "build the release in a temporary folder; its packed size, part by part"
+    )
     release = command(
         "release", "build the final intro: DIR/intro (packed, at most 64 KiB) and DIR/intro.elf"
     )
     release.add_argument("--out", required=True, metavar="DIR", help="output folder")
+    for built in (budget, release):
+        built.add_argument(
+            "--target",
+            choices=("linux", "windows"),
+            default="linux",
+            help="linux (DIR/intro, DIR/intro.elf) or windows, cross-built with MinGW-w64 "
+            "(DIR/intro.exe, DIR/intro-unpacked.exe); default linux",
+        )
     # Tests build against a tiny limit to see the over-limit path.
     release.add_argument("--limit", type=int, help=argparse.SUPPRESS)
 

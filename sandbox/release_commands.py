@@ -35,7 +35,8 @@ def cmd_export(args: argparse.Namespace) -> int:
 def cmd_budget(args: argparse.Namespace) -> int:
     from sandbox.export.budget import measure_release
 
-    return _report(lambda: measure_release(args.project, args.preset, args.set, _progress))
+    target = args.target
+    return _report(lambda: measure_release(args.project, args.preset, args.set, _progress, target))
 
 
 def cmd_release(args: argparse.Namespace) -> int:
@@ -44,8 +45,10 @@ def cmd_release(args: argparse.Namespace) -> int:
 
     limit = LIMIT if args.limit is None else args.limit
     out = Path(args.out)
-    sets = args.set
-    return _report(lambda: build_release(out, args.project, args.preset, sets, limit, _progress))
+    sets, target = args.set, args.target
+    return _report(
+        lambda: build_release(out, args.project, args.preset, sets, limit, _progress, target=target)
+    )
 
 
 def _report(build) -> int:

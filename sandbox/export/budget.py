@@ -28,12 +28,14 @@ def measure_release(
     preset: str | Path | None = None,
     sets: Sequence[str] = (),
     progress: Callable[[str], None] = lambda line: None,
+    target: str = "linux",
 ) -> SizeTable:
-    """Build the release of `project` in a temporary folder and return its size table."""
+    """Build the release of `project` for `target` in a temporary folder and return its size
+    table."""
     from sandbox.release.build import build_release
 
     with tempfile.TemporaryDirectory(prefix="intro-budget-") as folder:
-        return build_release(Path(folder), project, preset, sets, progress=progress)
+        return build_release(Path(folder), project, preset, sets, progress=progress, target=target)
 
 
 PR_SET_PDEATHSIG = 1

@@ -33,6 +33,10 @@ from sandbox.release.data import DataPart
 from sandbox.release.pack import Packed, smallest_stream
 
 LIMIT = 65_536
+# What a target's table calls its executable and the part ahead of the packed stream.
+EXECUTABLE = {"linux": "ELF", "windows": "PE"}
+LOADER = {"linux": "dropper", "windows": "stub (decoder, loader)"}
+OUTPUT = {"linux": "intro", "windows": "intro.exe"}
 SHF_ALLOC, SHF_EXECINSTR, SHT_PROGBITS = 0x2, 0x4, 1
 
 
@@ -55,6 +59,7 @@ class SizeTable:
     dropper: int
     options: str
     limit: int = LIMIT
+    target: str = "linux"
 
     @property
     def total(self) -> int:
@@ -83,13 +88,14 @@ class SizeTable:
             "dropper": self.dropper,
             "options": self.options,
             "limit": self.limit,
+            "target": self.target,
         }
 
     @classmethod
     def from_json(cls, data: dict) -> SizeTable:
         rows = tuple(SizeRow(name, raw, packed) for name, raw, packed in data["rows"])
-        fields = ("elf", "payload", "dropper", "options", "limit")
-        return cls(rows, **{k: data[k] for k in fields})
+        fields = ("elf", "payload", "dropper", "options", "limit", "target")
+        return cls(rows, **{k: data[k] for k in fields if k in data})
 
 
 def object_data(path: Path) -> bytes:
@@ -133,6 +139,7 @@ def size_table(
     packed: Packed,
     limit: int = LIMIT,
     player_dir: Path = PLAYER_DIR,
+    target: str = "linux",
 ) -> SizeTable:
     """Measure the release whose stripped executable is `elf` and packed file is `packed`."""
     data_rows = []
@@ -141,12 +148,12 @@ def size_table(
         data_rows.append(SizeRow(part.name, len(raw), len(smallest_stream(raw)[0]) if raw else 0))
     elf_size = elf.stat().st_size
     code = SizeRow(
-        "code + ELF",
+        f"code + {EXECUTABLE[target]}",
         elf_size - sum(r.raw for r in data_rows),
         packed.payload - sum(r.packed for r in data_rows),
     )
     return SizeTable(
-        (code, *data_rows), elf_size, packed.payload, packed.dropper, packed.options, limit
+        (code, *data_rows), elf_size, packed.payload, packed.dropper, packed.options, limit, target
     )
 
 
@@ -154,19 +161,21 @@ def format_table(table: SizeTable) -> str:
     """The table as text: rows, payload, dropper, total against the limit and a verdict."""
     width = 22
     rule = "-" * (width + 24)
-    lines = [f"{'part':<{width}} {'in ELF':>10} {'packed':>10}", rule]
+    executable = EXECUTABLE[table.target]
+    lines = [f"{'part':<{width}} {'in ' + executable:>10} {'packed':>10}", rule]
     for row in table.rows:
         lines.append(f"{row.name:<{width}} {row.raw:>10,} {row.packed:>10,}")
     lines += [
         rule,
         f"{'payload (one stream)':<{width}} {table.elf:>10,} {table.payload:>10,}",
-        f"{'dropper':<{width}} {'':>10} {table.dropper:>10,}",
-        f"{'total (intro)':<{width}} {'':>10} {table.total:>10,}  of {table.limit:,}",
+        f"{LOADER[table.target]:<{width}} {'':>10} {table.dropper:>10,}",
+        f"{f'total ({OUTPUT[table.target]})':<{width}} {'':>10} {table.total:>10,}"
+        f"  of {table.limit:,}",
     ]
     verdict = "OVER THE LIMIT by" if table.over_limit else "headroom"
     lines.append(f"{verdict} {abs(table.headroom):,} bytes ({table.fraction:.1%} used)")
     lines.append(
         f"packed: {table.options}; a data part's figure is it packed alone, "
-        "code + ELF's is the rest of the stream"
+        f"code + {executable}'s is the rest of the stream"
     )
     return "\n".join(lines)

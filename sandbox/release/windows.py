@@ -11,11 +11,14 @@ from __future__ import annotations
 
 import re
 import subprocess
+from collections.abc import Callable
 from pathlib import Path
 
 from sandbox.atomic import write_atomic
 from sandbox.errors import SandboxError
 from sandbox.release.compile import PLAYER_DIR, WARNINGS, find_tool, player_sources
+from sandbox.release.pack import Packed
+from sandbox.release.pack_pe import pack_pe
 
 MINGW_PACKAGE = "gcc-mingw-w64-x86-64"
 MINGW_GCC = "x86_64-w64-mingw32-gcc"
@@ -53,6 +56,11 @@ GL_TYPEDEF = re.compile(r"\bPFN(GL\w+)PROC\b")
 def find_mingw() -> str:
     """The MinGW-w64 cross-compiler; SandboxError naming its Debian package if absent."""
     return find_tool(MINGW_GCC, MINGW_PACKAGE)
+
+
+def find_tools() -> None:
+    """SandboxError naming the Debian package of a missing cross-compiler or strip."""
+    find_mingw(), find_tool(MINGW_STRIP, MINGW_PACKAGE)
 
 
 def gl_entry_points(sources: list[Path], header: Path = MINGW_INCLUDE / "GL" / "glcorearb.h"):
@@ -109,8 +117,20 @@ def compile_windows(data_c: Path, out: Path, player_dir: Path = PLAYER_DIR) -> P
     result = subprocess.run(command, capture_output=True, text=True)
     if result.returncode != 0:
         raise SandboxError(f"the Windows player did not compile:\n{result.stderr.strip()}")
-    strip = find_tool(MINGW_STRIP, "binutils-mingw-w64-x86-64")
+    strip = find_tool(MINGW_STRIP, MINGW_PACKAGE)
     result = subprocess.run([strip, "-s", str(unstripped), "-o", str(out)], capture_output=True)
     if result.returncode != 0:
         raise SandboxError(f"strip failed:\n{result.stderr.decode().strip()}", unstripped)
     return out
+
+
+def make_release(
+    data_c: Path, out_dir: Path, step: Callable[[str], None], player_dir: Path = PLAYER_DIR
+) -> tuple[Path, Packed, Path]:
+    """The Windows half of `sandbox release --target windows`: DIR/intro-unpacked.exe and
+    the packed DIR/intro.exe; returns the unpacked file, the packing and the packed file."""
+    step("cross-compiling the player (MinGW-w64, size flags)…")
+    exe = compile_windows(data_c, out_dir / "intro-unpacked.exe", player_dir)
+    step("packing (LZMA inside the PE stub)…")
+    output = out_dir / "intro.exe"
+    return exe, pack_pe(exe, output, find_mingw()), output
