@@ -38,29 +38,37 @@ def _scale_times(text: str) -> str:
     return TIME_KEY.sub(lambda m: f"{m[1]} = {float(m[2]) * TIME_SCALE:.4f}", text)
 
 
-@pytest.fixture(scope="module")
-def short_intro(tmp_path_factory) -> tuple[Path, float]:
-    """DIR/intro of a short, low-resolution copy of the bundled intro, and its length."""
-    folder = tmp_path_factory.mktemp("short")
+def short_project(folder: Path, short: bool = True) -> tuple[Path, float]:
+    """A short (unless not `short`), low-resolution copy of the bundled intro in `folder`, and
+    its length."""
     project = new_project(folder / "intro")
     length = 0.0
     for scene in sorted(project.scenes.glob("*.toml")):
-        scene.write_text(_scale_times(scene.read_text()))
+        if short:
+            scene.write_text(_scale_times(scene.read_text()))
         length = max(length, tomllib.loads(scene.read_text())["scene"]["end"])
     values = flatten(tomllib.loads(project.default_preset.read_text()))
     values.pop("schema", None)
     for bake in sorted((project.shaders / "textures").glob("*.glsl")):
         values[f"{bake.stem}.resolution"] = LOW_RESOLUTION
     project.default_preset.write_text(preset_text(values))
-    out = folder / "dist"
-    result = subprocess.run(
-        [sys.executable, "-m", "sandbox", "release", str(project.root), "--out", str(out)],
-        capture_output=True,
-        text=True,
-        timeout=600,
-    )
+    return project.root, length
+
+
+def release(project: Path, out: Path, *args: str) -> None:
+    """`sandbox release PROJECT --out OUT ARGS...`, which must succeed."""
+    command = [sys.executable, "-m", "sandbox", "release", str(project), "--out", str(out)]
+    result = subprocess.run([*command, *args], capture_output=True, text=True, timeout=600)
     assert result.returncode == 0, result.stderr
-    return out / "intro", length
+
+
+@pytest.fixture(scope="module")
+def short_intro(tmp_path_factory) -> tuple[Path, float]:
+    """DIR/intro of a short, low-resolution copy of the bundled intro, and its length."""
+    folder = tmp_path_factory.mktemp("short")
+    project, length = short_project(folder)
+    release(project, folder / "dist")
+    return folder / "dist" / "intro", length
 
 
 class Intro:
@@ -225,6 +233,13 @@ def test_plays_its_music_through_a_sound_server_until_the_end(
     assert intro.wait(length + 60) == 0, intro.output()
     heard = recorder.stop()
     assert "no sound" not in intro.output(), intro.output()
+    assert_heard_the_soundtrack(heard, reference, rate, length)
+
+
+def assert_heard_the_soundtrack(heard, reference: np.ndarray, rate: int, length: float) -> None:
+    """The recording `heard` (a Recording of the sound server) is the mono `reference`
+    soundtrack at `rate`, from some offset on, with no dropout or skip, over at most `length`
+    seconds."""
     assert heard.rate == rate
     mono = heard.samples.mean(axis=1)
     block = rate // 100
