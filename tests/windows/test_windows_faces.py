@@ -16,6 +16,8 @@ from PIL import Image
 from tests.player.conftest import run_player
 from tests.player.test_player_frames import MIN_PSNR, SIZE, compare, sandbox_frames
 
+pytestmark = pytest.mark.slow  # a Wine prefix (about 20 s) and Wine runs of a few seconds each
+
 # One time in each of the four scenes and both sides of each change: nine times.
 FRAME_TIMES = (5.0, 19.9, 20.1, 30.0, 39.9, 40.1, 54.9, 55.1, 65.0)
 SHIP_SEEDS = (1, 7, 42, 123)
@@ -78,7 +80,6 @@ def windows_frame(wine, exe: Path, t: float, folder: Path) -> np.ndarray:
         return np.asarray(image.convert("RGB"))
 
 
-@pytest.mark.slow
 @pytest.mark.gl
 def test_packed_and_unpacked_frames_equal_the_sandbox(wine, low_resolution_release, tmp_path):
     """With textures at 64 texels (the bundled intro's frames, at full resolution, are the
