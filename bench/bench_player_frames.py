@@ -23,7 +23,14 @@ from pathlib import Path
 from benchlib import median_seconds, parse_size
 
 from sandbox.gl.offscreen import Offscreen
-from sandbox.release.compile import LIBS, PLAYER_DIR, SIZE_FLAGS, WARNINGS, find_gcc
+from sandbox.release.compile import (
+    LIBS,
+    PLAYER_DIR,
+    SIZE_FLAGS,
+    WARNINGS,
+    find_gcc,
+    player_sources,
+)
 from sandbox.release.data import generate_parts, write_data
 from sandbox.release.inputs import load_inputs
 
@@ -32,17 +39,11 @@ TIMES = (12.0, 30.0, 47.0, 65.0)  # one per scene: sunrise, departure, deep spac
 DRIVER = r"""
 #include <stdio.h>
 #include <stdlib.h>
-#include <time.h>
 #include "gl.h"
 #include "gl_offscreen.h"
 #include "platform.h"
 #include "render_scene.h"
 #include "timeline_calendar.h"
-static double now(void) {
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return ts.tv_sec + ts.tv_nsec * 1e-9;
-}
 static int by_value(const void *a, const void *b) {
     double x = *(const double *)a, y = *(const double *)b;
     return (x > y) - (x < y);
@@ -59,11 +60,11 @@ int main(int argc, char **argv) {  /* W H REPEATS T... : one "T SECONDS" line pe
     for (int i = 4; i < argc; i++) {
         double t = atof(argv[i]);
         for (int r = -1; r < repeats; r++) {  /* r = -1: the untimed first draw */
-            double start = now();
+            double start = platform_seconds();
             calendar_evaluate(t, &world);
             scene_renderer_draw(&world, width, height);
             glFinish();
-            if (r >= 0) seconds[r] = now() - start;
+            if (r >= 0) seconds[r] = platform_seconds() - start;
         }
         qsort(seconds, repeats, sizeof *seconds, by_value);
         double median = repeats % 2 ? seconds[repeats / 2]
@@ -81,7 +82,7 @@ def build_driver(folder: Path, inputs) -> Path:
     """The frame driver: the player's sources but main.c, the release's data, size flags."""
     data_c = write_data(generate_parts(inputs), folder)
     (folder / "bench_frames.c").write_text(DRIVER)
-    sources = [p for p in sorted(PLAYER_DIR.glob("*.c")) if p.name != "main.c"]
+    sources = [p for p in player_sources() if p.name != "main.c"]
     out = folder / "bench_frames"
     command = [find_gcc(), *WARNINGS, *SIZE_FLAGS, f"-I{PLAYER_DIR}", *map(str, sources)]
     command += [str(data_c), str(folder / "bench_frames.c"), "-o", str(out), *LIBS]

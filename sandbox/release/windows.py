@@ -94,9 +94,13 @@ def write_gl_procs(names: list[str], folder: Path) -> None:
     write_atomic(folder / "gl_procs.c", source)
 
 
-def compile_windows(data_c: Path, out: Path, player_dir: Path = PLAYER_DIR) -> Path:
-    """Cross-compile the player and `data_c` into the stripped PE executable `out`."""
-    sources = player_sources(player_dir, target="windows")
+def compile_windows(
+    data_c: Path, out: Path, player_dir: Path = PLAYER_DIR, sources: list[Path] | None = None
+) -> Path:
+    """Cross-compile the player (or other `sources` with the platform file) and `data_c` into
+    the stripped PE executable `out`."""
+    if sources is None:
+        sources = player_sources(player_dir, target="windows")
     work = data_c.parent
     write_gl_procs(gl_entry_points(sources), work)
     unstripped = work / "intro-windows.exe"
