@@ -69,7 +69,8 @@ static LRESULT CALLBACK window_events(HWND hwnd, UINT message, WPARAM wparam, LP
         quit_requested = 1;
         return 0;
     }
-    if (message == WM_SETCURSOR && LOWORD(lparam) == HTCLIENT && GetWindowLongPtrA(hwnd, GWL_STYLE) & WS_POPUP) {
+    int fullscreen = GetWindowLongPtrA(hwnd, GWL_STYLE) & WS_POPUP;
+    if (message == WM_SETCURSOR && LOWORD(lparam) == HTCLIENT && fullscreen) {
         SetCursor(NULL); /* no pointer over the fullscreen intro */
         return TRUE;
     }
@@ -198,8 +199,9 @@ int platform_open_window(int *width, int *height) {
     window = create_window(style, frame.right - frame.left, frame.bottom - frame.top);
     if (!window) return fputs("intro: cannot create the window\n", stderr), 1;
     device = GetDC(window);
-    int rc = set_window_pixel_format(device) ? make_core_context(device)
-                                             : (fputs("intro: no OpenGL pixel format\n", stderr), 1);
+    int rc = set_window_pixel_format(device)
+                 ? make_core_context(device)
+                 : (fputs("intro: no OpenGL pixel format\n", stderr), 1);
     wglDeleteContext(legacy);
     ReleaseDC(bootstrap, bootstrap_dc);
     DestroyWindow(bootstrap);
@@ -274,7 +276,8 @@ static DWORD WINAPI audio_writer(void *unused) {
         while (header->dwFlags & WHDR_PREPARED && !(header->dwFlags & WHDR_DONE) && !audio_quit)
             WaitForSingleObject(block_done, 50);
         if (audio_quit) break;
-        if (header->dwFlags & WHDR_PREPARED) waveOutUnprepareHeader(wave_out, header, sizeof *header);
+        if (header->dwFlags & WHDR_PREPARED)
+            waveOutUnprepareHeader(wave_out, header, sizeof *header);
         long frames = audio_frames - next < BLOCK_FRAMES ? audio_frames - next : BLOCK_FRAMES;
         header->lpData = (LPSTR)(audio_samples + next * audio_channels);
         header->dwBufferLength = (DWORD)(frames * audio_channels * (long)sizeof(float));
