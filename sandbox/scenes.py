@@ -28,9 +28,12 @@ from sandbox.timeline.easing import EASINGS
 from sandbox.timeline.formations import FORMATION_KINDS, heading_to_euler
 from sandbox.timeline.model import GLOBAL_TARGETS, TYPE_CHANNELS, Event, ObjectDecl, Scene
 from sandbox.timeline.state import FormationState, LiftState
-from sandbox.tomlfile import KeyLines, read_toml
+from sandbox.tomlfile import KeyLines, parse_toml, read_toml
 
 BarBeat = Callable[[int, float], float]
+# What the window keeps beside a scene file when that file changed on disk under unsaved edits
+# (sandbox.scene_session); never a scene.
+CONFLICT_SUFFIX = ".conflict.toml"
 
 _BAR_BEAT = re.compile(r"^\s*(\d+)\s*:\s*(\d+(?:\.\d*)?)\s*$")
 _ID = re.compile(r"^[A-Za-z][A-Za-z0-9_\-]*$")
@@ -213,6 +216,23 @@ def parse_scene(
         data, lines = read_toml(path, SceneError)
     except SceneError as exc:
         return None, [exc.problem]
+    return _check_scene(path, data, lines, bar_beat_to_seconds)
+
+
+def parse_scene_text(
+    text: str, path: str | Path, bar_beat_to_seconds: BarBeat | None = None
+) -> tuple[Scene | None, list[Problem]]:
+    """`parse_scene` of a scene file's text that is not (or not yet) on disk at `path`."""
+    try:
+        data, lines = parse_toml(text, path, SceneError)
+    except SceneError as exc:
+        return None, [exc.problem]
+    return _check_scene(Path(path), data, lines, bar_beat_to_seconds)
+
+
+def _check_scene(
+    path: Path, data: dict[str, Any], lines: KeyLines, bar_beat_to_seconds: BarBeat | None
+) -> tuple[Scene | None, list[Problem]]:
     f = _File(path, lines)
     for key in data:
         if key not in ("scene", "objects", "events"):
@@ -564,17 +584,29 @@ def load_scene(path: str | Path, bar_beat_to_seconds: BarBeat | None = None) -> 
     return scene
 
 
-def _read_folder(folder: str | Path, bar_beat: BarBeat | None) -> tuple[list[Scene], list[Problem]]:
+def scene_files(folder: str | Path) -> list[Path]:
+    """The scene files of a folder, in play order (filename order)."""
+    paths = sorted(Path(folder).glob("*.toml"))
+    return [p for p in paths if not p.name.endswith(CONFLICT_SUFFIX)]
+
+
+def _read_folder(
+    folder: str | Path, bar_beat: BarBeat | None, texts: Mapping[Path, str] | None = None
+) -> tuple[list[Scene], list[Problem]]:
     folder = Path(folder)
     if not folder.is_dir():
         return [], [Problem(str(folder), 0, "scene folder not found")]
-    paths = sorted(folder.glob("*.toml"))
+    paths = scene_files(folder)
     if not paths:
         return [], [Problem(str(folder), 0, "no scene files (*.toml) in this folder")]
     scenes: list[Scene] = []
     problems: list[Problem] = []
     for path in paths:
-        scene, found = parse_scene(path, bar_beat)
+        text = texts.get(path) if texts else None
+        if text is None:
+            scene, found = parse_scene(path, bar_beat)
+        else:
+            scene, found = parse_scene_text(text, path, bar_beat)
         problems.extend(found)
         if scene is None:
             continue
@@ -600,9 +632,15 @@ def validate_scenes(
     return _read_folder(folder, bar_beat_to_seconds)[1]
 
 
-def load_scenes(folder: str | Path, bar_beat_to_seconds: BarBeat | None = None) -> Timeline:
-    """All scene files of `folder`, in filename order, as a Timeline; raises SceneError."""
-    scenes, problems = _read_folder(folder, bar_beat_to_seconds)
+def load_scenes(
+    folder: str | Path,
+    bar_beat_to_seconds: BarBeat | None = None,
+    texts: Mapping[Path, str] | None = None,
+) -> Timeline:
+    """All scene files of `folder`, in filename order, as a Timeline; raises SceneError.
+
+    `texts` gives some files' text instead of what is on disk (the window's unsaved edits)."""
+    scenes, problems = _read_folder(folder, bar_beat_to_seconds, texts)
     if problems:
         raise _error(problems)
     return Timeline(scenes)
