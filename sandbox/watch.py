@@ -192,6 +192,12 @@ class ChangeWatcher:
                     changed.add(path.resolve())
             return changed
 
+    def expect(self, path: Path, data: bytes) -> None:
+        """The caller is about to write `data` to `path` itself: that save is not a change to
+        report (a later save with other content is). Call it before writing."""
+        with self._poll_lock:
+            self._hashes[Path(path).resolve()] = hashlib.sha1(data).hexdigest()
+
     def wait(self, timeout: float) -> set[Path]:
         """Block until `poll()` has something to report, or `timeout` seconds pass (→ empty)."""
         deadline = time.monotonic() + timeout
