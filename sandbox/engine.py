@@ -67,6 +67,9 @@ class Engine:
         self.overrides = list(overrides)
         self.timeline: Timeline | None = None
         self.scene_problems: list[Problem] = []
+        # Scene files' texts that differ from the disk (the window's unsaved timeline edits):
+        # loading reads these instead of the files.
+        self.scene_texts: dict[Path, str] = {}
         self.song: Song | None = None
         self.music_problems: list[Problem] = []
         self.stats = FrameStats()
@@ -137,7 +140,7 @@ class Engine:
         """(Re)load scenes/*.toml; on failure keep the last good timeline and keep the error."""
         bar_beat = self.song.tempo_map.bar_beat_to_seconds if self.song else None
         try:
-            timeline = load_scenes(self.project.scenes, bar_beat_to_seconds=bar_beat)
+            timeline = load_scenes(self.project.scenes, bar_beat, self.scene_texts)
         except SceneError as exc:
             self.scene_problems = list(getattr(exc, "problems", None) or [exc.problem])
             return False

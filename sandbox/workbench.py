@@ -6,7 +6,8 @@ testable without a window or GL. Commands that can fail because of the user (a b
 a full disk) never raise: they return False and leave a one-line `notice` for the panel.
 
 Undo: a command is one step; a drag is one step too (`begin_edit` on mouse-down, `set_param`
-while dragging, `end_edit` on release). Recovery: unsaved changes go to
+while dragging, `end_edit` on release). Timeline edits (`events`, a `TimelineEditor`) share the
+history: their steps hold scene file texts. Recovery: unsaved changes go to
 `<preset>.recovery.toml` next to the preset, ~1 s after the last change and at exit or crash;
 a clean save deletes it; on start a recovery file newer than the preset is offered.
 """
@@ -33,6 +34,7 @@ from sandbox.params import Registry, Value
 from sandbox.presets import Preset, load_preset, preset_text, preset_values
 from sandbox.project import Project
 from sandbox.timeline.state import CameraState, WorldState
+from sandbox.timeline_editor import FileChange, TimelineEditor
 from sandbox.ui.free_camera import FreeCamera
 
 RECOVERY_DEBOUNCE_S = 1.0
@@ -49,12 +51,18 @@ class EngineLike(Protocol):
     registry: Registry
     preset: Preset
     preset_path: Path
+    song: Any  # sandbox.audio.midi.Song, or None without music
+    scene_texts: dict[Path, str]  # unsaved scene texts, read instead of the files
 
     @property
     def duration(self) -> float: ...
 
     @property
     def timeline(self) -> Any: ...
+
+    def load_scenes(self) -> bool: ...
+
+    def files_changed(self, paths: set[Path]) -> list[str]: ...
 
     def world(self, t: float) -> WorldState | None: ...
 
@@ -79,10 +87,12 @@ class SceneSpan:
 
 @dataclass
 class Step:
-    """One undoable change: (id, value before, value after) for each parameter it touched."""
+    """One undoable change: (id, value before, value after) for each parameter it touched,
+    and the text before and after of each scene file it edited."""
 
     label: str
     changes: list[tuple[str, Value, Value]]
+    files: list[FileChange] = field(default_factory=list)
 
 
 @dataclass
@@ -112,6 +122,10 @@ class Workbench:
     _last_change: float | None = None  # when the values last changed, not yet in recovery
     _screenshot: Path | None = None
     _shots: int = 0
+    events: TimelineEditor = field(init=False)
+
+    def __post_init__(self) -> None:
+        self.events = TimelineEditor(self)
 
     # -- transport -------------------------------------------------------------------------
     def sync_duration(self) -> None:
@@ -295,6 +309,9 @@ class Workbench:
         if not self._undo:
             return False
         step = self._undo.pop()
+        files = [(c.path, c.after, c.before) for c in reversed(step.files)]
+        if files and not self.events.restore(files, f"undo {step.label}"):
+            return False  # a file changed since: the step is dropped, the notice says why
         self._restore([(pid, before) for pid, before, _ in reversed(step.changes)])
         self._redo.append(step)
         self.notice = f"undid {step.label}"
@@ -305,10 +322,17 @@ class Workbench:
         if not self._redo:
             return False
         step = self._redo.pop()
+        files = [(c.path, c.before, c.after) for c in step.files]
+        if files and not self.events.restore(files, f"redo {step.label}"):
+            return False
         self._restore([(pid, after) for pid, _, after in step.changes])
         self._undo.append(step)
         self.notice = f"redid {step.label}"
         return True
+
+    def push_files_step(self, label: str, files: list[FileChange]) -> None:
+        """Record a timeline edit (scene file texts before and after) as one undo step."""
+        self._push(Step(label, [], files))
 
     def _restore(self, values: list[tuple[str, Value]]) -> None:
         for param_id, value in values:
@@ -346,8 +370,10 @@ class Workbench:
         return self.engine.preset_path
 
     def save(self) -> bool:
-        """Ctrl+S: write the loaded preset; a clean save deletes the recovery file."""
-        return self.save_as(self.engine.preset_path)
+        """Ctrl+S: write the loaded preset (a clean save deletes the recovery file), and any
+        scene edit whose write failed before."""
+        preset = self.save_as(self.engine.preset_path)
+        return self.events.save_all() and preset
 
     def save_as(self, path: Path) -> bool:
         old_recovery = self.recovery_path
@@ -435,6 +461,13 @@ class Workbench:
         An offered recovery file is left alone until it is restored or discarded.
         """
         self._last_change = None
+        if not self.events.editing:
+            try:
+                for path in self.events.rescue_unsaved():
+                    where = self.engine.project.relative(path)
+                    self.notice = f"unsaved scene edits kept in {where}"
+            except OSError as exc:
+                self.notice = f"cannot keep unsaved scene edits: {exc}"
         if self.recovery_offer is not None:
             return
         try:
@@ -450,6 +483,14 @@ class Workbench:
         self._last_change = self.now()
 
     # -- other commands --------------------------------------------------------------------
+    def files_changed(self, paths: set[Path]) -> list[str]:
+        """Files the watcher reported: the timeline editor first (a scene file changed under
+        unsaved edits is a conflict), then the engine reloads what reads them."""
+        self.events.disk_changed(paths)
+        reloaded = self.engine.files_changed(paths)
+        self.sync_duration()
+        return reloaded
+
     def reload(self) -> None:
         """F5: rebuild everything from disk."""
         self.engine.reload_everything()
@@ -532,6 +573,9 @@ KEYS: dict[tuple[str, bool], Callable[[Workbench, bool], Any]] = {
     ("f12", False): lambda wb, _: wb.request_screenshot(),
     ("c", False): lambda wb, _: wb.scripted_camera(),
     ("escape", False): lambda wb, _: wb.request_quit(),
+    ("k", False): lambda wb, _: wb.events.camera_key(),
+    ("insert", False): lambda wb, _: wb.events.add_at_playhead(),
+    ("delete", False): lambda wb, _: wb.events.delete_selected(),
     ("s", True): lambda wb, _: wb.save(),
     ("z", True): lambda wb, shift: wb.redo() if shift else wb.undo(),
     ("y", True): lambda wb, _: wb.redo(),
