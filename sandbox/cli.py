@@ -11,7 +11,7 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
-from sandbox import __version__
+from sandbox import __version__, events_cli
 from sandbox.errors import SandboxError
 
 SHORTCUTS = """\
@@ -22,6 +22,10 @@ window shortcuts (live):
   Ctrl+S       save preset             Ctrl+Z/Y     undo / redo
   F12          screenshot              Esc          quit
   mouse drag   orbit free camera       wheel        zoom; C returns to the scripted camera
+timeline (the bars under the scrub bar; each finished edit is saved to its scene file):
+  drag a bar   move the event          drag an end  change its length (Shift: no snapping)
+  click        select, edit in Event   Insert       add an event at the playhead
+  Delete       delete the selected     K            key the camera: the free camera's view
 """
 
 
@@ -132,6 +136,8 @@ def build_parser() -> argparse.ArgumentParser:
     render.add_argument("--fps", type=int, default=60, help="frames per second (60)")
     render.add_argument("--from", dest="start", type=float, default=0.0, metavar="T")
     render.add_argument("--to", dest="end", type=float, default=None, metavar="T")
+
+    events_cli.add_parser(commands)
 
     new = commands.add_parser("new", help="copy the bundled intro into DIR to start your own")
     new.add_argument("dir")

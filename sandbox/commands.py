@@ -290,6 +290,12 @@ def cmd_preset(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_events(args: argparse.Namespace) -> int:
+    from sandbox import events_cli
+
+    return events_cli.run(args)
+
+
 COMMANDS: dict[str, Callable[[argparse.Namespace], int]] = {
     "live": cmd_window,
     "play": cmd_window,
@@ -302,6 +308,7 @@ COMMANDS: dict[str, Callable[[argparse.Namespace], int]] = {
     "audio": cmd_audio,
     "new": cmd_new,
     "preset": cmd_preset,
+    "events": cmd_events,
 }
 
 
