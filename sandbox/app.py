@@ -10,7 +10,9 @@ Environment variables (for tests, benchmarks and scripted runs):
 - `SANDBOX_STATUS_FILE=PATH`: every ~0.25 s write a small JSON there atomically: time (and the
   `monotonic` time it was read at), playing, fps, frames drawn, the current problems as
   `path:line: message` strings, reloads, dirty, preset, where the view is in the window (`view`:
-  x, y, width, height in pixels), `free_camera`, the sound output (`audio`: its name or null).
+  x, y, width, height in pixels), `free_camera`, the sound output (`audio`: its name or null),
+  the timeline editor's event bars on screen (`event_bars`: "scene:n" -> x, y, width, height),
+  `selected_event`, and the scene files with unsaved edits or a conflict.
 - `SANDBOX_TIME=SECONDS`: start at that time, paused in `live` (a deterministic first picture).
 - `SANDBOX_AUDIO=0`: skip synthesising and playing the music.
 - `SANDBOX_TEST_STALL=AT:SECONDS`: once the clock passes AT, hold the GIL for SECONDS in the frame
@@ -53,6 +55,7 @@ STATUS_PERIOD_S = 0.25
 # Keys `sandbox play` answers to; the live window answers to every shortcut of the workbench.
 PLAY_KEYS = {"escape", "space", "left", "right", "home", "end", "f12"}
 KEY_NAMES = ("space", "left", "right", "home", "end", "l", "f1", "f5", "f12", "c", "escape")
+KEY_NAMES += ("k", "insert", "delete")  # the timeline editor's (sandbox.timeline_editor)
 KEY_NAMES_CTRL = ("s", "z", "y")
 LETTERBOX_COLOUR = (0.05, 0.05, 0.05)  # around the view, where its aspect leaves bars
 
@@ -110,6 +113,7 @@ class IntroWindow(mglw.WindowConfig):
             self.ui.budget.request(self.engine)
             self.watcher = ChangeWatcher(self.project.watched_folders())
             self.watcher.start()
+            self.wb.events.session.expect_write = self.watcher.expect  # our saves are not news
             self.wb.check_recovery()
             if self.project.is_installed_copy:
                 self.wb.notice = INSTALLED_COPY_WARNING
@@ -135,8 +139,7 @@ class IntroWindow(mglw.WindowConfig):
         if self.watcher is not None:
             changed = self.watcher.poll()
             if changed:
-                self.engine.files_changed(changed)
-                self.wb.sync_duration()
+                self.wb.files_changed(changed)
                 if self._audio_enabled and any(p.suffix == ".mid" for p in changed):
                     threading.Thread(target=self._synthesise, daemon=True).start()
                 if self.ui is not None:
@@ -209,6 +212,7 @@ class IntroWindow(mglw.WindowConfig):
     def on_mouse_drag_event(self, x: int, y: int, dx: int, dy: int) -> None:
         self._mouse = (x, y)
         if self._panel_shown():
+            self.ui.input.modifiers(self.wnd.modifiers)  # Shift pressed mid-drag: free time
             self.ui.input.mouse_position(x, y)
         if self._orbiting:
             self.wb.orbit(dx, dy)
@@ -223,7 +227,7 @@ class IntroWindow(mglw.WindowConfig):
         self._mouse = (x, y)
         if self._panel_shown():
             self.ui.input.mouse_position(x, y)
-            self.ui.input.mouse_button(button, True)
+            self.ui.input.mouse_button(button, True, self.wnd.modifiers)  # Ctrl+click
         left = button == self.wnd.mouse.left
         self._orbiting = left and self.ui is not None and self.ui.over_view(x, y)
 
@@ -299,6 +303,10 @@ class IntroWindow(mglw.WindowConfig):
         rect, scale = self.ui.view, self.wnd.pixel_ratio
         return [round(v * scale) for v in (rect.x, rect.y, rect.width, rect.height)]
 
+    def _selected_event(self) -> str | None:
+        row = self.wb.events.row(self.wb.events.selected)
+        return row.ref if row else None
+
     def _write_status(self, now: float) -> None:
         if not self._status_path or now < self._status_due:
             return
@@ -318,6 +326,14 @@ class IntroWindow(mglw.WindowConfig):
             "view": self._view_pixels(),
             "free_camera": self.wb.camera.active,
             "notice": self.wb.notice,
+            # The event bars drawn (window pixels) and the scene files not saved yet.
+            "event_bars": {
+                ref: [round(v * self.wnd.pixel_ratio) for v in rect]
+                for ref, rect in self.wb.events.drawn.items()
+            },
+            "selected_event": self._selected_event(),
+            "scenes_unsaved": sorted(p.name for p in self.wb.events.session.unsaved()),
+            "scene_conflicts": sorted(p.name for p in self.wb.events.session.conflicts),
             "audio": None if self.audio is None else self.audio.backend.name,
             "closing": now == float("inf"),
         }

@@ -3,10 +3,10 @@
 Panels dock around a central node that no panel may dock into (`no_docking_over_central_node`)
 and that ImGui leaves transparent (`passthru_central_node`); the intro is drawn there, letterboxed
 at its own aspect ratio, so it is never under a docked panel. The first start (no saved layout)
-builds the default: parameters on the right, transport and console at the bottom, stats,
-textures, budget and shortcuts tabbed under the parameters. ImGui saves whatever the person
-makes of it in `layout_file()`, in their config folder: a layout belongs to the person, not to
-the intro.
+builds the default: parameters on the right, transport and console at the bottom, stats, the
+selected event, textures, budget and shortcuts tabbed under the parameters. ImGui saves whatever
+the person makes of it in `layout_file()`, in their config folder: a layout belongs to the
+person, not to the intro.
 """
 
 from __future__ import annotations
@@ -28,7 +28,7 @@ DOCKSPACE = "Workbench"
 SIDE_SHARE = 0.27
 BOTTOM_SHARE = 0.27
 RIGHT_TOP_WINDOWS = ("Parameters",)
-RIGHT_BOTTOM_WINDOWS = ("Stats", "Textures", "###Budget", "Shortcuts")
+RIGHT_BOTTOM_WINDOWS = ("Stats", "Event", "Textures", "###Budget", "Shortcuts")
 BOTTOM_LEFT_WINDOWS = ("Transport",)
 BOTTOM_RIGHT_WINDOWS = ("Console",)
 MIN_VIEW = 16  # pixels per side: the engine needs a real target

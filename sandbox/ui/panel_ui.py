@@ -27,6 +27,7 @@ from sandbox.ui.layout import MIN_VIEW, Rect, dock_space, keep_dock_space_alive,
 from sandbox.ui.params_panel import ParamsPanel
 from sandbox.ui.stats import StatsPanel
 from sandbox.ui.textures_panel import TexturesPanel
+from sandbox.ui.timeline_panel import EventPanel
 from sandbox.ui.transport import TransportPanel
 from sandbox.workbench import Workbench
 
@@ -55,6 +56,7 @@ class PanelUI:
         self.input = ImGuiInput(window)
         self.transport = TransportPanel()
         self.params = ParamsPanel()
+        self.event = EventPanel()
         self.textures = TexturesPanel(self.renderer)
         self.stats = StatsPanel()
         self.budget = BudgetMeter()
@@ -119,6 +121,7 @@ class PanelUI:
     def _panels(self, wb: Workbench, engine: Engine) -> None:
         self.transport.draw(wb, engine.song)
         self.params.draw(wb)
+        self.event.draw(wb)
         draw_console([*engine.problems(), *engine.warnings()], engine.stats.reloads, wb.notice)
         self.stats.draw(engine.timings)
         self.textures.draw(engine.bakes.textures, engine.bakes.passes)

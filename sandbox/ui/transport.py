@@ -1,4 +1,5 @@
-"""Transport panel: play/pause, time in seconds and frames, speed, loop, scenes, scrub bar.
+"""Transport panel: play/pause, time in seconds and frames, speed, loop, scenes, scrub bar, and
+under it the events on lanes (`sandbox.ui.timeline_panel`), at the scrub bar's scale.
 
 The scrub bar covers the whole intro: scene markers with names, bar/beat ticks from the music's
 tempo map, the loop region and the playhead. Left-drag scrubs (each position is drawn at once);
@@ -10,6 +11,7 @@ from __future__ import annotations
 from imgui_bundle import imgui
 
 from sandbox.clock import SPEED_RANGE
+from sandbox.ui.timeline_panel import TimelineLanes
 from sandbox.workbench import Workbench
 
 FRAME_RATE = 60  # the frame numbering of `sandbox render`'s default
@@ -32,6 +34,7 @@ class TransportPanel:
         self._loop_anchor: float | None = None
         self._grid_key: tuple[object, float] | None = None
         self._grid: list[tuple[float, bool]] = []
+        self.lanes = TimelineLanes()
 
     def draw(self, wb: Workbench, song: object | None) -> None:
         """One frame of the panel; `song` is `engine.song` (None without music)."""
@@ -45,11 +48,10 @@ class TransportPanel:
             wb.toggle_play()
         imgui.same_line()
         t = clock.time
-        imgui.text(
-            f"{t:7.2f} s / {clock.duration:.2f} s   frame {round(t * FRAME_RATE)}"
-            f" / {round(clock.duration * FRAME_RATE)}"
-        )
-        imgui.set_next_item_width(180 * imgui.get_style().font_scale_dpi)
+        imgui.text(f"{t:7.2f} / {clock.duration:.2f} s  frame {round(t * FRAME_RATE)}")
+        imgui.set_item_tooltip(f"of {round(clock.duration * FRAME_RATE)} frames at {FRAME_RATE}/s")
+        imgui.same_line()  # one row for the transport: the lanes below need the height
+        imgui.set_next_item_width(140 * imgui.get_style().font_scale_dpi)
         changed, speed = imgui.slider_float(
             "speed", clock.speed, *SPEED_RANGE, "%.2fx", imgui.SliderFlags_.logarithmic
         )
@@ -65,8 +67,9 @@ class TransportPanel:
             if imgui.button("clear loop"):
                 wb.clear_loop()
         else:
-            imgui.text_disabled("no loop (right-drag on the bar, or L)")
-        self._scrub_bar(wb, song)
+            imgui.text_disabled("no loop")
+            imgui.set_item_tooltip("right-drag on the bar, or L: loop the scene")
+        x0, width = self._scrub_bar(wb, song, self.lanes.gutter(wb))
         for scene in wb.scenes():
             imgui.push_id(scene.index)
             if imgui.button(scene.name):
@@ -78,9 +81,13 @@ class TransportPanel:
             imgui.pop_id()
             imgui.same_line()
         imgui.new_line()
+        self.lanes.draw(wb, x0, width, clock.duration)
 
-    def _scrub_bar(self, wb: Workbench, song: object | None) -> None:
+    def _scrub_bar(self, wb: Workbench, song: object | None, gutter: float) -> tuple[float, float]:
+        """The bar, right of a `gutter` (where the lanes below have their names); returns its
+        left edge and width (the lanes share its scale)."""
         duration = wb.clock.duration
+        imgui.set_cursor_screen_pos(imgui.get_cursor_screen_pos() + imgui.ImVec2(gutter, 0))
         origin = imgui.get_cursor_screen_pos()
         width = max(imgui.get_content_region_avail().x, 50.0)
         flags = imgui.ButtonFlags_.mouse_button_left | imgui.ButtonFlags_.mouse_button_right
@@ -105,6 +112,7 @@ class TransportPanel:
         if imgui.is_item_hovered() and duration:
             imgui.set_tooltip(f"{mouse_t:.2f} s  (left: scrub, right-drag: loop)")
         self._paint(wb, song, origin.x, origin.y, width, duration)
+        return origin.x, width
 
     def _paint(
         self,

@@ -27,19 +27,22 @@ BARE = imgui.WindowFlags_.no_decoration | imgui.WindowFlags_.no_background
 
 
 class Frames:
-    """An ImGui context drawing into an offscreen target through the renderer under test."""
+    """An ImGui context drawing into an offscreen target through the renderer under test
+    (other GL tests of panels use it too)."""
 
-    def __init__(self, ctx: moderngl.Context):
+    def __init__(self, ctx: moderngl.Context, size: tuple[int, int] = SIZE):
         self.ctx = ctx
+        self.size = size
         imgui.create_context()
         imgui.get_io().set_ini_filename("")
         self.renderer = ImGuiRenderer(ctx)
-        self.target = ctx.framebuffer([ctx.texture(SIZE, 4)])
+        self.target = ctx.framebuffer([ctx.texture(size, 4)])
 
     def draw(self, build: Callable[[], None], pixels_per_point: float = 1.0) -> np.ndarray:
         """One frame of `build()`; the target's pixels as (H, W, 3), top row first."""
+        width, height = self.size
         io = imgui.get_io()
-        io.display_size = imgui.ImVec2(SIZE[0] / pixels_per_point, SIZE[1] / pixels_per_point)
+        io.display_size = imgui.ImVec2(width / pixels_per_point, height / pixels_per_point)
         io.display_framebuffer_scale = imgui.ImVec2(pixels_per_point, pixels_per_point)
         io.delta_time = 1 / 60
         imgui.new_frame()
@@ -49,7 +52,7 @@ class Frames:
         self.ctx.clear(0.0, 0.0, 0.0, 1.0)
         self.renderer.render(imgui.get_draw_data())
         data = self.target.read(components=3, alignment=1)
-        return np.frombuffer(data, np.uint8).reshape(SIZE[1], SIZE[0], 3)[::-1]
+        return np.frombuffer(data, np.uint8).reshape(height, width, 3)[::-1]
 
     def release(self) -> None:
         self.renderer.release()
