@@ -65,12 +65,34 @@ def key_map(keys: Any) -> dict[Any, imgui.Key]:
     return {getattr(keys, name): key for name, key in _NAMED_KEYS.items() if hasattr(keys, name)}
 
 
+# moderngl-window key names of the modifier keys (pyglet's has no RIGHT_CTRL name).
+_MODIFIER_NAMES = {
+    "LEFT_CTRL": "ctrl",
+    "RIGHT_CTRL": "ctrl",
+    "LEFT_SHIFT": "shift",
+    "RIGHT_SHIFT": "shift",
+    "LEFT_ALT": "alt",
+    "RIGHT_ALT": "alt",
+}
+
+
+def modifier_keys(keys: Any) -> dict[Any, str]:
+    """The window's key codes of Ctrl, Shift and Alt -> "ctrl", "shift", "alt"."""
+    found = {}
+    for name, modifier in _MODIFIER_NAMES.items():
+        code = getattr(keys, name, "undefined")
+        if code != "undefined":
+            found[code] = modifier
+    return found
+
+
 class ImGuiInput:
     """Forwards one window's events to ImGui's IO."""
 
     def __init__(self, window: Any):
         self.io = imgui.get_io()
         self._keys = key_map(window.keys)
+        self._modifier_keys = modifier_keys(window.keys)
         self._press = window.keys.ACTION_PRESS
         mouse = window.mouse
         self._buttons = {mouse.left: 0, mouse.right: 1, mouse.middle: 2}
@@ -91,18 +113,38 @@ class ImGuiInput:
         native.set_mouse_cursor(None if name is None else native.get_system_mouse_cursor(name))
 
     def key(self, key: Any, action: Any, modifiers: Any) -> None:
+        """A key event. The modifiers it carries are those held before it (X11 reports the
+        state before the event), so pressing Ctrl alone says "Ctrl up": a modifier key's own
+        press or release sets that modifier instead, and ImGui sees Ctrl held for the click
+        that follows (Ctrl+click on a slider types a value)."""
         io = self.io
-        io.add_key_event(imgui.Key.mod_ctrl, bool(modifiers.ctrl))
-        io.add_key_event(imgui.Key.mod_shift, bool(modifiers.shift))
-        io.add_key_event(imgui.Key.mod_alt, bool(modifiers.alt))
+        held = {"ctrl": modifiers.ctrl, "shift": modifiers.shift, "alt": modifiers.alt}
+        own = self._modifier_keys.get(key)
+        if own is not None:
+            held[own] = action == self._press
+        self._set_modifiers(**held)
         mapped = self._keys.get(key)
         if mapped is not None:
             io.add_key_event(mapped, action == self._press)
 
+    def _set_modifiers(self, ctrl: Any, shift: Any, alt: Any) -> None:
+        io = self.io
+        io.add_key_event(imgui.Key.mod_ctrl, bool(ctrl))
+        io.add_key_event(imgui.Key.mod_shift, bool(shift))
+        io.add_key_event(imgui.Key.mod_alt, bool(alt))
+
     def mouse_position(self, x: float, y: float) -> None:
         self.io.add_mouse_pos_event(x, y)
 
-    def mouse_button(self, button: int, down: bool) -> None:
+    def modifiers(self, modifiers: Any) -> None:
+        """The modifiers a mouse event says are held (pyglet reports them with each press and
+        drag): ImGui sees Ctrl for Ctrl+click on a slider, Shift during a drag."""
+        self._set_modifiers(modifiers.ctrl, modifiers.shift, modifiers.alt)
+
+    def mouse_button(self, button: int, down: bool, modifiers: Any = None) -> None:
+        """A button event; `modifiers` (held at the click) reach ImGui first."""
+        if modifiers is not None:
+            self.modifiers(modifiers)
         index = self._buttons.get(button)
         if index is not None:
             self.io.add_mouse_button_event(index, down)

@@ -14,6 +14,7 @@ from pathlib import Path
 from imgui_bundle import imgui
 
 from sandbox.params import ParamSpec, Value
+from sandbox.ui.textures_panel import elided_text
 from sandbox.workbench import Workbench
 
 THRESHOLD_WORDS = ("fraction", "transition", "threshold", "edge", "sharpness", "softness")
@@ -89,8 +90,15 @@ class ParamsPanel:
                 if imgui.selectable(path.name, path == wb.preset_path)[0]:
                     wb.load(path)
             imgui.end_combo()
-        if wb.notice:
-            imgui.text_wrapped(wb.notice)
+        notice_line(wb.notice)
+
+
+def notice_line(notice: str) -> None:
+    """The last notice on one line that is always there (empty or not, short or long: cut to
+    the panel's width, whole in the tooltip and the console), so a notice never moves the
+    widgets below it between a person's aim and their click."""
+    line = " ".join(notice.split()) or " "
+    elided_text(line, max(imgui.get_content_region_avail().x, 1.0))
 
 
 def _preset_file(wb: Workbench, name: str) -> Path:
