@@ -129,6 +129,7 @@ class TimelineEditor:
     _gesture_label: str = ""
     _cache_key: tuple[int, Any] | None = None
     _scenes: list[SceneEvents] = field(default_factory=list)
+    _read_cache: dict[Path, tuple[str, Any, SceneEvents]] = field(default_factory=dict)
     _grid_key: Any = None
     _grid: tuple[list[float], list[float]] = ([], [])
 
@@ -151,16 +152,25 @@ class TimelineEditor:
         return self._scenes
 
     def _read(self, path: Path) -> SceneEvents:
+        """One file's events; kept while its text and the music are the same (a drag edits
+        one file: the others are not parsed again at each step)."""
         try:
             text = self.session.text(path)
         except SceneError as exc:
             return SceneEvents(path, path.stem, 0.0, 0.0, (), {}, (exc.problem,))
-        scene, rows, problems = read_events(text, path, self.tempo)
+        tempo = self.tempo
+        known = self._read_cache.get(path)
+        if known is not None and known[0] == text and known[1] is tempo:
+            return known[2]
+        scene, rows, problems = read_events(text, path, tempo)
         if scene is None:
-            return SceneEvents(path, path.stem, 0.0, 0.0, (), {}, tuple(problems))
-        targets = {t: t for t in GLOBAL_TARGETS}
-        targets.update({decl.id: decl.type for decl in scene.objects})
-        return SceneEvents(path, scene.name, scene.start, scene.end, tuple(rows), targets)
+            found = SceneEvents(path, path.stem, 0.0, 0.0, (), {}, tuple(problems))
+        else:
+            targets = {t: t for t in GLOBAL_TARGETS}
+            targets.update({decl.id: decl.type for decl in scene.objects})
+            found = SceneEvents(path, scene.name, scene.start, scene.end, tuple(rows), targets)
+        self._read_cache[path] = (text, tempo, found)
+        return found
 
     def rows(self) -> list[EventRow]:
         return [row for scene in self.scenes() for row in scene.rows]
