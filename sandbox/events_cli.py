@@ -76,6 +76,12 @@ def run(args: argparse.Namespace) -> int:
         return _list(project, tempo, args.json)
     if not words:
         raise SandboxError(f"events {action}: name the event (SCENE:N) or scene (see -h)")
+    if project.is_installed_copy:
+        print(
+            "warning: editing the bundled intro inside the installed package (a reinstall "
+            "replaces it); `sandbox new DIR` makes a project of your own",
+            file=sys.stderr,
+        )
     target, fields = words[0], words[1:]
     try:
         if action == "remove":

@@ -80,10 +80,6 @@ class EventRow:
         """How the CLI names it: `scene:number`, numbered from 1."""
         return f"{self.scene}:{self.index + 1}"
 
-    @property
-    def where(self) -> str:
-        return f"{self.path}:{self.line}"
-
 
 @dataclass(frozen=True)
 class NewEvent:

@@ -33,6 +33,7 @@ EDGE_PX = 5.0  # the grip at each end of a bar that resizes instead of moving
 MIN_BAR_PX = 9.0  # an instant event's diamond, and the narrowest bar
 MAX_GUTTER_PX = 80.0  # longer target names are cut
 
+_WARNING = imgui.ImVec4(1.0, 0.45, 0.4, 1.0)
 _LANE_A, _LANE_B = 0xFF262626, 0xFF2E2E2E
 _LANE_TEXT = 0xFFB0B0B0
 _BAR_TEXT = 0xFF101010
@@ -87,8 +88,17 @@ class TimelineLanes:
         rows = sum(layout.levels)
         problems = [s for s in editor.scenes() if s.problems]
         for scene in problems:
-            imgui.text_colored(imgui.ImVec4(1.0, 0.45, 0.4, 1.0), f"{scene.path.name}: problems")
-            imgui.set_item_tooltip("fix them in the file (the console lists them); its events")
+            imgui.text_colored(_WARNING, f"{scene.path.name}: problems (see the console)")
+            imgui.set_item_tooltip("its events show again once the file is fixed")
+        session = editor.session
+        unsaved = [p.name for p in session.unsaved() if not editor.editing]
+        if unsaved:
+            imgui.text_colored(_WARNING, f"not saved: {', '.join(unsaved)} (Ctrl+S retries)")
+            errors = [
+                *session.write_errors.values(),
+                *(f"{p.name}: conflict" for p in session.conflicts),
+            ]
+            imgui.set_item_tooltip("\n".join(errors) or "not written yet")
         avail = imgui.get_content_region_avail().y
         height = max(min(rows * lane_h, avail), MIN_LANES_SHOWN * lane_h)
         flags = imgui.WindowFlags_.no_scrollbar  # the wheel scrolls; no bar over the intro's end

@@ -190,10 +190,11 @@ def test_the_conflict_question_is_asked(wb: Workbench, frames: Frames):
     wb.events.drag_to(14.0, 12.0)
     path.write_text(path.read_text().replace("size = 22.0", "size = 30.0"))
     wb.files_changed({path})
-    panel = EventPanel()
+    panel, lanes = EventPanel(), TransportPanel()
     seen = []
 
     def build() -> None:
+        transport(wb, lanes)()  # with its "not saved" line
         panel.draw(wb)
         seen.append(imgui.is_popup_open("Scene file changed on disk"))
 
