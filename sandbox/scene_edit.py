@@ -348,6 +348,7 @@ def _open(text: str, path: Path) -> tuple[tomlkit.TOMLDocument, dict[str, Any], 
     except (tomllib.TOMLDecodeError, ValueError, RecursionError):
         _, problems = parse_scene_text(text, path)
         raise _error(problems) from None
+    _refuse_interleaved_tables(text, path)
     try:
         doc = tomlkit.parse(text)
     except TOMLKitError as exc:  # tomllib read it: a difference between the two parsers
@@ -356,6 +357,31 @@ def _open(text: str, path: Path) -> tuple[tomlkit.TOMLDocument, dict[str, Any], 
     start = header.get("start") if isinstance(header, dict) else None
     ok = isinstance(start, (int, float)) and not isinstance(start, bool)
     return doc, data, float(start) if ok else 0.0
+
+
+_TABLE_HEADER = re.compile(r"^\s*\[\[?\s*([A-Za-z0-9_\-]+)")
+
+
+def _refuse_interleaved_tables(text: str, path: Path) -> None:
+    """tomlkit writes the tables of one array together: a file whose [[objects]] come again
+    after its [[events]] would be reordered. Such a file is refused, with where to look."""
+    runs: list[str] = []
+    for number, line in enumerate(text.splitlines(), start=1):
+        header = _TABLE_HEADER.match(line)
+        if header is None:
+            continue
+        name = header.group(1)
+        if runs and runs[-1] == name:
+            continue
+        if name in runs:
+            raise EditError(
+                f"[[{name}]] tables come again after [[{runs[-1]}]] ones; the editor keeps a "
+                f"file's layout only where each kind of table is in one run: move this one up "
+                "to the others (nothing written)",
+                path,
+                number,
+            )
+        runs.append(name)
 
 
 def _event_table(

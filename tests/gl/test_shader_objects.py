@@ -4,6 +4,7 @@ was drawn (where, what colour, that it moves, that it follows the music)."""
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import numpy as np
@@ -44,7 +45,8 @@ def add_object(project, table: str, index: int = 2, post_free: bool = True) -> N
     path = scene_file(project, index)
     text = path.read_text()
     if post_free:
-        text = text[: text.index("# The post chain")]
+        for post in ("bloom", "grade"):
+            text = re.sub(rf'\[\[objects\]\]\nid = "{post}"\n(?:(?!\[\[).*\n?)*', "", text)
         text = text.replace('program = "post/nebula"', 'program = "post/nebula"\nopacity = 0.0')
     path.write_text(text + "\n" + table)
 

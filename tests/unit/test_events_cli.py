@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import json
 import tomllib
+from pathlib import Path
 
 import pytest
 
@@ -34,7 +35,9 @@ def test_the_listing(intro: Project, capsys):
     assert len(lines) == 1 + 26
     launch = next(line for line in lines if line.startswith("earth:4 "))
     assert launch.split()[:7] == ["earth:4", "fleet", "launch", "22:3", "(56.75", "s)", "24:1"]
-    assert launch.endswith("scenes/04_earth.toml:115")
+    lines_of_file = (intro.root / "scenes" / "04_earth.toml").read_text().splitlines()
+    tables = [n for n, text in enumerate(lines_of_file, start=1) if text == "[[events]]"]
+    assert launch.endswith(f"scenes/04_earth.toml:{tables[3]}")  # the 4th [[events]] table
     music = next(line for line in lines if line.startswith("sunrise:3 "))
     assert " start_music " in music and " - " in music  # no end: instant
     status, out, _ = run(capsys, "list", str(intro.root), "--json")
@@ -92,20 +95,37 @@ def test_add_and_remove(intro: Project, capsys):
     assert status == 0 and path.read_text() == before
 
 
-@pytest.mark.parametrize(
-    ("words", "message"),
-    [
-        (["set", "sunrise:4", "start=40"], "01_sunrise.toml:108: event starts at 40 s"),
-        (["set", "sunrise:4", "easing=bouncy"], "01_sunrise.toml:113: unknown easing 'bouncy'"),
-        (["set", "sunrise:4", "params=1,2"], "01_sunrise.toml:112: params: lift_off takes"),
-        (["set", "sunrise:4", "colour=red"], "01_sunrise.toml:107: event: unknown field 'colour'"),
-        (["set", "sunrise:9", "start=1"], "01_sunrise.toml:122: no event 9"),
-        (["set", "earth:4", "start=99:1"], "04_earth.toml:116: event starts at"),
-        (["add", "sunrise", "start=1", "target=moon", "action=fade", "params=0"],
-         "01_sunrise.toml:132: unknown target 'moon'"),
-    ],
-)  # fmt: skip
-def test_a_bad_edit_says_path_and_line_and_writes_nothing(intro: Project, capsys, words, message):
+def events_table_line(path: Path, n: int) -> int:
+    """The line of the n-th (1-based; -1: the last) [[events]] table of a scene file."""
+    lines = path.read_text().splitlines()
+    tables = [i for i, text in enumerate(lines, start=1) if text == "[[events]]"]
+    return tables[n - 1] if n > 0 else tables[n]
+
+
+# (words, file, where: an [[events]] table's number, or "new" for the table an add appends,
+# lines after it, the message)
+BAD_EDITS = [
+    (["set", "sunrise:4", "start=40"], "01_sunrise.toml", 4, 1, "event starts at 40 s"),
+    (["set", "sunrise:4", "easing=bouncy"], "01_sunrise.toml", 4, 6, "unknown easing 'bouncy'"),
+    (["set", "sunrise:4", "params=1,2"], "01_sunrise.toml", 4, 5, "params: lift_off takes"),
+    (["set", "sunrise:4", "colour=red"], "01_sunrise.toml", 4, 0, "event: unknown field 'colour'"),
+    (["set", "sunrise:9", "start=1"], "01_sunrise.toml", -1, 0, "no event 9"),
+    (["set", "earth:4", "start=99:1"], "04_earth.toml", 4, 1, "event starts at"),
+    (["add", "sunrise", "start=1", "target=moon", "action=fade", "params=0"], "01_sunrise.toml",
+     "new", 2, "unknown target 'moon'"),
+]  # fmt: skip
+
+
+@pytest.mark.parametrize(("words", "file", "table", "after", "message"), BAD_EDITS)
+def test_a_bad_edit_says_path_and_line_and_writes_nothing(
+    intro: Project, capsys, words, file, table, after, message
+):
+    path = intro.scenes / file
+    if table == "new":  # appended after a blank line at the end of the file
+        line = len(path.read_text().splitlines()) + 2 + after
+    else:
+        line = events_table_line(path, table) + after
+    message = f"{file}:{line}: {message}"
     files = {p: p.read_bytes() for p in intro.scenes.glob("*.toml")}
     action, *rest = words
     status, out, err = run(capsys, action, str(intro.root), *rest)

@@ -123,7 +123,8 @@ def test_listing_names_every_event_with_both_times():
     assert (launch.ref, launch.target, launch.action) == ("earth:4", "fleet", "launch")
     assert (launch.start_text, launch.end_text) == ("22:3", "24:1")
     assert launch.start == pytest.approx(TEMPO.bar_beat_to_seconds(22, 3))
-    assert launch.line == 115 and EARTH.read_text().splitlines()[launch.line - 1] == "[[events]]"
+    tables = [n for n, t in enumerate(EARTH.read_text().splitlines(), 1) if t == "[[events]]"]
+    assert launch.line == tables[3]  # the file's 4th [[events]] table
     music = rows(SUNRISE.read_text(), SUNRISE)[2]
     assert music.action == "start_music" and music.end_text is None and music.end == music.start
 
@@ -350,3 +351,12 @@ def test_random_edits_of_the_sunrise_reread_as_written(index, start, length, eas
         if i != index:
             assert after["events"][i] == before["events"][i]
     only_keys_changed(text, new, set(changes))
+
+
+def test_a_file_that_interleaves_arrays_of_tables_is_refused_not_reordered():
+    """tomlkit writes an array's tables together: [[objects]] after [[events]] would move."""
+    text = SUNRISE.read_text() + '\n[[objects]]\nid = "late"\ntype = "skydome"\n'
+    line = len(SUNRISE.read_text().splitlines()) + 2
+    with pytest.raises(EditError) as caught:
+        edit_event(text, SUNRISE, 0, {"easing": "smoothstep"}, TEMPO)
+    assert caught.value.line == line and "[[objects]] tables come again" in caught.value.message

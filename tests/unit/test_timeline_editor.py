@@ -198,7 +198,8 @@ def test_a_bad_field_is_refused_with_path_line_and_the_file_kept(scene_wb: Workb
     wb, path = scene_wb, sunrise(scene_wb)
     original = path.read_bytes()
     assert not wb.events.set_fields(EventKey(path, 0), {"start": 50.0})
-    assert f"{path}:87: event starts at 50 s" in wb.notice
+    first = path.read_text().splitlines().index("[[events]]") + 1  # the first event's table
+    assert f"{path}:{first + 1}: event starts at 50 s" in wb.notice
     assert path.read_bytes() == original and not wb.can_undo
 
 
