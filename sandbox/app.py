@@ -42,6 +42,8 @@ from sandbox.clock import Clock
 from sandbox.engine import MUSIC_FILE, Engine
 from sandbox.errors import SandboxError
 from sandbox.project import Project
+from sandbox.shortcuts import find as find_shortcut
+from sandbox.shortcuts import key_names
 from sandbox.ui.layout import layout_file
 from sandbox.ui.panel_ui import PanelUI
 from sandbox.ui.view import ViewTarget
@@ -50,10 +52,6 @@ from sandbox.workbench import Workbench, install_recovery_hooks
 
 TITLE = "Intro sandbox"
 STATUS_PERIOD_S = 0.25
-# Keys `sandbox play` answers to; the live window answers to every shortcut of the workbench.
-PLAY_KEYS = {"escape", "space", "left", "right", "home", "end", "f12"}
-KEY_NAMES = ("space", "left", "right", "home", "end", "l", "f1", "f5", "f12", "c", "escape")
-KEY_NAMES_CTRL = ("s", "z", "y")
 LETTERBOX_COLOUR = (0.05, 0.05, 0.05)  # around the view, where its aspect leaves bars
 
 
@@ -92,7 +90,7 @@ class IntroWindow(mglw.WindowConfig):
         self.engine.prewarm()
         self.clock = Clock(self.engine.duration)
         self.wb = Workbench(self.engine, self.clock)
-        self.keys = {getattr(self.wnd.keys, n.upper()): n for n in KEY_NAMES + KEY_NAMES_CTRL}
+        self.keys = {getattr(self.wnd.keys, n.upper()): n for n in key_names()}
         self._status_path = os.environ.get("SANDBOX_STATUS_FILE")
         self._status_due = 0.0
         self._frames = 0
@@ -193,10 +191,9 @@ class IntroWindow(mglw.WindowConfig):
         name = self.keys.get(key)
         if action != self.wnd.keys.ACTION_PRESS or name is None or typing:
             return
-        if not self.panel and name not in PLAY_KEYS:
-            return
         ctrl = bool(modifiers.ctrl)
-        if name in KEY_NAMES_CTRL and not ctrl:
+        shortcut = find_shortcut(name, ctrl)
+        if shortcut is None or not (self.panel or shortcut.in_play):
             return
         self.wb.handle_key(name, shift=bool(modifiers.shift), ctrl=ctrl)
 

@@ -8,21 +8,19 @@ from __future__ import annotations
 
 import argparse
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
-from sandbox import __version__
+from sandbox import __version__, commands, release_commands, shortcuts
 from sandbox.errors import SandboxError
 
-SHORTCUTS = """\
-window shortcuts (live):
-  space        play / pause            left/right   seek -1 s / +1 s (shift: 10 s)
-  Home/End     start / end             L            loop the current scene
-  F1           hide / show the panel   F5           force reload of every file
-  Ctrl+S       save preset             Ctrl+Z/Y     undo / redo
-  F12          screenshot              Esc          quit
-  mouse drag   orbit free camera       wheel        zoom; C returns to the scripted camera
-"""
+# Every subcommand's handler: `build_parser` declares its options, this table what it runs.
+HANDLERS: dict[str, Callable[[argparse.Namespace], int]] = {
+    **commands.COMMANDS,
+    **release_commands.COMMANDS,
+}
+# The window commands' --help ends with the keys they answer to.
+WINDOW_HELP = {"live": shortcuts.help_text(), "play": shortcuts.help_text(play=True)}
 
 
 def _size(text: str) -> tuple[int, int]:
@@ -42,18 +40,18 @@ def build_parser() -> argparse.ArgumentParser:
         description="Live-coding workbench for a 64 KiB demoscene intro: Martian ships travel "
         "from Mars to Earth. Without a command (or with just a project folder) it opens the "
         "live window.",
-        epilog=SHORTCUTS,
+        epilog=WINDOW_HELP["live"],
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     parser.add_argument("--version", action="version", version=f"sandbox {__version__}")
-    commands = parser.add_subparsers(dest="command", metavar="COMMAND")
+    subparsers = parser.add_subparsers(dest="command", metavar="COMMAND")
 
     def command(name: str, help_text: str, project: bool = True, tuning: bool = True):
-        sub = commands.add_parser(
+        sub = subparsers.add_parser(
             name,
             help=help_text,
             description=help_text,
-            epilog=SHORTCUTS if name in ("live", "play") else None,
+            epilog=WINDOW_HELP.get(name),
             formatter_class=argparse.RawDescriptionHelpFormatter,
         )
         if project:
@@ -133,10 +131,10 @@ def build_parser() -> argparse.ArgumentParser:
     render.add_argument("--from", dest="start", type=float, default=0.0, metavar="T")
     render.add_argument("--to", dest="end", type=float, default=None, metavar="T")
 
-    new = commands.add_parser("new", help="copy the bundled intro into DIR to start your own")
+    new = subparsers.add_parser("new", help="copy the bundled intro into DIR to start your own")
     new.add_argument("dir")
 
-    preset = commands.add_parser("preset", help="preset tools")
+    preset = subparsers.add_parser("preset", help="preset tools")
     preset_commands = preset.add_subparsers(dest="preset_command", metavar="ACTION", required=True)
     diff = preset_commands.add_parser(
         "diff", help="show the parameters two presets set differently"
@@ -146,18 +144,28 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def parse_command_line(words: Sequence[str]) -> argparse.Namespace:
+    """Parse `words`; plain `sandbox` and `sandbox PROJECT_DIR [options]` mean `sandbox live`.
+    A command name always wins over a folder of that name (`sandbox ./play` opens the folder)."""
+    parser = build_parser()
+    words = list(words)
+    if not words or (
+        not words[0].startswith("-") and words[0] not in HANDLERS and Path(words[0]).is_dir()
+    ):
+        words.insert(0, "live")
+    return parser.parse_args(words)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Dispatch a parsed command line to its handler."""
+    return HANDLERS[args.command](args)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the `sandbox` script; returns the exit status."""
-    parser = build_parser()
-    words = list(sys.argv[1:] if argv is None else argv)
-    # Plain `sandbox` and `sandbox PROJECT_DIR [options]` open the live window.
-    if not words or (not words[0].startswith("-") and Path(words[0]).is_dir()):
-        words.insert(0, "live")
-    args = parser.parse_args(words)
-    from sandbox import commands
-
+    args = parse_command_line(sys.argv[1:] if argv is None else argv)
     try:
-        return commands.run(args)
+        return run(args)
     except SandboxError as exc:
         print(f"error: {exc}", file=sys.stderr)
         if exc.source_line:

@@ -1,60 +1,30 @@
-"""What each CLI command does; `sandbox.cli` parses, this module acts.
+"""What each CLI command does; `sandbox.cli` parses and dispatches, this module acts.
 
-Headless commands share one recipe: open the project, make an EGL context, load the engine with
-`--preset` and `--set`, then do their one job.
+Headless commands share one recipe (`sandbox.headless`): open the project, make an EGL context,
+load the engine with `--preset` and `--set`, then do their one job.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
-import sys
 from collections.abc import Callable
 from pathlib import Path
 
-from sandbox.errors import Problem, SandboxError
-
-
-def _project(args: argparse.Namespace):
-    from sandbox.project import open_project
-
-    return open_project(getattr(args, "project", None))
-
-
-def _engine(args: argparse.Namespace):
-    """A loaded engine on a headless context, with the command's preset and overrides."""
-    from sandbox.engine import Engine
-    from sandbox.gl.context import headless_context
-
-    project = _project(args)
-    preset = Path(args.preset) if getattr(args, "preset", None) else None
-    if preset is not None and not preset.exists():
-        raise SandboxError("preset not found", preset)
-    engine = Engine(headless_context(), project, preset=preset, overrides=args.set or [])
-    engine.load()
-    if preset is not None and engine.preset_problems:
-        first = engine.preset_problems[0]
-        raise SandboxError(first.message, first.path, first.line)
-    return engine
-
-
-def _print_problems(problems: list[Problem]) -> None:
-    for problem in problems:
-        print(problem, file=sys.stderr)
-        if problem.source_line:
-            print(f"    {problem.source_line}", file=sys.stderr)
+from sandbox.errors import SandboxError
+from sandbox.headless import fail_on_problems, load_engine, print_problems, project_of
 
 
 def cmd_window(args: argparse.Namespace) -> int:
     from sandbox.app import run_window
 
-    return run_window(_project(args), args, panel=args.command == "live")
+    return run_window(project_of(args), args, panel=args.command == "live")
 
 
 def cmd_check(args: argparse.Namespace) -> int:
     from sandbox.presets import load_preset
 
-    engine = _engine(args)
+    engine = load_engine(args)
     engine.bakes.update()
     problems = engine.problems()
     for preset in sorted(engine.project.presets.glob("*.toml")):
@@ -66,7 +36,7 @@ def cmd_check(args: argparse.Namespace) -> int:
             load_preset(preset, engine.registry)
         except SandboxError as exc:
             problems.append(exc.problem)
-    _print_problems(problems)
+    print_problems(problems)
     if not args.quiet:
         verdict = f"{len(problems)} problem(s)" if problems else "ok"
         print(
@@ -82,8 +52,8 @@ def cmd_still(args: argparse.Namespace) -> int:
 
     from sandbox.gl.offscreen import Offscreen
 
-    engine = _engine(args)
-    _fail_on_problems(engine)
+    engine = load_engine(args)
+    fail_on_problems(engine)
     target = Offscreen(engine.ctx, args.size)
     target.use()
     engine.render(args.time, args.size)
@@ -104,14 +74,6 @@ def save_image(image, path: str | Path) -> None:
     except (OSError, ValueError) as exc:  # Pillow: ValueError for an unknown extension
         message = getattr(exc, "strerror", None) or exc
         raise SandboxError(f"cannot write the image: {message}", path) from None
-
-
-def _fail_on_problems(engine) -> None:
-    """Offline output from a broken project would be misleading: stop and say why."""
-    problems = engine.problems()
-    if problems:
-        _print_problems(problems)
-        raise SandboxError(f"{len(problems)} problem(s) in the project; `sandbox check` lists them")
 
 
 def project_summary(engine) -> dict:
@@ -145,7 +107,7 @@ def project_summary(engine) -> dict:
 
 
 def cmd_info(args: argparse.Namespace) -> int:
-    summary = project_summary(_engine(args))
+    summary = project_summary(load_engine(args))
     if args.json:
         print(json.dumps(summary, indent=2))
         return 0
@@ -171,7 +133,7 @@ def cmd_info(args: argparse.Namespace) -> int:
 
 
 def cmd_params(args: argparse.Namespace) -> int:
-    engine = _engine(args)
+    engine = load_engine(args)
     rows = [
         {
             "id": spec.id,
@@ -202,9 +164,9 @@ def cmd_params(args: argparse.Namespace) -> int:
 def cmd_textures(args: argparse.Namespace) -> int:
     from sandbox.texture_sheet import write_textures
 
-    engine = _engine(args)
+    engine = load_engine(args)
     engine.bakes.update()
-    _fail_on_problems(engine)
+    fail_on_problems(engine)
     written = write_textures(engine.bakes, Path(args.out))
     for path in written:
         print(f"wrote {path}")
@@ -214,7 +176,7 @@ def cmd_textures(args: argparse.Namespace) -> int:
 def cmd_ships(args: argparse.Namespace) -> int:
     from sandbox.render.ship_grid import render_ship_grid, write_ship_obj
 
-    engine = _engine(args)
+    engine = load_engine(args)
     if args.obj:
         seed = args.seed if args.seed is not None else engine.registry.get("ships.seed")
         write_ship_obj(engine.registry, int(seed), Path(args.obj))
@@ -252,7 +214,7 @@ def cmd_audio(args: argparse.Namespace) -> int:
     from sandbox.audio.wav import write_wav
     from sandbox.engine import MUSIC_FILE
 
-    project = _project(args)
+    project = project_of(args)
     midi = Path(args.midi) if args.midi else project.music / MUSIC_FILE
     settings = SynthSettings()
     pcm = render_song(load_midi(midi), settings)
@@ -303,13 +265,3 @@ COMMANDS: dict[str, Callable[[argparse.Namespace], int]] = {
     "new": cmd_new,
     "preset": cmd_preset,
 }
-
-
-def run(args: argparse.Namespace) -> int:
-    """Dispatch a parsed command line."""
-    handler = COMMANDS.get(args.command)
-    if handler is None:
-        from sandbox import release_commands
-
-        handler = release_commands.COMMANDS[args.command]
-    return handler(args)

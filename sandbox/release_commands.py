@@ -6,8 +6,8 @@ import argparse
 import sys
 from pathlib import Path
 
-from sandbox.commands import _engine, _fail_on_problems
 from sandbox.errors import SandboxError
+from sandbox.headless import fail_on_problems, load_engine, print_problems
 
 
 def _timeline_data(engine):
@@ -22,8 +22,8 @@ def cmd_export(args: argparse.Namespace) -> int:
     from sandbox.export import build_export, scenes_from_timeline
     from sandbox.export.json_export import write_export
 
-    engine = _engine(args)
-    _fail_on_problems(engine)
+    engine = load_engine(args)
+    fail_on_problems(engine)
     events, seeds = _timeline_data(engine)
     data = build_export(engine.registry, events, seeds, scenes_from_timeline(engine.timeline))
     source = engine.project.relative(engine.preset_path)
@@ -51,14 +51,13 @@ def cmd_release(args: argparse.Namespace) -> int:
 def _report(build) -> int:
     """Run a release build and print its size table: 1 when over the limit, or when the project
     is refused (with the same `path:line: message` lines as `sandbox check`)."""
-    from sandbox.commands import _print_problems
     from sandbox.release.inputs import ProjectRefused
     from sandbox.release.sizes import format_table
 
     try:
         table = build()
     except ProjectRefused as refused:
-        _print_problems(refused.problems)
+        print_problems(refused.problems)
         print(f"error: {refused}", file=sys.stderr)
         return 1
     print(format_table(table))
@@ -74,8 +73,8 @@ def cmd_render(args: argparse.Namespace) -> int:
     from sandbox.engine import MUSIC_FILE
     from sandbox.offline import EngineFrames, render_video, write_png_sequence
 
-    engine = _engine(args)
-    _fail_on_problems(engine)
+    engine = load_engine(args)
+    fail_on_problems(engine)
     end = engine.duration if args.end is None else args.end
     if not 0 <= args.start < end <= engine.duration + 1e-9:
         raise SandboxError(

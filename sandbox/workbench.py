@@ -26,6 +26,7 @@ from pathlib import Path
 from types import TracebackType
 from typing import Any, Protocol
 
+from sandbox import shortcuts
 from sandbox.atomic import write_atomic
 from sandbox.clock import Clock, LoopRegion
 from sandbox.errors import Problem, SandboxError
@@ -36,8 +37,6 @@ from sandbox.timeline.state import CameraState, WorldState
 from sandbox.ui.free_camera import FreeCamera
 
 RECOVERY_DEBOUNCE_S = 1.0
-SEEK_STEP_S = 1.0
-SEEK_BIG_STEP_S = 10.0
 SEED_RANGE = (0, 2**31 - 1)  # for seeds declared without a range
 HISTORY_LIMIT = 500
 
@@ -503,39 +502,16 @@ class Workbench:
 
     # -- keys ------------------------------------------------------------------------------
     def handle_key(self, key: str, shift: bool = False, ctrl: bool = False) -> bool:
-        """A shortcut by key name (see `KEYS`); returns whether it was one."""
-        action = KEYS.get((key, ctrl))
-        if action is None:
+        """A shortcut by key name (the table is `sandbox.shortcuts`); returns whether it was one."""
+        shortcut = shortcuts.find(key, ctrl)
+        if shortcut is None:
             return False
-        action(self, shift)
+        shortcut.action(self, shift)
         return True
 
     def _fail(self, exc: SandboxError | OSError) -> bool:
         self.notice = str(exc)
         return False
-
-
-def _seek(sign: int) -> Callable[[Workbench, bool], None]:
-    return lambda wb, shift: wb.seek_by(sign * (SEEK_BIG_STEP_S if shift else SEEK_STEP_S))
-
-
-# (key name, ctrl held) → action(workbench, shift held); the names the window maps keys to.
-KEYS: dict[tuple[str, bool], Callable[[Workbench, bool], Any]] = {
-    ("space", False): lambda wb, _: wb.toggle_play(),
-    ("left", False): _seek(-1),
-    ("right", False): _seek(+1),
-    ("home", False): lambda wb, _: wb.seek_start(),
-    ("end", False): lambda wb, _: wb.seek_end(),
-    ("l", False): lambda wb, _: wb.toggle_loop_current_scene(),
-    ("f1", False): lambda wb, _: wb.toggle_panel(),
-    ("f5", False): lambda wb, _: wb.reload(),
-    ("f12", False): lambda wb, _: wb.request_screenshot(),
-    ("c", False): lambda wb, _: wb.scripted_camera(),
-    ("escape", False): lambda wb, _: wb.request_quit(),
-    ("s", True): lambda wb, _: wb.save(),
-    ("z", True): lambda wb, shift: wb.redo() if shift else wb.undo(),
-    ("y", True): lambda wb, _: wb.redo(),
-}
 
 
 def install_recovery_hooks(workbench: Workbench) -> None:

@@ -2,49 +2,20 @@
 
 Each part comes from its own module (`data_params`, `data_timeline`, `data_audio`,
 `data_render`) as C definitions matching the declarations of the player's `data_*.h` header,
-so a part's Python writer and its C reader sit side by side under one name.
+so a part's Python writer and its C reader sit side by side under one name. The parts write
+their literals with `sandbox.release.c_literal` and return a `sandbox.release.part.DataPart`.
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
-from dataclasses import dataclass
+from collections.abc import Sequence
 from pathlib import Path
 
 from sandbox.atomic import write_atomic
+from sandbox.release import data_audio, data_params, data_render, data_timeline
+from sandbox.release.part import DataPart
 
-
-@dataclass(frozen=True)
-class DataPart:
-    """One part of the generated data: its C source and how many bytes of data it holds."""
-
-    name: str
-    source: str
-    data_bytes: int
-
-
-def c_bytes(name: str, data: bytes, per_line: int = 24) -> str:
-    """`const unsigned char name[] = {...}; const unsigned name_size = N;` for raw bytes."""
-    rows = (",".join(str(b) for b in data[i : i + per_line]) for i in range(0, len(data), per_line))
-    body = ",\n".join(rows) or "0"
-    return (
-        f"const unsigned char {name}[] = {{\n{body}\n}};\n"
-        f"const unsigned {name}_size = {len(data)}u;\n"
-    )
-
-
-def c_string(text: str) -> str:
-    """A C string literal for `text` (split at newlines, so the generated file stays readable)."""
-    out = []
-    for line in text.splitlines(keepends=True) or [""]:
-        escaped = line.replace("\\", "\\\\").replace('"', '\\"').replace("\n", "\\n")
-        out.append(f'"{escaped}"')
-    return "\n".join(out)
-
-
-def c_floats(values: Iterable[float]) -> str:
-    """Comma-separated float32 literals that round-trip exactly (`%.9g`)."""
-    return ",".join(f"{float(v):.9g}f" for v in values) or "0"
+PARTS = (data_params, data_timeline, data_audio, data_render)
 
 
 def write_data(parts: Sequence[DataPart], folder: Path) -> Path:
@@ -57,6 +28,4 @@ def write_data(parts: Sequence[DataPart], folder: Path) -> Path:
 
 def generate_parts(inputs) -> list[DataPart]:
     """Every data part of the release, in a fixed order."""
-    from sandbox.release import data_audio, data_params, data_render, data_timeline
-
-    return [m.part(inputs) for m in (data_params, data_timeline, data_audio, data_render)]
+    return [module.part(inputs) for module in PARTS]

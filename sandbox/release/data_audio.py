@@ -3,7 +3,8 @@ bytes of the project's music, which the player synthesises as `sandbox audio` do
 
 from __future__ import annotations
 
-from sandbox.release.data import DataPart, c_bytes
+from sandbox.release.c_literal import c_bytes
+from sandbox.release.part import DataPart
 
 
 def part(inputs) -> DataPart:

@@ -8,7 +8,8 @@ of 32 bits is exact too; bools are 0 or 1.
 from __future__ import annotations
 
 from sandbox.export import flat_components
-from sandbox.release.data import DataPart, c_string
+from sandbox.release.c_literal import c_double, c_string
+from sandbox.release.part import DataPart
 
 
 def part(inputs) -> DataPart:
@@ -19,7 +20,7 @@ def part(inputs) -> DataPart:
         values = [float(v) for v in flat_components(param.spec, param.value)]
         size += len(param.spec.id) + 1 + 8 * len(values) + 4
         padded = (values + [0.0] * 4)[:4]
-        literal = ",".join(f"{v:.17g}" for v in padded)
+        literal = ",".join(c_double(v) for v in padded)
         rows.append(f"  {{{c_string(param.spec.id)}, {len(values)}, {{{literal}}}}},")
     source = (
         "const ParamValue intro_params[] = {\n"

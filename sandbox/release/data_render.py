@@ -18,7 +18,8 @@ from sandbox.gl import offscreen
 from sandbox.gl.source import expand
 from sandbox.params import Registry
 from sandbox.procgen.ships import SHIP_PARAMS
-from sandbox.release.data import DataPart, c_string
+from sandbox.release.c_literal import c_string
+from sandbox.release.part import DataPart
 from sandbox.render import frame, planets
 from sandbox.render.fleets import SHIP_MATERIAL_PARAMS
 
@@ -50,7 +51,8 @@ class _Writer:
     def uniforms(self, name: str, pairs: Iterable[tuple[str, str]], registry: Registry) -> str:
         """A ParamUniform table `name` for (uniform, parameter id) pairs; its initializer."""
         rows = [
-            f'{{"{uniform}", "{param}", {UNIFORM_TYPES[registry.spec(param).type]}}}'
+            f"{{{c_string(uniform)}, {c_string(param)}, "
+            f"{UNIFORM_TYPES[registry.spec(param).type]}}}"
             for uniform, param in pairs
         ]
         if not rows:

@@ -15,7 +15,8 @@ from typing import Any
 
 from sandbox.errors import SandboxError
 from sandbox.export import ExportData, ExportEvent, ExportObject, c_identifier
-from sandbox.release.data import DataPart, c_string
+from sandbox.release.c_literal import c_double, c_string
+from sandbox.release.part import DataPart
 from sandbox.timeline.actions import ACTIONS
 from sandbox.timeline.model import GLOBAL_TARGETS, TYPE_CHANNELS, channel_default
 from sandbox.timeline.state import FormationState, LiftState
@@ -44,7 +45,7 @@ def enum(prefix: str, name: str) -> str:
 
 def d(value: float) -> str:
     """A double literal that round-trips exactly."""
-    return repr(float(value))
+    return c_double(value)
 
 
 def vec(values: Iterable[float]) -> str:

@@ -15,10 +15,10 @@ from typing import Any
 import moderngl
 from imgui_bundle import imgui, implot
 
-from sandbox.cli import SHORTCUTS
 from sandbox.engine import Engine
 from sandbox.errors import SandboxError
 from sandbox.gl.timings import FrameTimer
+from sandbox.shortcuts import help_text
 from sandbox.ui.budget_meter import BudgetMeter
 from sandbox.ui.console import draw_console
 from sandbox.ui.imgui_input import ImGuiInput
@@ -124,7 +124,7 @@ class PanelUI:
         self.textures.draw(engine.bakes.textures, engine.bakes.passes)
         self.budget.draw()
         if imgui.begin("Shortcuts")[0]:
-            imgui.text_unformatted(SHORTCUTS)
+            imgui.text_unformatted(help_text())
             if imgui.button("Reset layout"):
                 self.reset_layout()
         imgui.end()

@@ -7,9 +7,10 @@ import subprocess
 
 import pytest
 
+from sandbox.release.c_literal import c_bytes
 from sandbox.release.compile import explain_compiler_error
-from sandbox.release.data import DataPart, c_bytes
 from sandbox.release.pack import DROPPER, lzma_alone, pack, smallest_stream, xz_x86
+from sandbox.release.part import DataPart
 from sandbox.release.sizes import (
     LIMIT,
     SizeRow,

@@ -1,8 +1,11 @@
 """Command-line parsing: the default command, sizes and seeds, help text."""
 
+import subprocess
+import sys
+
 import pytest
 
-from sandbox import cli, commands
+from sandbox import cli, shortcuts
 from sandbox.commands import parse_seeds
 from sandbox.errors import SandboxError
 
@@ -10,7 +13,7 @@ from sandbox.errors import SandboxError
 @pytest.fixture
 def dispatched(monkeypatch):
     seen = []
-    monkeypatch.setattr(commands, "run", lambda args: seen.append(args) or 0)
+    monkeypatch.setattr(cli, "run", lambda args: seen.append(args) or 0)
     return seen
 
 
@@ -32,8 +35,8 @@ def test_help_lists_the_window_shortcuts(capsys):
     with pytest.raises(SystemExit):
         cli.main(["live", "--help"])
     out = capsys.readouterr().out
-    for shortcut in ("space", "F1", "F5", "Ctrl+S", "Ctrl+Z/Y", "Esc", "Home/End"):
-        assert shortcut in out
+    for shortcut in shortcuts.SHORTCUTS:
+        assert f"{shortcut.label:<12} {shortcut.does}" in out, shortcut.label
 
 
 @pytest.mark.parametrize(
@@ -48,3 +51,30 @@ def test_parse_seeds(text, seeds):
 def test_parse_seeds_errors(text):
     with pytest.raises(SandboxError):
         parse_seeds(text)
+
+
+def sandbox_help(cwd, *words: str) -> str:
+    """`python -m sandbox WORDS... --help` run in `cwd`: the usage line says which command ran."""
+    result = subprocess.run(
+        [sys.executable, "-m", "sandbox", *words, "--help"],
+        cwd=cwd,
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert result.returncode == 0, result.stderr
+    return result.stdout.splitlines()[0]
+
+
+@pytest.mark.parametrize("name", ["play", "check", "release"])
+def test_a_folder_named_like_a_command_does_not_hijack_it(tmp_path, name):
+    (tmp_path / name).mkdir()
+    assert sandbox_help(tmp_path, name).startswith(f"usage: sandbox {name} ")
+    # Spelled as a path, the folder is a project again (the live window on it).
+    assert sandbox_help(tmp_path, f"./{name}").startswith("usage: sandbox live ")
+
+
+def test_every_command_has_a_handler_and_every_handler_a_command():
+    parser = cli.build_parser()
+    choices = next(a for a in parser._actions if a.dest == "command").choices
+    assert set(choices) == set(cli.HANDLERS)
