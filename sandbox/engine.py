@@ -24,7 +24,7 @@ from sandbox.params import Registry, parse_assignment
 from sandbox.presets import Preset, apply_preset, load_preset, save_preset
 from sandbox.project import Project
 from sandbox.render.scene import SceneRenderer
-from sandbox.scenes import load_scenes
+from sandbox.scenes import load_scenes, unknown_textures
 from sandbox.timeline import Timeline
 from sandbox.timeline.state import CameraState, WorldState
 
@@ -67,6 +67,7 @@ class Engine:
         self.overrides = list(overrides)
         self.timeline: Timeline | None = None
         self.scene_problems: list[Problem] = []
+        self.reference_problems: list[Problem] = []  # scenes naming textures that do not exist
         self.song: Song | None = None
         self.music_problems: list[Problem] = []
         self.stats = FrameStats()
@@ -82,6 +83,7 @@ class Engine:
         self.renderer.reload_all()
         self.load_music()
         self.load_scenes()
+        self.check_references()
 
     def prewarm(self) -> None:
         """Draw the middle of every scene once into a tiny target, so that drivers which
@@ -145,6 +147,12 @@ class Engine:
         self.scene_problems = []
         return True
 
+    def check_references(self) -> None:
+        """What the scenes name that the shaders do not give (a planet's texture); asked again
+        after every change to either."""
+        timeline, passes = self.timeline, self.bakes.passes
+        self.reference_problems = unknown_textures(timeline, passes) if timeline else []
+
     # -- live changes ----------------------------------------------------------------------
     def files_changed(self, paths: set[Path]) -> list[str]:
         """Route changed files to what reads them; returns what was reloaded (for the log)."""
@@ -165,6 +173,7 @@ class Engine:
             reloaded.append("scenes")
         if self.preset_path.resolve() in paths:
             reloaded.append("preset on disk changed (not reloaded: use Load)")
+        self.check_references()
         self.stats.reloads = reloaded
         return reloaded
 
@@ -175,6 +184,7 @@ class Engine:
         self.renderer.reload_all()
         self.load_music()
         self.load_scenes()
+        self.check_references()
 
     def problems(self) -> list[Problem]:
         """Every current error, from shaders, scenes, presets and music, each once (a broken
@@ -183,6 +193,7 @@ class Engine:
             *self.bakes.problems(),
             *self.renderer.problems(),
             *self.scene_problems,
+            *self.reference_problems,
             *self.preset_problems,
             *self.music_problems,
         ]

@@ -16,7 +16,8 @@ from __future__ import annotations
 import math
 import re
 import sys
-from collections.abc import Callable, Mapping
+import unicodedata
+from collections.abc import Callable, Collection, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -37,6 +38,7 @@ _ID = re.compile(r"^[A-Za-z][A-Za-z0-9_\-]*$")
 _BAD = object()  # a field that was present but invalid (already reported)
 _SEED_MAX = 2**31 - 1
 _FLOAT_MAX = int(sys.float_info.max)
+MAX_SCENE_NAME = 200
 
 
 @dataclass(frozen=True)
@@ -242,6 +244,11 @@ def _scene_header(f: _File, table: Any) -> tuple[str, float, float] | None:
         if key not in ("name", "start", "end"):
             f.report(f"scene: unknown field '{key}'", "scene", key)
     name = f.value(table, "name", Field("string", required=True), "scene")
+    if name is not _BAD:
+        problem = scene_name_problem(name)
+        if problem:
+            f.report(f"name: {problem}", "scene", "name")
+            name = _BAD
     start = f.value(table, "start", Field("number", required=True, low=0.0), "scene")
     end = f.value(table, "end", Field("number", required=True), "scene")
     if _BAD in (name, start, end):
@@ -250,6 +257,53 @@ def _scene_header(f: _File, table: Any) -> tuple[str, float, float] | None:
         f.report(f"scene end ({end:g} s) is not after its start ({start:g} s)", "scene", "end")
         return None
     return name, start, end
+
+
+def scene_name_problem(name: str) -> str | None:
+    """What is wrong with a scene name, or None: one line of text, at most
+    MAX_SCENE_NAME characters, no control characters (a NUL would end the name in the
+    intro's C data; CR, tabs and escapes garble the terminal and the panel)."""
+    if len(name) > MAX_SCENE_NAME:
+        return f"{len(name)} characters, more than {MAX_SCENE_NAME}"
+    control = next((c for c in name if unicodedata.category(c) == "Cc"), None)
+    if control is not None:
+        return f"control character U+{ord(control):04X} in a scene name (one line of text)"
+    return None
+
+
+def unknown_textures(timeline: Timeline, textures: Collection[str]) -> list[Problem]:
+    """Planets whose texture is no baked texture of the project (`textures`: the pass names),
+    at the line of their `texture` (or of their `[[objects]]`: without `texture` the id names
+    the texture). Checked against the passes found now, so it is asked again when they change."""
+    problems = []
+    known = ", ".join(sorted(textures)) or "none"
+    for scene in timeline.scenes:
+        index = {id(o): i for i, o in enumerate(scene.objects)}  # the file's [[objects]] order
+        lines: KeyLines | None = None
+        for obj in scene.objects:
+            texture = obj.props.get("texture") if obj.type == "planet" else None
+            if texture is None or texture in textures:
+                continue
+            if lines is None:
+                lines = _key_lines(Path(scene.path))
+            where = ("objects", index[id(obj)])
+            line = lines.line(*where, "texture") if lines else 0  # else the [[objects]] line
+            problems.append(
+                Problem(
+                    scene.path,
+                    line,
+                    f"texture: no baked texture {_show(texture)} for planet '{obj.id}' "
+                    f"(shaders/textures/ has: {known})",
+                )
+            )
+    return problems
+
+
+def _key_lines(path: Path) -> KeyLines | None:
+    try:
+        return KeyLines(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError):
+        return None  # changed since it loaded: the problem is still reported, at line 0
 
 
 def _objects(f: _File, items: Any) -> dict[str, ObjectDecl]:

@@ -40,12 +40,9 @@ def c_string(text: str) -> str:
         raise CLiteralError(f"a NUL character cannot go into the intro's C data (after {shown!r})")
     # surrogateescape: a file name that is not UTF-8 keeps the bytes it had on disk
     data = text.encode("utf-8", "surrogateescape")
-    lines = data.splitlines(keepends=True) or [b""]
-    out = []
-    for line in lines:
-        body = "".join(_escape_byte(b) for b in line)
-        out.append(f'"{body}"')
-    return "\n".join(out)
+    *lines, last = data.split(b"\n")
+    pieces = [line + b"\n" for line in lines] + ([last] if last or not lines else [])
+    return "\n".join('"' + "".join(map(_escape_byte, piece)) + '"' for piece in pieces)
 
 
 def c_bytes(name: str, data: bytes, per_line: int = 24) -> str:
@@ -70,6 +67,12 @@ def c_double(value: float) -> str:
     return repr(_finite(value))
 
 
+def c_float(value: float) -> str:
+    """A float32 literal that round-trips exactly (`%.9g`, with a point: `0f` is no float)."""
+    text = f"{_finite(value):.9g}"
+    return (text if "." in text or "e" in text else text + ".0") + "f"
+
+
 def c_floats(values: Iterable[float]) -> str:
-    """Comma-separated float32 literals that round-trip exactly (`%.9g`); finite only."""
-    return ",".join(f"{_finite(v):.9g}f" for v in values) or "0"
+    """Comma-separated float32 literals (`c_float`); a single 0 for none."""
+    return ",".join(map(c_float, values)) or "0"

@@ -8,7 +8,7 @@ import pytest
 
 from sandbox.audio.midi import load_midi
 from sandbox.errors import SceneError
-from sandbox.scenes import load_scene, load_scenes, validate_scenes
+from sandbox.scenes import load_scene, load_scenes, unknown_textures, validate_scenes
 
 SCENES = Path(__file__).resolve().parents[2] / "scenes"
 
@@ -251,3 +251,43 @@ def test_loading_is_repeatable_and_side_effect_free(tmp_path):
 def test_empty_or_missing_folder(tmp_path):
     assert "no scene files" in validate_scenes(tmp_path)[0].message
     assert "not found" in validate_scenes(tmp_path / "nope")[0].message
+
+
+@pytest.mark.parametrize(
+    ("toml_name", "message"),
+    [
+        (r'"a\rb"', "U+000D"),
+        (r'"a\u0000b"', "U+0000"),
+        (r'"tab\there"', "U+0009"),
+        (r'"esc\u001b[31m"', "U+001B"),
+        (r'"del\u007f"', "U+007F"),
+        (r'"c1\u0085"', "U+0085"),
+        ('"' + "x" * 201 + '"', "201 characters"),
+    ],
+)
+def test_a_scene_name_is_one_line_of_text(tmp_path, toml_name, message):
+    text = HEADER.replace('name = "test"', f"name = {toml_name}")
+    error = error_of(write(tmp_path, "a.toml", text))
+    assert error.line == line_of(text, "name =") and message in error.message, error
+
+
+@pytest.mark.parametrize("name", ["Really??!", 'say "hi" \\ ok', "Ünïcödé ☄ 🚀", "a" * 200])
+def test_scene_names_with_any_printable_text_load(tmp_path, name):
+    quoted = name.replace("\\", "\\\\").replace('"', '\\"')
+    scene = load_scene(write(tmp_path, "a.toml", HEADER.replace('"test"', f'"{quoted}"')))
+    assert scene.name == name
+
+
+def test_planet_textures_are_checked_against_the_baked_ones(tmp_path):
+    other = MARS.replace('id = "mars"', 'id = "phobos"').replace('texture = "mars"\n', "")
+    text = HEADER + MARS.replace('texture = "mars"', 'texture = "mars??!"') + other
+    write(tmp_path, "a.toml", text)
+    timeline = load_scenes(tmp_path)
+    problems = unknown_textures(timeline, {"mars", "earth"})
+    assert [(p.line, p.path) for p in problems] == [
+        (line_of(text, 'texture = "mars??!"'), str(tmp_path / "a.toml")),
+        (line_of(text, "[[objects]]", 2), str(tmp_path / "a.toml")),  # the id names its texture
+    ]
+    assert "'mars??!'" in problems[0].message and "earth, mars" in problems[0].message
+    assert "'phobos'" in problems[1].message
+    assert unknown_textures(timeline, {"mars", "phobos", "mars??!"}) == []
