@@ -40,6 +40,7 @@ error pattern; a pass that breaks later keeps its last good texture, with the er
 
 from __future__ import annotations
 
+import math
 import re
 from collections import Counter
 from collections.abc import Iterable
@@ -55,7 +56,7 @@ from sandbox.gl.programs import ProgramSlot, error_program
 from sandbox.gl.textures import FORMATS, BakeTarget, fullscreen_quad
 from sandbox.gl.timings import FrameTimer
 from sandbox.params import ParamSpec, Registry
-from sandbox.project import Project
+from sandbox.project import Project, outside, outside_message
 
 VERTEX_SHADER = "lib/fullscreen.vert"
 PASS_FOLDER = "textures"
@@ -96,13 +97,21 @@ class PassInfo:
         return self.size[1] / self.size[0]
 
     @property
+    def max_width(self) -> int:
+        """The widest the target may be with neither side over MAX_RESOLUTION (a tall pass,
+        `@texture 64x4096`, may not be as wide as a square one)."""
+        return max(1, min(MAX_RESOLUTION, math.floor(MAX_RESOLUTION / self.aspect)))
+
+    @property
     def resolution_spec(self) -> ParamSpec:
+        widest = self.max_width
+        lowest = min(MIN_RESOLUTION, widest)
         return ParamSpec(
             id=f"{self.name}.resolution",
             type="int",
-            default=min(max(self.size[0], MIN_RESOLUTION), MAX_RESOLUTION),
-            min=MIN_RESOLUTION,
-            max=MAX_RESOLUTION,
+            default=min(max(self.size[0], lowest), widest),
+            min=lowest,
+            max=widest,
             label="Resolution (width)",
             kind="bake",
             origin=str(self.path),
@@ -182,6 +191,7 @@ class _Pass:
     slot: ProgramSlot
     target: BakeTarget
     error: SandboxError | None = None  # the last parse error of its file
+    bake_error: Problem | None = None  # the driver could not make its target
     reload_pending: bool = True
     serial: int = 0  # the cache's bake serial when this pass last baked (0: never)
     seen: dict[str, int] = field(default_factory=dict)  # param id → revision at last bake
@@ -324,6 +334,8 @@ class BakeCache:
             item = self._passes[name]
             if item.error is not None:
                 out.append(item.error.problem)
+            if item.bake_error is not None:
+                out.append(item.bake_error)
             out += item.slot.problems
             program = item.slot.program
             unused = program is not None and program.get(MEASURE_UNIFORM, None) is None
@@ -389,6 +401,10 @@ class BakeCache:
     def _parse(self, item: _Pass) -> None:
         """Re-read a pass file's declarations and bring the registry in line with them."""
         name = item.info.path.stem
+        real = outside(item.info.path, self.project.root)
+        if real is not None:  # not even read: its lines would show in messages
+            item.error = SandboxError(outside_message(real), item.info.path)
+            return
         try:
             text = item.info.path.read_text(encoding="utf-8")
             info = parse_pass(text, item.info.path)
@@ -445,8 +461,19 @@ class BakeCache:
     def _bake(self, item: _Pass) -> None:
         info = item.info
         width = self.registry.values.get(f"{info.name}.resolution", info.size[0])
-        if item.target.ensure(info.target_size(int(width)), info.format):
-            self.textures[info.name] = item.target.texture  # type: ignore[assignment]
+        size = info.target_size(int(width))
+        try:
+            if item.target.ensure(size, info.format):
+                self.textures[info.name] = item.target.texture  # type: ignore[assignment]
+        except moderngl.Error as exc:  # the driver's limits or memory: say so, draw without it
+            item.bake_error = Problem(
+                str(info.path), 0, f"cannot make its {size[0]}x{size[1]} texture: {exc}"
+            )
+            item.target.release()
+            self.textures.pop(info.name, None)
+            self._mark_baked(item)  # tried: again only when its parameters change
+            return
+        item.bake_error = None
         inputs: list[tuple[int, moderngl.Texture]] = []
         if item.slot.program is not None:
             uniforms: dict[str, object] = {"u_resolution": item.target.size}
@@ -464,15 +491,20 @@ class BakeCache:
                 uniforms[MEASURE_UNIFORM] = 0
             item.slot.set_uniforms(uniforms)
         item.target.render(self._vao(item), inputs)
+        self._mark_baked(item)
+        self.bakes[info.name] += 1
+
+    def _mark_baked(self, item: _Pass) -> None:
+        """Note the revisions and input serials this bake used (what `_stale` compares)."""
         self._serial += 1
         item.serial = self._serial
-        item.seen = {pid: self.registry.revision(pid) for pid in self._owned.get(info.name, ())}
+        names = self._owned.get(item.info.name, ())
+        item.seen = {pid: self.registry.revision(pid) for pid in names}
         item.input_serials = {
             source: self._passes[source].serial
-            for source in info.inputs.values()
+            for source in item.info.inputs.values()
             if source in self._passes
         }
-        self.bakes[info.name] += 1
 
     def _levels(
         self,

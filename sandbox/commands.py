@@ -13,6 +13,7 @@ from pathlib import Path
 
 from sandbox.errors import SandboxError
 from sandbox.headless import fail_on_problems, load_engine, print_problems, project_of
+from sandbox.outputs import check_output_file, check_output_folder
 
 
 def cmd_window(args: argparse.Namespace) -> int:
@@ -52,6 +53,7 @@ def cmd_still(args: argparse.Namespace) -> int:
 
     from sandbox.gl.offscreen import Offscreen
 
+    check_output_file(Path(args.out))
     engine = load_engine(args)
     fail_on_problems(engine)
     target = Offscreen(engine.ctx, args.size)
@@ -164,6 +166,7 @@ def cmd_params(args: argparse.Namespace) -> int:
 def cmd_textures(args: argparse.Namespace) -> int:
     from sandbox.texture_sheet import write_textures
 
+    check_output_folder(Path(args.out))
     engine = load_engine(args)
     engine.bakes.update()
     fail_on_problems(engine)
@@ -176,6 +179,7 @@ def cmd_textures(args: argparse.Namespace) -> int:
 def cmd_ships(args: argparse.Namespace) -> int:
     from sandbox.render.ship_grid import render_ship_grid, write_ship_obj
 
+    check_output_file(Path(args.obj or args.out), "--obj" if args.obj else "--out")
     engine = load_engine(args)
     if args.obj:
         seed = args.seed if args.seed is not None else engine.registry.get("ships.seed")
@@ -214,6 +218,7 @@ def cmd_audio(args: argparse.Namespace) -> int:
     from sandbox.audio.wav import write_wav
     from sandbox.engine import MUSIC_FILE
 
+    check_output_file(Path(args.out))
     project = project_of(args)
     midi = Path(args.midi) if args.midi else project.music / MUSIC_FILE
     settings = SynthSettings()

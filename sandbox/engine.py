@@ -22,7 +22,7 @@ from sandbox.gl.offscreen import Offscreen
 from sandbox.gl.timings import FrameTimer
 from sandbox.params import Registry, parse_assignment
 from sandbox.presets import Preset, apply_preset, load_preset, save_preset
-from sandbox.project import Project
+from sandbox.project import Project, outside, outside_message
 from sandbox.render.scene import SceneRenderer
 from sandbox.scenes import load_scenes, unknown_textures
 from sandbox.timeline import Timeline
@@ -129,6 +129,10 @@ class Engine:
         self.music_problems = []
         if not midi.exists():
             self.song = None
+            return
+        real = outside(midi, self.project.root)
+        if real is not None:  # the last good song stays, as for a file that does not parse
+            self.music_problems = [Problem(str(midi), 0, outside_message(real))]
             return
         try:
             self.song = load_midi(midi)

@@ -60,6 +60,19 @@ class Project:
             return str(path)
 
 
+def outside(path: Path, root: Path) -> Path | None:
+    """Where `path` really is (symlinks followed) when that is outside the folder `root`, else
+    None. The project's files go into the release: one that is a link out of the project
+    would carry any file of the machine into it, so such a file is refused, as an `#include`
+    leading out of the project is."""
+    real = Path(path).resolve()
+    return None if real.is_relative_to(Path(root).resolve()) else real
+
+
+def outside_message(real: Path) -> str:
+    return f"this file is a link to {real}, outside the project: copy the file in instead"
+
+
 def bundled_project_dir() -> Path:
     """The default intro shipped with the package.
 

@@ -8,6 +8,10 @@ from pathlib import Path
 
 from sandbox.errors import SandboxError
 from sandbox.headless import fail_on_problems, load_engine, print_problems
+from sandbox.outputs import check_output_file, check_output_folder
+
+RELEASE_FILES = ("intro", "intro.elf")
+EXPORT_FILES = ("intro_params.h", "intro_params.glsl", "intro_params.json")
 
 
 def _timeline_data(engine):
@@ -22,6 +26,7 @@ def cmd_export(args: argparse.Namespace) -> int:
     from sandbox.export import build_export, scenes_from_timeline
     from sandbox.export.json_export import write_export
 
+    check_output_folder(Path(args.out), EXPORT_FILES)
     engine = load_engine(args)
     fail_on_problems(engine)
     events, seeds = _timeline_data(engine)
@@ -44,6 +49,7 @@ def cmd_release(args: argparse.Namespace) -> int:
 
     limit = LIMIT if args.limit is None else args.limit
     out = Path(args.out)
+    check_output_folder(out, RELEASE_FILES)  # before a build that takes a while
     sets = args.set
     return _report(lambda: build_release(out, args.project, args.preset, sets, limit, _progress))
 
@@ -60,6 +66,9 @@ def _report(build) -> int:
         print_problems(refused.problems)
         print(f"error: {refused}", file=sys.stderr)
         return 1
+    except OSError as exc:  # what the checks before could not see: a full disk, a race
+        path = exc.filename or ""
+        raise SandboxError(f"cannot write the release: {exc.strerror or exc}", path) from None
     print(format_table(table))
     return 1 if table.over_limit else 0
 
@@ -73,6 +82,10 @@ def cmd_render(args: argparse.Namespace) -> int:
     from sandbox.engine import MUSIC_FILE
     from sandbox.offline import EngineFrames, render_video, write_png_sequence
 
+    if args.frames:
+        check_output_folder(Path(args.frames), flag="--frames")
+    else:
+        check_output_file(Path(args.out))
     engine = load_engine(args)
     fail_on_problems(engine)
     end = engine.duration if args.end is None else args.end

@@ -14,6 +14,7 @@ resolved by the `bar_beat_to_seconds(bar, beat)` callable, which returns absolut
 from __future__ import annotations
 
 import math
+import os
 import re
 import sys
 import unicodedata
@@ -23,6 +24,7 @@ from pathlib import Path
 from typing import Any
 
 from sandbox.errors import Problem, SandboxError, SceneError
+from sandbox.project import outside, outside_message
 from sandbox.timeline.actions import ACTIONS
 from sandbox.timeline.calendar import Timeline
 from sandbox.timeline.easing import EASINGS
@@ -627,7 +629,12 @@ def _read_folder(folder: str | Path, bar_beat: BarBeat | None) -> tuple[list[Sce
         return [], [Problem(str(folder), 0, "no scene files (*.toml) in this folder")]
     scenes: list[Scene] = []
     problems: list[Problem] = []
+    project = Path(os.path.abspath(folder)).parent  # the scenes folder's own link counts too
     for path in paths:
+        real = outside(path, project)
+        if real is not None:
+            problems.append(Problem(str(path), 0, outside_message(real)))
+            continue
         scene, found = parse_scene(path, bar_beat)
         problems.extend(found)
         if scene is None:

@@ -19,6 +19,9 @@ from sandbox.errors import MidiError, SandboxError
 
 DEFAULT_TEMPO = 500_000  # microseconds per quarter note: 120 BPM, the MIDI default
 DRUM_CHANNEL = 9  # "channel 10" as musicians count
+# The longest song accepted: well past any 64k intro's, and its whole PCM (the sandbox and the
+# player synthesise the song ahead) still fits in memory: 10 min of float32 stereo is 230 MB.
+MAX_SONG_SECONDS = 600
 
 NOTE_DTYPE = np.dtype(
     [
@@ -271,7 +274,7 @@ def _bad_data(data: bytes, exc: Exception, offset: int) -> str:
 def _song_from(mid: mido.MidiFile, path: str) -> Song:
     tempos: list[tuple[int, int]] = []
     signatures: list[TimeSignature] = []
-    length_ticks = 0
+    length_ticks, last_track = 0, 0
     events: list[tuple[int, int, int, mido.Message]] = []  # (tick, track, index, message)
     for track_no, track in enumerate(mid.tracks):
         tick = 0
@@ -283,8 +286,17 @@ def _song_from(mid: mido.MidiFile, path: str) -> Song:
                 signatures.append(TimeSignature(tick, msg.numerator, msg.denominator))
             elif not msg.is_meta:
                 events.append((tick, track_no, index, msg))
-        length_ticks = max(length_ticks, tick)
+        if tick > length_ticks:
+            length_ticks, last_track = tick, track_no
     tempo_map = TempoMap(mid.ticks_per_beat, tempos, signatures)
+    length_s = float(tempo_map.ticks_to_seconds(length_ticks))
+    if length_s > MAX_SONG_SECONDS:  # before pairing notes that may last as long
+        raise MidiError(
+            f"the song lasts {length_s:,.0f} s (track {last_track} ends at tick "
+            f"{length_ticks:,}), more than the limit of {MAX_SONG_SECONDS} s: is a delta time "
+            "wrong?",
+            path,
+        )
     events.sort(key=lambda e: e[:3])  # play order; ties keep track order, like mido.merge_tracks
     notes = _pair_notes(events, length_ticks)
     rows = np.zeros(len(notes), dtype=NOTE_DTYPE)
@@ -295,7 +307,7 @@ def _song_from(mid: mido.MidiFile, path: str) -> Song:
         for col, name in enumerate(("channel", "program", "pitch", "velocity", "volume", "pan")):
             rows[name] = arr[:, col + 2]
         rows = rows[np.argsort(rows["start_s"], kind="stable")]
-    duration = float(tempo_map.ticks_to_seconds(length_ticks))
+    duration = length_s
     if len(rows):
         duration = max(duration, float(rows["end_s"].max()))
     return Song(path, mid.type, tempo_map, rows, duration)

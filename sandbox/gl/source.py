@@ -27,6 +27,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from sandbox.errors import ShaderSourceError
+from sandbox.project import outside, outside_message
 
 MAX_SHADER_BYTES = 256 * 1024
 MAX_INCLUDE_DEPTH = 32
@@ -341,6 +342,8 @@ def expand(
     expander = _Expander(root_dir)
     root = path.resolve()
     try:
+        if outside(path, root_dir) is not None:
+            raise ShaderSourceError(outside_message(root), path)
         lines = _read_source(root).split("\n")
         version, version_line = _split_version(root, lines)
         expander.out = [version, *_header(defines or {}, prelude, root)]

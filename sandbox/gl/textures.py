@@ -43,8 +43,12 @@ class BakeTarget:
         texture.repeat_x = True
         texture.repeat_y = False
         texture.filter = (moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR)
+        try:
+            self.framebuffer = self.ctx.framebuffer(color_attachments=[texture])
+        except moderngl.Error:  # e.g. a size the driver cannot attach: no half-made target
+            texture.release()
+            raise
         self.texture = texture
-        self.framebuffer = self.ctx.framebuffer(color_attachments=[texture])
         self.format = fmt
         self.allocations += 1
         return True

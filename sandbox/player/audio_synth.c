@@ -3,6 +3,7 @@
  * a soft limiter, float32 out. The same song gives the same samples as `sandbox audio`. */
 #include "audio_synth.h"
 
+#include <limits.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -32,8 +33,15 @@ static int out_of_memory(void) {
 /* synth.noise_seed: a drum hit's stream is its note index, the reverb's REVERB_STREAM. */
 static long long noise_seed(int seed, int stream) { return ((long long)seed << 16) + stream; }
 
+/* The song's length in frames; -1 (said why) when it does not fit an int of samples, which
+ * `sandbox check` refuses long before (MAX_SONG_SECONDS): no float-to-int overflow here. */
 static int render_length(const MidiSong *song, const SynthSettings *settings) {
-    return (int)ceil((song->duration + settings->tail_s) * settings->rate);
+    double frames = ceil((song->duration + settings->tail_s) * settings->rate);
+    if (!(frames >= 0.0 && frames < INT_MAX / 2)) {
+        fprintf(stderr, "intro: the song lasts %.0f s, too long to synthesise\n", song->duration);
+        return -1;
+    }
+    return (int)frames;
 }
 
 /* -- reverb ---------------------------------------------------------------------------------- */
@@ -269,6 +277,7 @@ static int add_tone(double *mix, int frames, int start, const MidiNote *note, do
 
 static int render_song(const MidiSong *song, const SynthSettings *settings, Pcm *pcm) {
     int rate = settings->rate, frames = render_length(song, settings);
+    if (frames < 0) return 1;
     double *mix = calloc((size_t)frames * 2, sizeof(double));
     if (!mix) return out_of_memory();
     ToneBuffer buffer = {NULL, NULL, NULL, 0};

@@ -35,7 +35,13 @@ SIZE_FLAGS = (
     "-Wl,--build-id=none",  # no build-id note
     "-Wl,-z,noseparate-code",  # no page of padding between the headers, code and data
 )
-CHECKED_FLAGS = ("-O1", "-g", "-fno-omit-frame-pointer", "-fsanitize=address,undefined")
+# UBSan's default set leaves out float-to-int conversions that overflow: asked for by name.
+CHECKED_FLAGS = (
+    "-O1",
+    "-g",
+    "-fno-omit-frame-pointer",
+    "-fsanitize=address,undefined,float-cast-overflow",
+)
 LIBS = ("-lEGL", "-lGL", "-lX11", "-lasound", "-lpthread", "-lm")
 
 

@@ -18,7 +18,7 @@ from sandbox.errors import PresetError, SceneError, ShaderSourceError
 from sandbox.gl.source import expand
 from sandbox.params import ParamSpec, Registry
 from sandbox.presets import load_preset
-from sandbox.scenes import load_scene
+from sandbox.scenes import load_scene, validate_scenes
 
 SECRET = "TOP-SECRET-OUTSIDE-THE-PROJECT"
 
@@ -273,3 +273,45 @@ def test_inside_the_project_but_outside_shaders_is_allowed(project: Path) -> Non
     (project / "common.glsl").write_text("float common;\n")
     src = expand(include(project, "../common.glsl"), project)
     assert "float common;" in src.text
+
+
+def test_a_root_shader_that_links_out_of_the_project_is_refused_unread(
+    project: Path, tmp_path: Path
+) -> None:
+    """A bake pass or object program whose own file is a symlink out: refused as an #include
+    leading out is, before it is read."""
+    (tmp_path / "evil.frag").write_text(f"#version 330\n// {SECRET}\nvoid main() {{}}\n")
+    link = project / "shaders/textures/evil.glsl"
+    link.parent.mkdir()
+    link.symlink_to(tmp_path / "evil.frag")
+    with recording_opens() as opened, pytest.raises(ShaderSourceError, match="outside") as info:
+        expand(link, project)
+    assert info.value.path == str(link) and SECRET not in str(info.value)
+    assert opened == []
+    (project / "shaders/lib/pass.glsl").write_text("#version 330\nfloat ok;\n")
+    inside = project / "shaders/textures/inside.glsl"
+    inside.symlink_to(project / "shaders/lib/pass.glsl")  # a link within the project is fine
+    assert "float ok;" in expand(inside, project).text
+
+
+def test_a_scene_file_that_links_out_of_the_project_is_refused_unread(tmp_path: Path) -> None:
+    scenes = tmp_path / "project" / "scenes"
+    scenes.mkdir(parents=True)
+    good = '[scene]\nname = "ok"\nstart = 0.0\nend = 1.0\n'
+    (scenes / "01_ok.toml").write_text(good)
+    (tmp_path / "elsewhere.toml").write_text(good.replace("ok", SECRET).replace("0.0", "1.0", 1))
+    (scenes / "02_link.toml").symlink_to(tmp_path / "elsewhere.toml")
+    with recording_opens() as opened:
+        problems = validate_scenes(scenes)
+    assert [(p.path, p.line) for p in problems] == [(str(scenes / "02_link.toml"), 0)]
+    assert "outside the project" in problems[0].message and SECRET not in problems[0].message
+    assert tmp_path / "elsewhere.toml" not in opened
+
+
+def test_a_scene_folder_that_links_out_of_the_project_is_refused(tmp_path: Path) -> None:
+    (tmp_path / "shared").mkdir()
+    (tmp_path / "shared" / "01.toml").write_text('[scene]\nname = "a"\nstart = 0.0\nend = 1.0\n')
+    (tmp_path / "project").mkdir()
+    (tmp_path / "project" / "scenes").symlink_to(tmp_path / "shared", target_is_directory=True)
+    problems = validate_scenes(tmp_path / "project" / "scenes")
+    assert len(problems) == 1 and "outside the project" in problems[0].message

@@ -1,0 +1,69 @@
+"""Strings `sandbox check` passes build: a scene named `Really??!` (a trigraph under
+`-std=c11 -Werror`), a pass shader with `??!` and quotes inside `#if 0`, a shader saved with
+CRLF line endings, and the player holds exactly those bytes. And the checked player (ASan,
+UBSan with float-cast-overflow) fed a song of 279,621 s, which check refuses, says so and exits
+1 instead of overflowing a float-to-int conversion (`audio_synth.c`'s frame count).
+"""
+
+from __future__ import annotations
+
+import subprocess
+from pathlib import Path
+
+import pytest
+
+from sandbox.project import new_project
+from sandbox.release.build import build_release
+from sandbox.release.c_literal import c_bytes
+from sandbox.release.compile import compile_player
+from sandbox.release.data import generate_parts, write_data
+from sandbox.release.inputs import load_inputs
+from sandbox.release.part import DataPart
+from tests.gl.test_hostile_project import long_song, replace_line
+from tests.player.conftest import SANITIZER_ENV, run_player
+
+pytestmark = pytest.mark.gl
+
+FAST = [f"{name}.resolution=64" for name in ("earth", "mars", "clouds", "sky", "sun")]
+
+
+def test_trigraphs_quotes_and_crlf_build_and_reach_the_player(tmp_path):
+    root = new_project(tmp_path / "intro").root
+    replace_line(root / "scenes" / "01_sunrise.toml", "name = ", 'name = "Really??! \\"so\\""')
+    stars = root / "shaders" / "textures" / "stars.glsl"
+    lines = stars.read_text().split("\n")
+    lines[1:1] = ["#if 0", 'what??! "quoted" \\ ??( ??/ é', "#endif"]
+    stars.write_text("\n".join(lines))
+    sun = root / "shaders" / "textures" / "sun.glsl"
+    sun.write_bytes(sun.read_bytes().replace(b"\n", b"\r\n"))
+    out = tmp_path / "dist"
+    build_release(out, root, sets=FAST, progress=lambda line: None)
+    state = run_player(out / "intro.elf", "--state", "3").stdout
+    assert 'scene 0 Really??! "so" 0 20\n' in state
+    frame = out / "frame.ppm"
+    still = run_player(out / "intro.elf", "--still", "5", "--size", "64x36", "--out", str(frame))
+    assert "does not compile" not in still.stderr and frame.stat().st_size > 64 * 36 * 3
+
+
+def test_the_checked_player_refuses_a_song_too_long_to_synthesise(tmp_path):
+    """Data `sandbox release` would never write (check refuses the song first), compiled with
+    the checked flags: no sanitizer report, a message and status 1."""
+    inputs = load_inputs(None, sets=FAST)
+    midi = long_song(tmp_path / "long.mid").read_bytes()
+    parts = [
+        DataPart("audio", c_bytes("intro_midi", midi), len(midi)) if p.name == "audio" else p
+        for p in generate_parts(inputs)
+    ]
+    inputs.engine.release()
+    player = compile_player(write_data(parts, tmp_path), tmp_path / "intro", checked=True)
+    result = subprocess.run(
+        [str(player), "--wav", str(tmp_path / "song.wav")],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        env={**SANITIZER_ENV, "PATH": "/usr/bin:/bin"},
+    )
+    assert "runtime error" not in result.stderr and "Sanitizer" not in result.stderr, result.stderr
+    assert result.returncode == 1
+    assert "intro: the song lasts 279621 s, too long to synthesise" in result.stderr
+    assert not Path(tmp_path / "song.wav").exists()
