@@ -1,7 +1,10 @@
 """The window: a moderngl-window WindowConfig that wires the pieces and owns the frame loop.
 
 `sandbox live` (panel=True) and `sandbox play` (panel=False: the finished intro, no panel, exits
-at the end) share it. Each frame: file changes → engine, recovery tick, clock → audio; in `play`
+at the end) share it. The music is synthesised in the background from the start
+(`sandbox.audio.loader`): `play` shows a progress bar (and a line on the terminal) until it is
+ready and starts its clock with it; `live` starts at once and says when the music is ready.
+Each frame: file changes → engine, recovery tick, clock → audio; in `play`
 the intro renders into the window; in `live` the docked panels leave a free area, the intro
 renders into a target of that area's size (`sandbox.ui.view`) drawn there, the panels around it
 (`sandbox.ui.panel_ui`). What any click or key does is in `sandbox.workbench`.
@@ -10,7 +13,9 @@ Environment variables (for tests, benchmarks and scripted runs):
 - `SANDBOX_STATUS_FILE=PATH`: every ~0.25 s write a small JSON there atomically: time (and the
   `monotonic` time it was read at), playing, fps, frames drawn, the current problems as
   `path:line: message` strings, reloads, dirty, preset, where the view is in the window (`view`:
-  x, y, width, height in pixels), `free_camera`, the sound output (`audio`: its name or null).
+  x, y, width, height in pixels), `free_camera`, the sound output (`audio`: its name or null),
+  the music (`music`: off, none, synthesising, ready or failed; `waiting_for_music`: `play`
+  before its clock starts).
 - `SANDBOX_TIME=SECONDS`: start at that time, paused in `live` (a deterministic first picture).
 - `SANDBOX_AUDIO=0`: skip synthesising and playing the music.
 - `SANDBOX_TEST_STALL=AT:SECONDS`: once the clock passes AT, hold the GIL for SECONDS in the frame
@@ -26,7 +31,6 @@ import argparse
 import json
 import os
 import sys
-import threading
 import time
 from pathlib import Path
 from typing import Any
@@ -36,11 +40,12 @@ import moderngl_window as mglw
 from PIL import Image
 
 from sandbox.atomic import write_atomic
+from sandbox.audio.loader import FAILED, MusicLoader
 from sandbox.audio.playback import AudioPlayer
-from sandbox.audio.synth import Rendered, render_cached_in_child
 from sandbox.clock import Clock
 from sandbox.engine import MUSIC_FILE, Engine
 from sandbox.errors import SandboxError
+from sandbox.progress import Progress
 from sandbox.project import Project
 from sandbox.shortcuts import find as find_shortcut
 from sandbox.shortcuts import key_names
@@ -53,6 +58,8 @@ from sandbox.workbench import Workbench, install_recovery_hooks
 TITLE = "Intro sandbox"
 STATUS_PERIOD_S = 0.25
 LETTERBOX_COLOUR = (0.05, 0.05, 0.05)  # around the view, where its aspect leaves bars
+SYNTHESISING_NOTICE = "synthesising the music: silent until it is ready"
+WAITING_TRACK, WAITING_BAR = (0.2, 0.2, 0.2), (0.85, 0.45, 0.2)  # `play` before its music
 
 
 INSTALLED_COPY_WARNING = (
@@ -79,6 +86,13 @@ class IntroWindow(mglw.WindowConfig):
         super().__init__(**kwargs)
         self.wnd.exit_key = None  # Esc goes through the workbench (and not while typing)
         self.wnd.title = f"{TITLE} — {self.project.root.name}{'' if self.panel else ' (play)'}"
+        # The music first: it synthesises in a child process while the engine loads.
+        self.music = MusicLoader(
+            self.project.music / MUSIC_FILE,
+            self.project.cache / "audio",
+            enabled=os.environ.get("SANDBOX_AUDIO", "1") != "0",
+        )
+        self.music.start()
         preset = getattr(self.options, "preset", None)
         self.engine = Engine(
             self.ctx,
@@ -114,17 +128,20 @@ class IntroWindow(mglw.WindowConfig):
                 print(f"warning: {INSTALLED_COPY_WARNING}", file=sys.stderr)
             install_recovery_hooks(self.wb)
         self.audio: AudioPlayer | None = None
-        self._rendered: Rendered | None = None
-        self._audio_enabled = os.environ.get("SANDBOX_AUDIO", "1") != "0"
         stall = os.environ.get("SANDBOX_TEST_STALL")
         self._stall = tuple(float(v) for v in stall.split(":")) if stall else None
-        if self._audio_enabled:
-            threading.Thread(target=self._synthesise, daemon=True).start()
         start = os.environ.get("SANDBOX_TIME")
         if start is not None:
             self.wb.seek(float(start))
-        if start is None or not self.panel:
+        # `play` starts its clock with the music (a clock running ahead of a song still being
+        # synthesised skips its start); `live` at once, saying when the music is ready.
+        self._waiting: Progress | None = None
+        if not self.panel and self.music.pending:
+            self._waiting = Progress(100, "synthesising the music", "%")
+        elif start is None or not self.panel:
             self.clock.play()
+        if self.panel and self.music.pending and not self.wb.notice:
+            self.wb.notice = SYNTHESISING_NOTICE
 
     # -- the frame loop --------------------------------------------------------------------
     def on_render(self, time_s: float, frame_time: float) -> None:
@@ -135,13 +152,20 @@ class IntroWindow(mglw.WindowConfig):
             if changed:
                 self.engine.files_changed(changed)
                 self.wb.sync_duration()
-                if self._audio_enabled and any(p.suffix == ".mid" for p in changed):
-                    threading.Thread(target=self._synthesise, daemon=True).start()
+                if any(p.suffix == ".mid" for p in changed):
+                    self.music.start()
+                    if self.music.pending:
+                        self.wb.notice = SYNTHESISING_NOTICE
                 if self.ui is not None:
                     self.ui.budget.request(self.engine)
         self.wb.tick()
+        self._follow_audio(self.clock.time)
+        if self._waiting is not None:  # play, before its music: a bar, no clock yet
+            self._draw_waiting()
+            self._frames += 1
+            self._write_status(now)
+            return
         t = self.clock.time
-        self._follow_audio(t)
         self._stall_for_test(t)
         self.ctx.enable_only(moderngl.NOTHING)
         if self.ui is None or self.view is None:  # play: the intro fills the window
@@ -195,6 +219,8 @@ class IntroWindow(mglw.WindowConfig):
         shortcut = find_shortcut(name, ctrl)
         if shortcut is None or not (self.panel or shortcut.in_play):
             return
+        if self._waiting is not None and name != "escape":  # no clock to steer before the music
+            return
         self.wb.handle_key(name, shift=bool(modifiers.shift), ctrl=ctrl)
 
     # Orbit and zoom act on the view only: a drag that began on a panel never turns the camera.
@@ -239,28 +265,43 @@ class IntroWindow(mglw.WindowConfig):
         return self.ui is not None and self.wb.panel_visible
 
     # -- helpers ---------------------------------------------------------------------------
-    def _synthesise(self) -> None:
-        """Background thread: the music as PCM, from the cache or synthesised in a child."""
-        midi = self.project.music / MUSIC_FILE
-        if not midi.exists():
-            return
-        try:
-            self._rendered = render_cached_in_child(midi, self.project.cache / "audio")
-        except SandboxError as exc:
-            self.wb.notice = f"music: {exc}"
-
     def _follow_audio(self, t: float) -> None:
-        if self._rendered is not None:  # a new render (at start, or the .mid was saved)
+        rendered = self.music.take()
+        if rendered is not None:  # a new render (at start, or the .mid was saved)
             if self.audio is not None:
                 self.audio.close()
-            self.audio = AudioPlayer(self._rendered.pcm, self._rendered.rate)
-            self._rendered = None
+            self.audio = AudioPlayer(rendered.pcm, rendered.rate)
+            if self.panel:
+                self.wb.notice = f"music ready (synthesised in {self.music.seconds:.1f} s)"
+        elif self.music.state == FAILED and self.music.message:
+            self.wb.notice = f"music: {self.music.message}"
+            print(f"warning: music: {self.music.message}; playing without it", file=sys.stderr)
+            self.music.message = ""
+        if self._waiting is not None and not self.music.pending:
+            self._waiting.close()
+            self._waiting = None
+            self.clock.play()  # the first frame of the intro is its first sample heard
         if self.audio is not None:
             loop = self.clock.loop
             region = None if loop is None else (loop.start, loop.end)
             message = self.audio.update(t, self.clock.playing, self.clock.speed, region)
             if message:
                 self.wb.notice = message
+
+    def _draw_waiting(self) -> None:
+        """The music's progress as a bar across the window (and a line on the terminal)."""
+        fraction = self.music.progress
+        self._waiting.advance(round(100 * fraction) - self._waiting.done)
+        width, height = self.wnd.buffer_size
+        bar_width, bar_height = width * 3 // 5, max(4, height // 60)
+        x, y = (width - bar_width) // 2, (height - bar_height) // 2
+        fbo = self.wnd.fbo
+        fbo.use()
+        fbo.clear(*LETTERBOX_COLOUR)
+        fbo.clear(*WAITING_TRACK, viewport=(x, y, bar_width, bar_height))
+        done = round(bar_width * fraction)
+        if done > 0:
+            fbo.clear(*WAITING_BAR, viewport=(x, y, done, bar_height))
 
     def _stall_for_test(self, t: float) -> None:
         """SANDBOX_TEST_STALL: no other thread of this process runs while the loop spins."""
@@ -316,6 +357,8 @@ class IntroWindow(mglw.WindowConfig):
             "free_camera": self.wb.camera.active,
             "notice": self.wb.notice,
             "audio": None if self.audio is None else self.audio.backend.name,
+            "music": self.music.state,
+            "waiting_for_music": self._waiting is not None,
             "closing": now == float("inf"),
         }
         write_atomic(Path(self._status_path), json.dumps(status, indent=1))

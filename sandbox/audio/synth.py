@@ -7,11 +7,13 @@ The same Song, rate and seed always give the same samples.
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import os
 import subprocess
 import sys
 import tempfile
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -28,6 +30,8 @@ MASTER_GAIN = 0.32
 LIMIT_KNEE = 0.7
 _KEY_LEN = 24
 REVERB_STREAM = 0x5EB
+NOTES_SHARE = 0.8  # of a render's time, measured on the bundled theme (the reverb: the rest)
+Progress = Callable[[float], None]  # told the fraction of a render done, 0..1
 
 
 @dataclass(frozen=True)
@@ -46,12 +50,18 @@ def render_length(song: Song, settings: SynthSettings = SynthSettings()) -> int:
     return int(np.ceil((song.duration + settings.tail_s) * settings.rate))
 
 
-def render_song(song: Song, settings: SynthSettings = SynthSettings()) -> np.ndarray:
-    """Render `song` to a (frames, 2) float32 array in [-1, 1]."""
+def render_song(
+    song: Song, settings: SynthSettings = SynthSettings(), progress: Progress | None = None
+) -> np.ndarray:
+    """Render `song` to a (frames, 2) float32 array in [-1, 1]; `progress(fraction)` is told
+    how far it is, now and then (the notes are most of the work, the reverb the rest)."""
     rate = settings.rate
     frames = render_length(song, settings)
     mix = np.zeros((frames, 2))
+    every = max(1, len(song.notes) // 100)
     for index, note in enumerate(song.notes):
+        if progress is not None and index % every == 0:
+            progress(NOTES_SHARE * index / len(song.notes))
         start = int(note["start_s"] * rate + 0.5)
         if start >= frames:
             continue
@@ -73,13 +83,18 @@ def render_song(song: Song, settings: SynthSettings = SynthSettings()) -> np.nda
         n = min(len(left), frames - start)
         mix[start : start + n, 0] += level * left[:n]
         mix[start : start + n, 1] += level * right[:n]
+    if progress is not None:
+        progress(NOTES_SHARE)
     if settings.reverb > 0 and frames:
         wet = reverb(mix.mean(axis=1), settings)
         # The FFT leaves ~1e-17 of round-off everywhere: keep the silence before the music exact.
         sounding = np.flatnonzero(mix.any(axis=1))
         wet[: sounding[0] if len(sounding) else frames] = 0.0
         mix += settings.reverb * wet
-    return soft_limit(mix * MASTER_GAIN).astype(np.float32)
+    pcm = soft_limit(mix * MASTER_GAIN).astype(np.float32)
+    if progress is not None:
+        progress(1.0)
+    return pcm
 
 
 def noise_seed(seed: int, stream: int) -> int:
@@ -147,9 +162,13 @@ def cache_key(data: bytes, settings: SynthSettings = SynthSettings()) -> str:
 
 
 def render_cached(
-    path: str | Path, cache_dir: str | Path, settings: SynthSettings = SynthSettings()
+    path: str | Path,
+    cache_dir: str | Path,
+    settings: SynthSettings = SynthSettings(),
+    progress: Progress | None = None,
 ) -> Rendered:
-    """Render `path`, or load the render of identical content from `cache_dir`.
+    """Render `path`, or load the render of identical content from `cache_dir`; `progress` as
+    for `render_song` (told 1.0 at once for a render from the cache).
 
     Older renders of the same file name are removed so the cache holds one render per song.
     """
@@ -165,10 +184,12 @@ def render_cached(
         try:
             pcm = np.load(target, allow_pickle=False)
             if pcm.dtype == np.float32 and pcm.shape == (render_length(song, settings), 2):
+                if progress is not None:
+                    progress(1.0)
                 return Rendered(pcm, settings.rate, song, True)
         except (OSError, ValueError, EOFError):
             pass  # a damaged cache entry is rendered again below
-    pcm = render_song(song, settings)
+    pcm = render_song(song, settings, progress)
     cache_dir.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=cache_dir, suffix=".tmp")
     with os.fdopen(fd, "wb") as fh:
@@ -181,20 +202,34 @@ def render_cached(
     return Rendered(pcm, settings.rate, song, False)
 
 
-_CHILD = "import sys; from sandbox.audio.synth import render_cached; render_cached(*sys.argv[1:])"
+# The child renders into the cache and prints its progress, one `progress FRACTION` a line.
+_CHILD = (
+    "import sys; from sandbox.audio.synth import render_cached; "
+    "render_cached(*sys.argv[1:], progress=lambda f: print('progress', f, flush=True))"
+)
 
 
-def render_cached_in_child(path: str | Path, cache_dir: str | Path) -> Rendered:
-    """`render_cached` with the synthesis in a child process, for callers with a frame loop.
+def render_cached_in_child(
+    path: str | Path, cache_dir: str | Path, progress: Progress | None = None
+) -> Rendered:
+    """`render_cached` with the synthesis in a child process, for callers with a frame loop;
+    `progress(fraction)` is called on this thread as the child reports.
 
     A thread is not enough: moderngl holds the GIL through its GL calls (a glFinish on a
     software renderer lasts most of a frame), so a synthesis thread starves and the music comes
     late. The child fills the cache and this process loads it; whatever made the child fail,
     this call then reports it (a bad file) or does the work itself.
     """
-    subprocess.run(
+    with subprocess.Popen(
         [sys.executable, "-c", _CHILD, str(path), str(cache_dir)],
-        capture_output=True,
-        check=False,
-    )
+        stdout=subprocess.PIPE,
+        stderr=subprocess.DEVNULL,
+        text=True,
+    ) as child:
+        assert child.stdout is not None
+        for line in child.stdout:
+            word, _, value = line.partition(" ")
+            if word == "progress" and progress is not None:
+                with contextlib.suppress(ValueError):
+                    progress(float(value))
     return render_cached(path, cache_dir)

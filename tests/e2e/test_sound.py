@@ -23,6 +23,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import pytest
 
+from sandbox.audio.midi import load_midi
 from sandbox.audio.synth import render_cached
 from sandbox.audio.wav import read_wav
 
@@ -396,3 +397,71 @@ def test_live_window_seeks_pauses_and_loops_in_step(launch, small_intro, sound_s
 def rms_at(pcm: np.ndarray, seconds: float) -> float:
     start = max(0, round(seconds * 44100))
     return rms(pcm[start : start + round(WINDOW_S * 44100)])
+
+
+def busy_loops(count: int) -> list[subprocess.Popen[bytes]]:
+    """`count` processes that spin a core each (the machine a person plays the intro on is busy)."""
+    return [subprocess.Popen([sys.executable, "-c", "while True: pass"]) for _ in range(count)]
+
+
+@pytest.mark.slow
+def test_play_on_a_fresh_project_under_load_is_heard_from_its_first_note(
+    launch, small_intro, sound_server, tmp_path
+):
+    """Nothing cached, three busy loops beside it on two cores: the song takes tens of seconds
+    to synthesise. `play` waits for it (a progress bar; clock at 0, paused) and starts its
+    clock with it, so the first note is heard at the first note's time."""
+    first_note = load_midi(small_intro / "music" / "theme.mid").first_note_s
+    assert not (small_intro / ".sandbox").exists(), "the project must start with no cache"
+    busy = busy_loops(3)
+    try:
+        recorder = sound_server.record()
+        app = launch(
+            small_intro, "--size", "320x180", command="play",
+            env={**sound_server.env, "SANDBOX_AUDIO": "1"},
+        )  # fmt: skip
+        statuses = collect(app, lambda s: s.get("time", 0.0) >= first_note + 6.0, timeout=480)
+        app.process.terminate()
+        app.process.wait(timeout=30)
+        time.sleep(0.3)
+        recording = recorder.stop()
+    finally:
+        for process in busy:
+            process.kill()
+            process.wait()
+    keep(tmp_path, recording, statuses)
+    waiting = [s for s in statuses if s.get("waiting_for_music")]
+    log = app.log.read_text()
+    assert waiting and all(s["time"] == 0.0 and not s["playing"] for s in waiting), log[-2000:]
+    assert "synthesising the music [" in log  # the progress line on the terminal
+    waited = waiting[-1]["monotonic"] - waiting[0]["monotonic"]
+    pcm = reference_pcm(small_intro, tmp_path)  # after the run: it fills the cache
+    music = [w for w in windows(recording, statuses, pcm) if w.expected is not None and w.loud]
+    opening = [w for w in music if w.expected < first_note + 3.0]
+    heard = [w for w in opening if w.heard is not None and w.correlation >= 0.9]
+    offsets = offsets_ms(heard)
+    report = (
+        f"waited {waited:.1f} s for the music; first note at {first_note:.2f} s: "
+        f"{len(heard)} of {len(opening)} windows of its first 3 s heard, offsets "
+        f"{np.median(offsets) if len(offsets) else float('nan'):+.1f} ms median"
+    )
+    print(report)
+    assert len(opening) >= 20, report
+    assert len(heard) >= 0.9 * len(opening), report
+    assert min(w.expected for w in heard) < first_note + 0.3, report
+    # In step from the first note; later, with five processes on two cores, the sound server
+    # may miss a deadline, and the player catches up within the buffer it holds.
+    start = offsets_ms([w for w in heard if w.expected < first_note + 1.0])
+    assert len(start) >= 5 and np.all(np.abs(start) <= 30.0), report
+    assert np.all(np.abs(offsets) <= 1000.0 * BUFFER_S), report
+
+
+@pytest.mark.slow
+def test_live_starts_at_once_and_says_when_the_music_is_ready(launch, small_intro, sound_server):
+    app = launch(small_intro, env={**sound_server.env, "SANDBOX_AUDIO": "1"})
+    early = app.wait_for(lambda s: s.get("frames", 0) > 0, 120, "the first frame")
+    assert early["music"] == "synthesising" and early["notice"].startswith("synthesising the music")
+    assert early["playing"] and not early["waiting_for_music"]  # live does not wait
+    said = app.wait_for(lambda s: s.get("notice", "").startswith("music ready"), 240, "the music")
+    assert said["music"] == "ready" and said["notice"].startswith("music ready (synthesised in ")
+    assert said["time"] > early["time"] and said["audio"] == "miniaudio"

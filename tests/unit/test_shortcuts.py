@@ -57,6 +57,7 @@ def test_the_window_listens_to_every_key_of_the_table():
         wnd=SimpleNamespace(keys=keys),
         wb=SimpleNamespace(handle_key=lambda name, shift, ctrl: pressed.append((name, ctrl))),
         _panel_shown=lambda: False,
+        _waiting=None,
     )
     for shortcut in shortcuts.SHORTCUTS:
         mods = SimpleNamespace(ctrl=shortcut.ctrl, shift=False)

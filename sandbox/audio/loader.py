@@ -1,0 +1,74 @@
+"""The window's soundtrack, made ready in the background: the project's MIDI synthesised in a
+child process (`render_cached_in_child`) on a thread, its progress and outcome readable from the
+frame loop at any time.
+
+`sandbox play` waits for it and starts its clock with the music; `sandbox live` starts at once
+and says when the music is ready.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from pathlib import Path
+
+from sandbox.audio.synth import Rendered, render_cached_in_child
+from sandbox.errors import SandboxError
+
+OFF, NONE, SYNTHESISING, READY, FAILED = "off", "none", "synthesising", "ready", "failed"
+
+
+class MusicLoader:
+    """`state`: off (sound disabled), none (the project has no music), synthesising, ready or
+    failed (`message` says why); `progress`: the fraction done of the synthesis under way."""
+
+    def __init__(self, midi: Path, cache: Path, enabled: bool = True):
+        self.midi = midi
+        self.cache = cache
+        self.enabled = enabled
+        self.state = OFF if not enabled else NONE
+        self.progress = 0.0
+        self.message = ""
+        self.seconds = 0.0  # how long the last synthesis took (0 from the cache, about)
+        self._rendered: Rendered | None = None
+        self._runs = 0  # a newer start makes an older thread's result stale
+
+    def start(self) -> None:
+        """(Re)synthesise the music on a thread; nothing when disabled or without a file."""
+        if not self.enabled:
+            return
+        if not self.midi.exists():
+            self.state = NONE
+            return
+        self._runs += 1
+        self.state, self.progress, self.message = SYNTHESISING, 0.0, ""
+        threading.Thread(target=self._run, args=(self._runs,), daemon=True).start()
+
+    @property
+    def pending(self) -> bool:
+        """Is the music on its way (so a player waiting for it should keep waiting)?"""
+        return self.state == SYNTHESISING or self._rendered is not None
+
+    def take(self) -> Rendered | None:
+        """The newly finished render, once; None when there is none new."""
+        rendered, self._rendered = self._rendered, None
+        return rendered
+
+    def _run(self, run: int) -> None:
+        started = time.monotonic()
+
+        def told(fraction: float) -> None:
+            if run == self._runs:
+                self.progress = fraction
+
+        try:
+            rendered = render_cached_in_child(self.midi, self.cache, told)
+        except SandboxError as exc:
+            if run == self._runs:
+                self.state, self.message = FAILED, str(exc)
+            return
+        if run == self._runs:
+            self.seconds = time.monotonic() - started
+            self.progress = 1.0
+            self._rendered = rendered
+            self.state = READY

@@ -1,0 +1,75 @@
+"""The player's command line is strict: a number that is not one, is out of range or has
+anything after it is a message naming the option and what it expects, the usage, status 2, and
+no output file; the test faces still work with good arguments."""
+
+from __future__ import annotations
+
+import subprocess
+
+import pytest
+
+from tests.player.conftest import SANITIZER_ENV, run_player
+
+pytestmark = pytest.mark.gl
+
+OBJ = "expected a whole number 0..2147483647"
+TIME = "expected seconds, a finite number >= 0"
+SIZE = "expected WxH, 16..8192 each"
+STILL = ["--size", "160x90", "--out", "{out}.ppm"]
+# (arguments, what the message after `intro: OPTION VALUE: ` says; None: only the usage)
+BAD = [
+    (["--obj", "abc", "{out}.obj"], OBJ),
+    (["--obj", "99999999999999", "{out}.obj"], OBJ),
+    (["--obj", "2147483648", "{out}.obj"], OBJ),
+    (["--obj", "-5", "{out}.obj"], OBJ),
+    (["--obj", " 7", "{out}.obj"], OBJ),
+    (["--obj", "12abc", "{out}.obj"], OBJ),
+    (["--obj", "", "{out}.obj"], OBJ),
+    (["--state", "abc"], TIME),
+    (["--state", "nan"], TIME),
+    (["--state", "inf"], TIME),
+    (["--state", "1e999"], TIME),
+    (["--state", "-1"], TIME),
+    (["--state", "3s"], TIME),
+    (["--still", "nan", *STILL], TIME),
+    (["--still", "-0.5", *STILL], TIME),
+    *(
+        (["--still", "1", "--size", size, "--out", "{out}.ppm"], SIZE)
+        for size in ("160x90junk", "160x", "x90", "+160x90", "160x 90", "8x8", "99999x90")
+    ),
+    (["--still", "1", "--size", "160x90", "--out"], None),
+    (["--window", "640x360x2"], SIZE),
+    (["--window", "0x0"], SIZE),
+    (["--bogus"], None),
+]
+
+
+@pytest.mark.parametrize(("args", "expected"), BAD, ids=lambda a: " ".join(a) if a else "")
+def test_a_bad_argument_is_usage_and_status_2(size_player, tmp_path, args, expected):
+    argv = [a.format(out=tmp_path / "out") for a in args]
+    result = subprocess.run(
+        [str(size_player), *argv],
+        capture_output=True,
+        text=True,
+        timeout=60,
+        env={**SANITIZER_ENV, "PATH": "/usr/bin:/bin"},
+    )
+    assert result.returncode == 2, (result.returncode, result.stderr)
+    assert "usage: intro" in result.stderr
+    if expected is not None:
+        option = argv.index("--size") if expected == SIZE and "--size" in argv else 0
+        assert f"intro: {argv[option]} {argv[option + 1]}: {expected}" in result.stderr
+    assert not any(tmp_path.iterdir()), "nothing is written"
+    assert result.stdout == ""
+
+
+def test_good_arguments_still_work(size_player, tmp_path):
+    state = run_player(size_player, "--state", "12.5").stdout
+    assert state.startswith("time 12.5\n")
+    assert run_player(size_player, "--state", ".5").stdout.startswith("time 0.5\n")
+    obj = tmp_path / "ship.obj"
+    run_player(size_player, "--obj", "2147483647", str(obj))
+    assert obj.read_text().count("\nv ") > 10
+    frame = tmp_path / "f.ppm"
+    run_player(size_player, "--still", "5", "--size", "16x16", "--out", str(frame))
+    assert frame.read_bytes().startswith(b"P6\n16 16\n")
