@@ -93,6 +93,10 @@ class IntroWindow(mglw.WindowConfig):
             enabled=os.environ.get("SANDBOX_AUDIO", "1") != "0",
         )
         self.music.start()
+        # `play` starts its clock with the music (a clock running ahead of a song still being
+        # synthesised skips its start); `live` at once, saying when the music is ready.
+        waiting = not self.panel and self.music.pending
+        self._waiting = Progress(100, "synthesising the music", "%") if waiting else None
         preset = getattr(self.options, "preset", None)
         self.engine = Engine(
             self.ctx,
@@ -133,12 +137,7 @@ class IntroWindow(mglw.WindowConfig):
         start = os.environ.get("SANDBOX_TIME")
         if start is not None:
             self.wb.seek(float(start))
-        # `play` starts its clock with the music (a clock running ahead of a song still being
-        # synthesised skips its start); `live` at once, saying when the music is ready.
-        self._waiting: Progress | None = None
-        if not self.panel and self.music.pending:
-            self._waiting = Progress(100, "synthesising the music", "%")
-        elif start is None or not self.panel:
+        if self._waiting is None and (start is None or not self.panel):
             self.clock.play()
         if self.panel and self.music.pending and not self.wb.notice:
             self.wb.notice = SYNTHESISING_NOTICE

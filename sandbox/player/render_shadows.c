@@ -1,7 +1,8 @@
-/* Shadows: an orthographic depth map along the sunlight over the bounding sphere of the view
+/* Shadows: orthographic depth maps along the sunlight over the bounding sphere of the view
  * frustum out to shadows.distance, snapped to whole texels; drawn with the caster programs
  * (planet.frag and ship.frag with SHADOW_CASTER: the scene's vertices, no shading), sampled by
- * shaders/lib/shadow.glsl. The matrix is
+ * shaders/lib/shadow.glsl. Two maps, as shadows.py: every caster (ships read it, with
+ * shadows.bias) and every caster but the planets (planets read it, with no bias). The matrix is
  * shadows.py's shadow_matrix, in double and in the same order, handed to GL as float. */
 #include "render_shadows.h"
 
@@ -14,9 +15,12 @@
 #include "render_planets.h"
 
 #define SHADOW_REACH 200.0 /* shadows.py SHADOW_REACH */
-#define SHADOW_UNIT 6      /* shadows.py SHADOW_UNIT */
+#define SHADOW_UNIT 6      /* shadows.py SHADOW_UNIT: every caster */
+#define GROUND_UNIT 7      /* shadows.py GROUND_UNIT: every caster but the planets */
 
-static GLuint map, framebuffer, lit, receivers[2];
+enum { ALL, GROUND, MAPS };
+static const GLenum UNITS[MAPS] = {SHADOW_UNIT, GROUND_UNIT};
+static GLuint maps[MAPS], framebuffers[MAPS], lit, receivers[2];
 static int map_size;
 
 static GLuint depth_texture(int size, const float *data) {
@@ -103,31 +107,37 @@ static double shadow_matrix(Mat4 out, const Frame *frame, int resolution, double
     return texel;
 }
 
-/* The receivers' uniforms (matrix 0: shadows off). */
+/* The receivers' uniforms (matrix 0: shadows off): the planet reads the map without planets,
+ * unbiased; the ship the map of every caster, with shadows.bias (shadows.py RECEIVERS). */
 static void receiver_uniforms(const Mat4 matrix, double texel, double strength) {
     for (int r = 0; r < 2; ++r) {
         GLuint p = receivers[r];
         glUseProgram(p);
-        uniform_1i(p, "u_shadow_map", SHADOW_UNIT);
+        uniform_1i(p, "u_shadow_map", (int)UNITS[r ? ALL : GROUND]);
+        uniform_1f(p, "u_shadow_bias", r ? param("shadows.bias") : 0.0);
         uniform_1f(p, "u_shadow_strength", strength);
         if (!matrix) continue;
         uniform_mat4(p, "u_shadow_matrix", matrix);
         uniform_1f(p, "u_shadow_texel", texel);
-        uniform_1f(p, "u_shadow_bias", param("shadows.bias"));
         uniform_1f(p, "u_shadow_softness", param("shadows.softness"));
     }
 }
 
-static void free_map(void) {
-    if (framebuffer) glDeleteFramebuffers(1, &framebuffer);
-    if (map) glDeleteTextures(1, &map);
-    framebuffer = map = 0;
+static void free_maps(void) {
+    for (int m = 0; m < MAPS; ++m) {
+        if (framebuffers[m]) glDeleteFramebuffers(1, &framebuffers[m]);
+        if (maps[m]) glDeleteTextures(1, &maps[m]);
+        framebuffers[m] = maps[m] = 0;
+    }
     map_size = 0;
 }
 
-static void bind_unit(GLuint texture) {
-    glActiveTexture(GL_TEXTURE0 + SHADOW_UNIT);
-    glBindTexture(GL_TEXTURE_2D, texture);
+/* `all` bound to both units, or each map to its own (all == 0). */
+static void bind_units(GLuint all) {
+    for (int m = 0; m < MAPS; ++m) {
+        glActiveTexture(GL_TEXTURE0 + UNITS[m]);
+        glBindTexture(GL_TEXTURE_2D, all ? all : maps[m]);
+    }
     glActiveTexture(GL_TEXTURE0);
 }
 
@@ -136,47 +146,52 @@ int shadows_render(const Frame *frame, const WorldState *world,
                    const ObjectState *const *fleets, int fleet_count) {
     double strength = param("shadows.strength");
     if (strength <= 0.0) {
-        bind_unit(lit);
+        bind_units(lit);
         receiver_uniforms(0, 0.0, 0.0);
         return 0;
     }
-    GLint target = 0; /* bound again after the map is drawn */
+    GLint target = 0; /* bound again after the maps are drawn */
     glGetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &target);
     int resolution = (int)param("shadows.resolution");
-    if (!map || map_size != resolution) {
-        free_map();
-        map = depth_texture(resolution, 0);
+    if (!maps[ALL] || map_size != resolution) {
+        free_maps();
         map_size = resolution;
-        glGenFramebuffers(1, &framebuffer);
-        glBindFramebuffer(GL_FRAMEBUFFER, framebuffer);
-        glFramebufferTexture2D(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_TEXTURE_2D, map, 0);
-        glDrawBuffer(GL_NONE);
-        glReadBuffer(GL_NONE);
+        for (int m = 0; m < MAPS; ++m) {
+            maps[m] = depth_texture(resolution, 0);
+            glGenFramebuffers(1, &framebuffers[m]);
+            glBindFramebuffer(GL_FRAMEBUFFER, framebuffers[m]);
+            glFramebufferTexture2D(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_TEXTURE_2D, maps[m], 0);
+            glDrawBuffer(GL_NONE);
+            glReadBuffer(GL_NONE);
+        }
     }
     Mat4 matrix;
     double texel = shadow_matrix(matrix, frame, resolution, param("shadows.distance"));
-    bind_unit(lit); /* the map is not bound while it is written */
-    glBindFramebuffer(GL_FRAMEBUFFER, framebuffer);
-    glViewport(0, 0, resolution, resolution);
-    glDepthMask(GL_TRUE);
-    glClearDepth(1.0);
-    glClear(GL_DEPTH_BUFFER_BIT);
-    glEnable(GL_DEPTH_TEST); /* every face casts: no culling, no blending */
-    glDisable(GL_CULL_FACE);
-    glDisable(GL_BLEND);
+    bind_units(lit); /* no map is bound while it is written */
     Frame caster = *frame;
     for (int i = 0; i < 16; ++i) caster.view[i] = matrix[i];
     mat4_identity(caster.proj);
-    int calls = planets_draw_casters(&caster, planets, planet_count);
-    calls += fleets_draw_casters(&caster, fleets, fleet_count, world);
+    int calls = 0;
+    for (int m = 0; m < MAPS; ++m) {
+        glBindFramebuffer(GL_FRAMEBUFFER, framebuffers[m]);
+        glViewport(0, 0, resolution, resolution);
+        glDepthMask(GL_TRUE);
+        glClearDepth(1.0);
+        glClear(GL_DEPTH_BUFFER_BIT);
+        glEnable(GL_DEPTH_TEST); /* every face casts: no culling, no blending */
+        glDisable(GL_CULL_FACE);
+        glDisable(GL_BLEND);
+        if (m == ALL) calls += planets_draw_casters(&caster, planets, planet_count);
+        calls += fleets_draw_casters(&caster, fleets, fleet_count, world);
+    }
     glBindFramebuffer(GL_FRAMEBUFFER, (GLuint)target);
     receiver_uniforms(matrix, texel, strength);
-    bind_unit(map);
+    bind_units(0);
     return calls;
 }
 
 void shadows_free(void) {
-    free_map();
+    free_maps();
     glDeleteTextures(1, &lit);
     lit = 0;
 }

@@ -136,9 +136,11 @@ class SceneRenderer:
         fleets = [o for o in visible if isinstance(o, FleetState)]
         fbo = ctx.fbo or ctx.detect_framebuffer()
         with self.timer.section("shadows"):  # the sun's depth map first: render/shadows.py
-            self.shadows.render(frame, fbo, self.programs, lambda caster: (
-                self.planets.draw_planets(caster, planets, "planet_caster")
-                + self.fleets.draw(caster, fleets, world.objects, "ship_caster")))  # fmt: skip
+            self.shadows.render(
+                frame, fbo, self.programs,
+                lambda caster: self.planets.draw_planets(caster, planets, "planet_caster"),
+                lambda caster: self.fleets.draw(caster, fleets, world.objects, "ship_caster"),
+            )  # fmt: skip
         ctx.viewport = (0, 0, *size)
         fbo.depth_mask = True  # glClear honours the depth mask
         ctx.clear(0.0, 0.0, 0.0, 1.0, depth=1.0)

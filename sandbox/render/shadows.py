@@ -1,4 +1,4 @@
-"""Shadows from the sun: a depth map seen from the sun, which the planet and ship shaders read.
+"""Shadows from the sun: depth maps seen from the sun, which the planet and ship shaders read.
 
 Each frame, before the scene, planets and ships are drawn into a square depth texture
 (`shadows.resolution`) through an orthographic projection along the sunlight, with the same
@@ -10,6 +10,13 @@ sphere of the view frustum from the camera out to `shadows.distance`, snapped to
 planet or ship outside the view still shadows what is in it. `shaders/lib/shadow.glsl` samples
 it with a normal offset (`shadows.bias`, texels), a 4x4 PCF (`shadows.softness`, texels) and
 `shadows.strength`.
+
+Two maps of the same projection: one of every caster, which ships read (ship on ship, planet on
+ship), and one of every caster but the planets, which planets read with no bias. A planet
+shadowing itself is left to its Phong shading (its relief's normal): under a low sun, as at
+sunrise, its own depth in a map varies by many texels' worth across a texel, so the bias that
+keeps acne off its ground would lift the ground above a landed ship and lose the ship's long
+shadow, the one a viewer looks for.
 
 The matrix is computed in float64 from the frame's float32 matrices (the player's
 render_shadows.c does the same in double), then handed to GL as float32.
@@ -36,8 +43,10 @@ SHADOW_PARAMS = [
     ParamSpec("shadows.strength", "float", 0.85, 0.0, 1.0, "Shadow strength"),
 ]
 SHADOW_REACH = 200.0  # how far towards the sun casters are taken in, units
-SHADOW_UNIT = 6  # texture unit of the shadow map (flare.py uses 5, objects 0..)
-RECEIVERS = ("planet", "ship")  # the program slots that sample the map
+SHADOW_UNIT = 6  # texture unit of the map of every caster (flare.py uses 5, objects 0..)
+GROUND_UNIT = 7  # texture unit of the map without the planets
+# The program slots that sample a map: which unit each reads, and whether shadows.bias applies.
+RECEIVERS = {"planet": (GROUND_UNIT, False), "ship": (SHADOW_UNIT, True)}
 
 
 Vec = tuple[float, float, float]
@@ -110,8 +119,8 @@ class ShadowRenderer:
         self.registry = registry
         for receiver in RECEIVERS:
             programs.add(f"{receiver}_caster", receiver, {"SHADOW_CASTER": "1"})
-        self.map: moderngl.Texture | None = None
-        self._fbo: moderngl.Framebuffer | None = None
+        # unit -> (depth texture, its framebuffer): every caster, and every caster but planets
+        self.maps: dict[int, tuple[moderngl.Texture, moderngl.Framebuffer]] = {}
         # Bound while the map itself is drawn (a texture may not be read and written at once)
         # and when shadows are off: a sampler2DShadow must always see a depth texture.
         self._lit = self._depth_texture((1, 1), np.ones(1, dtype=np.float32).tobytes())
@@ -133,47 +142,66 @@ class ShadowRenderer:
         frame: Frame,
         target: moderngl.Framebuffer,
         programs: Programs,
-        draw_casters: Callable[[Frame], int],
+        draw_planets: Callable[[Frame], int],
+        draw_others: Callable[[Frame], int],
     ) -> int:
-        """Draw the map with `draw_casters(frame seen from the sun)`, bind `target` again and
-        give the RECEIVERS programs their uniforms. Returns the casters' draw calls."""
+        """Draw the maps (`draw_planets` and `draw_others` draw the casters into the bound
+        framebuffer for a frame seen from the sun), bind `target` again and give the
+        RECEIVERS programs their uniforms. Returns the casters' draw calls."""
         values = self.registry.values
-        receivers = [programs.use(name)[0] for name in RECEIVERS]
         calls = 0
-        shadow = {"u_shadow_map": SHADOW_UNIT, "u_shadow_strength": 0.0}
+        uniforms = {"u_shadow_strength": 0.0}
         if self.enabled:
             resolution = int(values["shadows.resolution"])
-            if self.map is None or self.map.size != (resolution, resolution):
-                self.release_map()
-                self.map = self._depth_texture((resolution, resolution))
-                self._fbo = self.ctx.framebuffer(depth_attachment=self.map)
             matrix, texel = shadow_matrix(frame, resolution, float(values["shadows.distance"]))
-            self._lit.use(SHADOW_UNIT)  # the map is not bound while it is written
-            assert self._fbo is not None
-            self._fbo.use()
-            self._fbo.clear(depth=1.0)
-            self.ctx.enable_only(moderngl.DEPTH_TEST)  # every face casts: no culling
             caster = replace(frame, view=glm.mat4(*matrix.T.flatten()), proj=glm.mat4(1.0))
-            calls = draw_casters(caster)
+            for unit in (SHADOW_UNIT, GROUND_UNIT):
+                self._lit.use(unit)  # no map is bound while it is written
+            for unit, draws in (
+                (SHADOW_UNIT, (draw_planets, draw_others)),
+                (GROUND_UNIT, (draw_others,)),
+            ):
+                fbo = self._map(unit, resolution)[1]
+                fbo.use()
+                fbo.clear(depth=1.0)
+                self.ctx.enable_only(moderngl.DEPTH_TEST)  # every face casts: no culling
+                calls += sum(draw(caster) for draw in draws)
             target.use()
-            shadow.update(
+            uniforms.update(
                 u_shadow_matrix=matrix_bytes(matrix),
                 u_shadow_texel=texel,
-                u_shadow_bias=float(values["shadows.bias"]),
                 u_shadow_softness=float(values["shadows.softness"]),
                 u_shadow_strength=float(values["shadows.strength"]),
             )
-        (self.map if self.enabled and self.map is not None else self._lit).use(SHADOW_UNIT)
-        for program in receivers:
-            set_uniforms(program, shadow)
+        for unit in (SHADOW_UNIT, GROUND_UNIT):
+            (self.maps[unit][0] if self.enabled else self._lit).use(unit)
+        bias = float(values["shadows.bias"])
+        for name, (unit, biased) in RECEIVERS.items():
+            program = programs.use(name)[0]
+            set_uniforms(
+                program, {**uniforms, "u_shadow_map": unit, "u_shadow_bias": bias * biased}
+            )
         return calls
 
+    def _map(self, unit: int, resolution: int) -> tuple[moderngl.Texture, moderngl.Framebuffer]:
+        """The map of `unit` at `resolution` texels a side (made again when that changes)."""
+        made = self.maps.get(unit)
+        if made is None or made[0].size != (resolution, resolution):
+            self._release_map(unit)
+            texture = self._depth_texture((resolution, resolution))
+            made = self.maps[unit] = (texture, self.ctx.framebuffer(depth_attachment=texture))
+        return made
+
+    def _release_map(self, unit: int) -> None:
+        texture, fbo = self.maps.pop(unit, (None, None))
+        if fbo is not None:
+            fbo.release()
+        if texture is not None:
+            texture.release()
+
     def release_map(self) -> None:
-        if self._fbo is not None:
-            self._fbo.release()
-        if self.map is not None:
-            self.map.release()
-        self._fbo = self.map = None
+        for unit in list(self.maps):
+            self._release_map(unit)
 
     def release(self) -> None:
         self.release_map()

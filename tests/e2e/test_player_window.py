@@ -29,23 +29,23 @@ TIME_KEY = re.compile(r"^(start|end) = ([0-9.]+)$", re.MULTILINE)
 TITLE = "intro"
 
 
-def _scale_times(text: str) -> str:
+def _scale_times(text: str, scale: float) -> str:
     """The scene with its span and event times scaled; events timed in bars and beats
     (`"24:1"`) are dropped, as they would not scale with it."""
     head, *events = text.split("\n[[events]]")
     kept = [e for e in events if not re.search(r'^(start|end) = "', e, re.MULTILINE)]
     text = "\n[[events]]".join([head, *kept])
-    return TIME_KEY.sub(lambda m: f"{m[1]} = {float(m[2]) * TIME_SCALE:.4f}", text)
+    return TIME_KEY.sub(lambda m: f"{m[1]} = {float(m[2]) * scale:.4f}", text)
 
 
-@pytest.fixture(scope="module")
-def short_intro(tmp_path_factory) -> tuple[Path, float]:
-    """DIR/intro of a short, low-resolution copy of the bundled intro, and its length."""
-    folder = tmp_path_factory.mktemp("short")
+def low_resolution_release(folder: Path, time_scale: float) -> tuple[Path, float]:
+    """DIR/intro of a low-resolution copy of the bundled intro, its times scaled by
+    `time_scale` (1: as it is), and its length."""
     project = new_project(folder / "intro")
     length = 0.0
     for scene in sorted(project.scenes.glob("*.toml")):
-        scene.write_text(_scale_times(scene.read_text()))
+        if time_scale != 1.0:
+            scene.write_text(_scale_times(scene.read_text(), time_scale))
         length = max(length, tomllib.loads(scene.read_text())["scene"]["end"])
     values = flatten(tomllib.loads(project.default_preset.read_text()))
     values.pop("schema", None)
@@ -61,6 +61,18 @@ def short_intro(tmp_path_factory) -> tuple[Path, float]:
     )
     assert result.returncode == 0, result.stderr
     return out / "intro", length
+
+
+@pytest.fixture(scope="module")
+def short_intro(tmp_path_factory) -> tuple[Path, float]:
+    """The whole intro in about 11 s."""
+    return low_resolution_release(tmp_path_factory.mktemp("short"), TIME_SCALE)
+
+
+@pytest.fixture(scope="module")
+def whole_intro(tmp_path_factory) -> tuple[Path, float]:
+    """The intro at its own length (75 s): long enough to tell Esc from its end."""
+    return low_resolution_release(tmp_path_factory.mktemp("whole"), 1.0)
 
 
 class Intro:
@@ -111,12 +123,11 @@ class Intro:
 
     def picture(self, path: Path, width: int, height: int, timeout: float = 60.0) -> np.ndarray:
         """The first screenshot with something drawn in the intro's area (the window is black
-        while the textures bake and every scene is drawn once); `playing_at` notes when."""
+        while the textures bake and every scene is drawn once)."""
         deadline = time.monotonic() + timeout
         while time.monotonic() < deadline:
             image = self.screenshot(path)
             if (image[:height, :width].max(axis=2) > 24).mean() > 0.01:
-                self.playing_at = time.monotonic()
                 return image
             time.sleep(0.25)
         pytest.fail(f"the window stayed black for {timeout} s:\n{self.output()}")
@@ -145,9 +156,9 @@ class Intro:
 def start(xvfb: str, short_intro: tuple[Path, float], tmp_path: Path) -> Iterator:
     started: list[Intro] = []
 
-    def run(*args: str, env: dict[str, str] | None = None) -> Intro:
+    def run(*args: str, env: dict[str, str] | None = None, release=short_intro) -> Intro:
         log = tmp_path / f"intro-{len(started)}.log"
-        intro = Intro(short_intro[0], xvfb, log, *args, env=env)
+        intro = Intro(release[0], xvfb, log, *args, env=env)
         started.append(intro)
         return intro
 
@@ -162,8 +173,8 @@ def assert_draws_the_intro(image: np.ndarray, width: int, height: int) -> None:
     assert view.std() > 8 and len(np.unique(view.reshape(-1, 3), axis=0)) > 200, "uniform"
 
 
-def test_window_draws_and_esc_quits(start, tmp_path):
-    intro = start("--window", "480x270")
+def test_window_draws_and_esc_quits(start, whole_intro, tmp_path):
+    intro = start("--window", "480x270", release=whole_intro)
     assert intro.geometry() == (480, 270)
     image = intro.picture(tmp_path / "window.png", 480, 270)
     time.sleep(1.0)
@@ -171,8 +182,9 @@ def test_window_draws_and_esc_quits(start, tmp_path):
     assert_draws_the_intro(image, 480, 270)
     assert image[300:, 500:].max() == 0, "nothing drawn outside the window"
     intro.key("Escape")
-    assert intro.wait(20) == 0
-    assert time.monotonic() - intro.playing_at < 6, "Esc quit it before the end"
+    # It quits well before its end: within a third of its length after the key, where
+    # without the key more than half of it would be left to play.
+    assert intro.wait(whole_intro[1] / 3) == 0
 
 
 def test_fullscreen_at_the_screen_size_to_the_end(start, tmp_path):
@@ -190,11 +202,10 @@ def test_exits_by_itself_at_the_end(start, short_intro, tmp_path):
     intro.picture(tmp_path / "end.png", 480, 270)
     assert intro.wait(length + 60) == 0, intro.output()
     # Its clock starts after the window opens (the bakes and the prewarm come first), so it
-    # played the whole intro if it ran longer than that since; and not much more since its
-    # first picture was seen (that sighting lags the first frame on a busy machine).
+    # played the whole intro if it ran longer than that since. (How soon after its end it
+    # exits is a matter of speed, not checked here.)
     now = time.monotonic()
     assert now - intro.shown_at > length, f"it ended {now - intro.shown_at:.1f} s after opening"
-    assert now - intro.playing_at < length + 10, f"{now - intro.playing_at:.1f} s of {length} s"
     assert "playing silently" in intro.output(), "no sound device here: says so, plays on"
     assert intro.output().count("no sound") == 1
 

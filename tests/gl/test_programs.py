@@ -103,9 +103,19 @@ def test_missing_include_is_reported_and_watched(ctx, tmp_path):
 
 
 def test_removed_uniforms_are_skipped(ctx, tmp_path):
-    slot = slot_for(ctx, project(tmp_path))
-    slot.reload()
-    slot.set_uniforms({"u_unused": 1.0, "u_never_declared": 2.0})
+    """A uniform the compiler removed, or one never declared, is skipped; the others are set."""
+    root = project(tmp_path)
+    (root / "shaders" / "quad.frag").write_text(
+        FRAG.replace(
+            "uniform float u_unused;", "uniform float u_unused;\nuniform vec3 u_tint;"
+        ).replace("vec4(colour(), 1.0)", "vec4(colour() * u_tint, 1.0)")
+    )
+    slot = slot_for(ctx, root)
+    assert slot.reload()
+    assert slot.program.get("u_unused", None) is None, "the compiler keeps it: no test"
+    slot.set_uniforms({"u_unused": 1.0, "u_never_declared": 2.0, "u_tint": (0.0, 0.5, 0.0)})
+    assert ctx.error == "GL_NO_ERROR"
+    assert np.all(draw(ctx, slot.program) == [0, 128, 0])  # the green of colour(), halved
 
 
 def test_error_pattern_is_loud(ctx):

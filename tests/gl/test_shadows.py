@@ -4,6 +4,7 @@ in whole texels, and the same world gives the same pixels."""
 
 from __future__ import annotations
 
+import math
 from dataclasses import replace
 
 import numpy as np
@@ -168,3 +169,36 @@ def test_the_map_is_fitted_in_whole_texels(renderer):
 def test_shadows_are_deterministic(ctx, renderer):
     state = world(ground(), ship_at((0.0, 20.6, 0.0)))
     assert np.array_equal(draw(ctx, renderer, state), draw(ctx, renderer, state))
+
+
+LOW_SUN = tuple(glm.normalize(glm.vec3(0.0, math.tan(math.radians(4.0)), -1.0)))  # 4° up, ahead
+
+
+def test_a_landed_ship_throws_its_long_shadow_towards_the_camera_under_a_low_sun(ctx, renderer):
+    """The sunrise: a ship as small as the intro's (scale 0.2) resting on the ground, the sun 4°
+    above the horizon in front of the camera. Its shadow runs about 14 times its height towards
+    the camera (from about 0.6 to 1.4 units in front of it, the hull being a little above the
+    ground): that strip is darker than without the shadow, ground beside it not."""
+    ship = ship_at((0.0, GROUND + 0.03, -2.0), scale=0.2)
+    state = world(ground(), ship, sun=LOW_SUN, camera=(0.0, GROUND + 0.6, 1.0),
+                  target=(0.0, GROUND, -2.0))  # fmt: skip
+    lit, unlit = draw(ctx, renderer, state), draw(ctx, renderer, state, strength=0.0)
+    strip = [project(renderer, state, (0.0, GROUND, -2.0 + z)) for z in (0.8, 1.0, 1.2)]
+    beside = project(renderer, state, (0.8, GROUND, -1.6))
+    for (row, col), z in zip(strip, (0.8, 1.0, 1.2), strict=True):
+        shaded, free = lit[row, col], unlit[row, col]
+        print(f"ground {z} in front of the ship: {shaded} with shadows, {free} without")
+        assert shaded < 0.5 * free, z
+    assert lit[beside] == unlit[beside]
+
+
+def test_ground_with_relief_under_a_grazing_sun_has_no_acne(ctx, renderer):
+    """With its relief (as the intro's Mars), lit by a sun 4° up: shadows change nothing where
+    no ship is (a planet's own slopes are its shading's, not the map's)."""
+    renderer.registry.set("mars.relief", renderer.registry.specs["mars.relief"].default)
+    state = world(ground(), sun=LOW_SUN, camera=(0.0, GROUND + 0.6, 1.0),
+                  target=(0.0, GROUND, -2.0))  # fmt: skip
+    lit, unlit = draw(ctx, renderer, state), draw(ctx, renderer, state, strength=0.0)
+    planet = unlit > 0
+    assert planet.mean() > 0.3
+    assert np.abs(lit - unlit)[planet].max() <= 3

@@ -248,56 +248,58 @@ def test_ignore_callable(root: Path) -> None:
         assert collect(w, save) == [{target.resolve(): "#version 330\n// seen\n"}]
 
 
-SLOW_DEBOUNCE_S = 2.0  # a report sooner than this came from the close or rename, not the timer
+# Longer than any test waits: a report that comes at all came from a close or a rename. The
+# tests poll for what must come (a loaded machine delivers events late) and never time a report.
+HOUR_S = 3600.0
+ARRIVES_S = 30.0  # how long a report that must come is waited for
 
 
 def test_close_after_write_is_reported_at_once(root: Path) -> None:
     target = root / "planet.frag"
-    with ChangeWatcher([root], debounce_s=SLOW_DEBOUNCE_S) as w:
+    with ChangeWatcher([root], debounce_s=HOUR_S) as w:
         target.write_text("#version 330\n// closed\n")
-        assert w.wait(SLOW_DEBOUNCE_S / 2) == {target.resolve()}
-        assert w.wait(SLOW_DEBOUNCE_S + SETTLE_S) == set()  # and only once
+        assert w.wait(ARRIVES_S) == {target.resolve()}
+        assert w.wait(QUIET_S) == set()  # and only once
 
 
 def test_rename_into_place_is_reported_at_once(root: Path) -> None:
     target = root / "planet.frag"
     temp = root / "planet.frag.tmp"
-    with ChangeWatcher([root], debounce_s=SLOW_DEBOUNCE_S) as w:
+    with ChangeWatcher([root], debounce_s=HOUR_S) as w:
         temp.write_text("#version 330\n// renamed\n")
         os.replace(temp, target)
-        assert w.wait(SLOW_DEBOUNCE_S / 2) == {target.resolve()}
+        assert w.wait(ARRIVES_S) == {target.resolve()}
         assert target.read_text() == "#version 330\n// renamed\n"
-        assert w.wait(SLOW_DEBOUNCE_S + SETTLE_S) == set()
+        assert w.wait(QUIET_S) == set()
 
 
 def test_write_without_close_waits_for_the_debounce(root: Path) -> None:
     """An editor that keeps the file open: reported once quiet, not again when it closes."""
     target = root / "planet.frag"
-    with ChangeWatcher([root], debounce_s=0.4) as w, target.open("w") as f:
+    with ChangeWatcher([root], debounce_s=HOUR_S) as w, target.open("w") as f:
         f.write("#version 330\n// open\n")
         f.flush()
-        assert w.wait(0.2) == set()  # no close yet: the debounce runs
-        assert w.wait(1.0) == {target.resolve()}
-        assert target.read_text() == "#version 330\n// open\n"
+        assert w.wait(QUIET_S) == set()  # no close: only the (hour-long) debounce could report
+    with ChangeWatcher([root], debounce_s=0.2) as w, target.open("w") as f:
+        f.write("#version 330\n// open again\n")
+        f.flush()
+        assert w.wait(ARRIVES_S) == {target.resolve()}  # the debounce did, once quiet
+        assert target.read_text() == "#version 330\n// open again\n"
         f.close()
         assert collect(w, first_timeout=QUIET_S) == []  # closing changed nothing
 
 
 def test_quick_saves_after_a_close_are_coalesced(root: Path) -> None:
-    """The first save of a burst is reported at once, the rest once the burst is over."""
+    """The first save is reported at once (by its close); saves that follow it within the
+    debounce are one burst, reported once it is over: one more report, of the last content."""
     target = root / "planet.frag"
-    with ChangeWatcher([root], debounce_s=0.3) as w:
-
-        def save() -> None:
-            for index in range(5):
-                target.write_text(f"#version 330\n// {index}\n")
-                time.sleep(0.05)
-
-        thread = threading.Thread(target=save)
-        thread.start()
-        reports = [w.wait(1.0)]
-        thread.join()
-        while changed := w.wait(0.3 + QUIET_S):
+    burst_debounce = 4.0  # far longer than a loaded machine takes to report the first save
+    with ChangeWatcher([root], debounce_s=burst_debounce) as w:
+        target.write_text("#version 330\n// 0\n")
+        reports = [w.wait(ARRIVES_S)]
+        for index in range(1, 5):
+            target.write_text(f"#version 330\n// {index}\n")
+        while changed := w.wait(burst_debounce + QUIET_S):
             reports.append(changed)
     assert reports == [{target.resolve()}, {target.resolve()}]
     assert target.read_text() == "#version 330\n// 4\n"
