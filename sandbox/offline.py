@@ -30,7 +30,7 @@ from PIL import Image
 
 from sandbox.audio.wav import write_wav
 from sandbox.errors import SandboxError
-from sandbox.gl.context import release_framebuffer
+from sandbox.gl.offscreen import Offscreen
 from sandbox.progress import Progress
 
 CRF = 18
@@ -270,25 +270,19 @@ def probe(path: Path) -> MediaInfo:
 
 class EngineFrames:
     """A FrameSource over an engine (`sandbox.engine.Engine` or anything with `.ctx` and
-    `.render(t, size)` drawing into the bound framebuffer): draws into its own framebuffer and
-    reads it back top row first."""
+    `.render(t, size)` drawing into the bound framebuffer): draws into an `Offscreen`, the
+    target `sandbox still` draws into (multisampled alike), and reads it back top row first,
+    so a video's frame is the still of its time."""
 
     def __init__(self, engine: Any, size: tuple[int, int]):
         self.engine = engine
         self.size = size
-        ctx = engine.ctx
-        self._fbo = ctx.framebuffer(
-            color_attachments=[ctx.texture(size, 3)],
-            depth_attachment=ctx.depth_renderbuffer(size),
-        )
+        self._target = Offscreen(engine.ctx, size)
 
     def render(self, t: float) -> np.ndarray:
-        self._fbo.use()
-        self._fbo.clear(0.0, 0.0, 0.0, 1.0, depth=1.0)
+        self._target.use()
         self.engine.render(t, self.size)
-        width, height = self.size
-        pixels = np.frombuffer(self._fbo.read(components=3, alignment=1), np.uint8)
-        return np.ascontiguousarray(pixels.reshape(height, width, 3)[::-1])
+        return self._target.read()
 
     def release(self) -> None:
-        release_framebuffer(self.engine.ctx, self._fbo)
+        self._target.release()

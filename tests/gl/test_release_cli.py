@@ -3,8 +3,10 @@ real release build; `sandbox release` itself is tested in tests/player), render 
 its music, and a PNG sequence)."""
 
 import json
+import math
 from pathlib import Path
 
+import imageio_ffmpeg
 import mido
 import numpy as np
 import pytest
@@ -12,8 +14,11 @@ from PIL import Image
 
 from sandbox.audio.wav import read_wav
 from sandbox.cli import main
+from sandbox.engine import Engine
+from sandbox.gl.context import headless_context
+from sandbox.gl.offscreen import Offscreen
 from sandbox.offline import probe
-from sandbox.project import new_project
+from sandbox.project import new_project, open_project
 
 pytestmark = pytest.mark.gl
 
@@ -70,22 +75,62 @@ def test_budget_reports_a_real_build_against_64_kib(project, capsys):
         assert part in out
 
 
+def stills(project: Path, times, size: tuple[int, int]) -> dict[float, np.ndarray]:
+    """What `sandbox still --time T --size WxH` draws at each time (the same engine and
+    target), with the FAST settings of these tests."""
+    engine = Engine(headless_context(), open_project(project), overrides=[s[6:] for s in FAST])
+    engine.load()
+    target = Offscreen(engine.ctx, size)
+    frames = {}
+    for t in times:
+        target.use()
+        engine.render(t, size)
+        frames[t] = target.read()
+    target.release()
+    engine.release()
+    return frames
+
+
+def psnr(a: np.ndarray, b: np.ndarray) -> float:
+    mse = float(np.mean((a.astype(np.float64) - b.astype(np.float64)) ** 2))
+    return math.inf if mse == 0 else 10 * math.log10(255.0**2 / mse)
+
+
 def test_render_a_range_to_video_with_music(project, tmp_path):
+    """The video's frames are `sandbox still`'s at the same times, through H.264: each decoded
+    frame is close to the still of its own time, and closer to it than to its neighbours'
+    (ships lift off at 11 s)."""
     out = tmp_path / "part.mp4"
-    argv = ["render", str(project), "--out", str(out), "--size", "64x36", "--fps", "12"]
-    assert main([*argv, "--from", "8", "--to", "9", *FAST]) == 0
+    argv = ["render", str(project), "--out", str(out), "--size", "128x72", "--fps", "4"]
+    assert main([*argv, "--from", "11", "--to", "12", *FAST]) == 0
     info = probe(out)
-    assert (info.width, info.height, info.frames) == (64, 36, 12)
+    assert (info.width, info.height, info.frames) == (128, 72, 4)
     assert info.audio_seconds == pytest.approx(1.0, abs=0.05), "the music is muxed in"
+    reader = imageio_ffmpeg.read_frames(str(out))
+    meta = next(reader)
+    decoded = [np.frombuffer(f, np.uint8).reshape(72, 128, 3) for f in reader]
+    assert meta["size"] == (128, 72) and len(decoded) == 4
+    times = [11.0 + n / 4 for n in range(-1, 5)]
+    expected = stills(project, times, (128, 72))
+    for n, frame in enumerate(decoded):
+        own = psnr(frame, expected[times[n + 1]])
+        neighbours = max(psnr(frame, expected[times[n]]), psnr(frame, expected[times[n + 2]]))
+        print(f"frame {n}: {own:.1f} dB against its still, {neighbours:.1f} against a neighbour's")
+        assert own >= 30.0 and own > neighbours, n
 
 
 def test_render_frames_to_png_sequence(project, tmp_path):
+    """Lossless: each PNG is exactly what `sandbox still` draws at its frame's time."""
     folder = tmp_path / "frames"
     argv = ["render", str(project), "--frames", str(folder), "--size", "64x36", "--fps", "4"]
     assert main([*argv, "--from", "30", "--to", "31", *FAST]) == 0
     names = sorted(p.name for p in folder.glob("*.png"))
     assert names == [f"frame_{n:06d}.png" for n in range(120, 124)]
-    assert np.asarray(Image.open(folder / names[0])).shape == (36, 64, 3)
+    expected = stills(project, [n / 4 for n in range(120, 124)], (64, 36))
+    for n, name in zip(range(120, 124), names, strict=True):
+        frame = np.asarray(Image.open(folder / name).convert("RGB"))
+        assert frame.shape == (36, 64, 3)
+        assert np.array_equal(frame, expected[n / 4]), f"{name}: {psnr(frame, expected[n / 4])}"
 
 
 def test_render_rejects_a_range_outside_the_intro(project, capsys):

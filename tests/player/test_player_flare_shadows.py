@@ -1,8 +1,10 @@
 """The player's lens flare and shadows equal the sandbox's: frames of the bundled intro where the
 sun is in view (scenes 1 and 3), rising behind Mars' horizon and crossed by ships, and frames of
-the sunrise with ship shadows on Mars, at PSNR >= 35 dB (printed). Each frame is first checked
-to show the effect in the sandbox, so an effect that vanished from both sides cannot pass as
-parity.
+the sunrise with the ships' long shadows on Mars, identical to the sandbox's (the bar of
+test_player_frames.py). Each effect is checked to be there twice: in the sandbox's frames, so
+that an effect gone from both sides cannot pass as parity, and in the player's own frames
+against the sandbox's frame without it, so that a player drawing no shadows or no flare fails
+even where the difference is small (shadows change a frame by less than a loose PSNR bar).
 """
 
 from __future__ import annotations
@@ -24,11 +26,11 @@ FLARE_TIMES = {
 }
 SHIP_CROSSING, NEIGHBOURS = 14.5, (14.0, 15.0)
 FLARE_OFF = ["flare.glare=0", "flare.ghost_strength=0"]
-# Sunrise: ships landed on Mars throw long shadows towards the camera (5, 9), then rise and
-# shadow each other (12).
-SHADOW_TIMES = (5.0, 9.0, 12.0)
+# Sunrise: ships landed on Mars throw long shadows towards the camera (5, 7, 9), then rise and
+# shadow each other and the ground (12).
+SHADOW_TIMES = (5.0, 7.0, 9.0, 12.0)
 SHADOWS_OFF = ["shadows.strength=0"]
-MIN_SHADOWED_SHARE = 0.002  # of the pixels, changed by more than 8 levels
+MIN_SHADOWED_SHARE = 0.02  # of the pixels, darker by 8+ levels (0.3 % at 7 to 12 s once)
 
 
 def flare_light(on: np.ndarray, off: np.ndarray) -> int:
@@ -50,13 +52,18 @@ def test_the_flare_shows_and_dims_in_the_sandbox(flare_frames):
 
 
 def test_player_flare_frames_equal_the_sandbox(size_player, flare_frames, tmp_path):
-    on, _ = flare_frames
-    values = {}
+    on, off = flare_frames
+    values, light = {}, {}
     for t, what in FLARE_TIMES.items():
-        values[t] = compare(player_frame(size_player, t, tmp_path), on[t], f"flare t={t}", tmp_path)
-        print(f"  ({what})")
+        frame = player_frame(size_player, t, tmp_path)
+        values[t] = compare(frame, on[t], f"flare t={t}", tmp_path)
+        light[t] = flare_light(frame, off[t])
+        print(f"  ({what}): the player's flare adds {light[t]}")
     low = {t: v for t, v in values.items() if v < MIN_PSNR}
-    assert not low, f"flare frames below {MIN_PSNR} dB: {low} (side by side in {tmp_path})"
+    assert not low, f"flare frames not identical (PSNR): {low} (side by side in {tmp_path})"
+    assert all(value > 0 for value in light.values()), f"no flare in the player's frames: {light}"
+    neighbours = [flare_light(player_frame(size_player, t, tmp_path), off[t]) for t in NEIGHBOURS]
+    assert light[SHIP_CROSSING] < 0.9 * min(neighbours), "the player's flare is not dimmed"
 
 
 @pytest.fixture(scope="module")
@@ -64,17 +71,26 @@ def shadow_frames() -> tuple[dict[float, np.ndarray], dict[float, np.ndarray]]:
     return sandbox_frames(None, SHADOW_TIMES), sandbox_frames(None, SHADOW_TIMES, SHADOWS_OFF)
 
 
+def shadowed_share(frame: np.ndarray, unshadowed: np.ndarray) -> float:
+    return float(np.mean(frame.astype(int).sum(axis=2) < unshadowed.astype(int).sum(axis=2) - 8))
+
+
 def test_the_shadows_show_in_the_sandbox(shadow_frames):
     on, off = shadow_frames
     for t in SHADOW_TIMES:
-        darker = on[t].astype(int).sum(axis=2) < off[t].astype(int).sum(axis=2) - 8
-        print(f"t={t}: {darker.mean():.2%} of the pixels in shadow")
-        assert darker.mean() > MIN_SHADOWED_SHARE, t
+        share = shadowed_share(on[t], off[t])
+        print(f"t={t}: {share:.2%} of the pixels in shadow")
+        assert share > MIN_SHADOWED_SHARE, t
 
 
 def test_player_shadow_frames_equal_the_sandbox(size_player, shadow_frames, tmp_path):
-    on, _ = shadow_frames
-    values = {t: compare(player_frame(size_player, t, tmp_path), on[t], f"shadows t={t}", tmp_path)
-              for t in SHADOW_TIMES}  # fmt: skip
+    on, off = shadow_frames
+    values, shares = {}, {}
+    for t in SHADOW_TIMES:
+        frame = player_frame(size_player, t, tmp_path)
+        values[t] = compare(frame, on[t], f"shadows t={t}", tmp_path)
+        shares[t] = shadowed_share(frame, off[t])
     low = {t: v for t, v in values.items() if v < MIN_PSNR}
-    assert not low, f"shadow frames below {MIN_PSNR} dB: {low} (side by side in {tmp_path})"
+    assert not low, f"shadow frames not identical (PSNR): {low} (side by side in {tmp_path})"
+    missing = {t: v for t, v in shares.items() if v <= MIN_SHADOWED_SHARE}
+    assert not missing, f"the player's frames show hardly any shadow: {missing}"

@@ -4,8 +4,11 @@ the same project and values, at every scene of the bundled intro and both sides 
 change; then a tuned project (a `--set` bake parameter, other ship seeds, a moved camera)
 changes the player's frames exactly as it changes the sandbox's.
 
-PSNR >= 35 dB per frame is the bar (llvmpipe on both sides: the frames are usually identical).
-Each frame pair is written side by side (player | sandbox | 4x difference) into the test's
+The bar is identical frames: both sides run the same shaders on the same data and llvmpipe
+draws the same pixels for them, so any difference is a bug, and a loose bar would hide one (an
+effect that changes a frame by less than it, shadows or a dimmed flare, could vanish from the
+player unseen). A frame that cannot be identical must say why beside its own bar, at least 60
+dB. Each frame pair is written side by side (player | sandbox | 4x difference) into the test's
 temporary folder, to look at when one fails.
 """
 
@@ -30,7 +33,7 @@ from tests.player.conftest import run_player
 pytestmark = pytest.mark.gl
 
 SIZE = (480, 270)
-MIN_PSNR = 35.0
+MIN_PSNR = math.inf  # identical (see above)
 # Inside each of the four scenes (0-20, 20-40, 40-55, 55-75 s) and either side of each change.
 TIMES = (5.0, 12.0, 19.9, 20.1, 30.0, 39.9, 40.1, 47.0, 54.9, 55.1, 65.0)
 CHECKED_TIME = 12.0  # ships lifting off Mars under the rising sun: every program draws
@@ -116,7 +119,7 @@ def test_player_frames_equal_the_sandbox(size_player, bundled_frames, tmp_path):
         assert frame.std() > 5.0, f"t={t}: a flat picture"
         values[t] = compare(frame, bundled_frames[t], f"t={t}", tmp_path)
     low = {t: v for t, v in values.items() if v < MIN_PSNR}
-    assert not low, f"frames below {MIN_PSNR} dB: {low} (side by side in {tmp_path})"
+    assert not low, f"frames not identical (PSNR): {low} (side by side in {tmp_path})"
 
 
 def test_checked_player_frame_equals_the_sandbox(checked_player, bundled_frames, tmp_path):
