@@ -4,7 +4,7 @@
 uniform sampler2DShadow u_shadow_map;
 uniform mat4 u_shadow_matrix;    // world -> the map's clip space (orthographic: w = 1)
 uniform float u_shadow_texel;    // world units per texel of the map
-uniform float u_shadow_bias;     // shadows.bias, in texels
+uniform float u_shadow_bias;     // shadows.bias, in texels (0 for planets: their map has none)
 uniform float u_shadow_softness; // shadows.softness: PCF radius, in texels
 uniform float u_shadow_strength; // shadows.strength: 0 no shadow, 1 no direct light at all
 
