@@ -158,7 +158,11 @@ def test_a_panel_dragged_by_its_tab_docks_on_the_left(launch, magenta_intro, tmp
     assert x <= 1, "the default layout has nothing on the left"
     console_tab = (x + width * 0.65 + 35, y + height + 11)  # the bottom row's right node
     drag(app, console_tab, (12, WINDOW[1] / 2), steps=10)  # onto the dock space's left target
-    docked = app.wait_for(lambda s: s["view"][0] > 100, 10, "a column on the left")["view"]
+    app.wait_for(lambda s: s["view"][0] > 100, 10, "a column on the left")
+    # The dock preview shows the column while the button is still down: the layout is settled
+    # once frames were drawn after the release (seconds apart on a busy machine).
+    docked = app.frames_later(3)["view"]
+    assert docked[0] > 100, "the column stayed once the panel was dropped"
     assert docked[0] + docked[2] <= x + width + 1, "the view keeps to the free area"
     shot = app.screenshot(tmp_path / "left.png")
     picture = magenta(shot)
