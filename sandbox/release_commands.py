@@ -68,7 +68,7 @@ def _report(build) -> int:
         return 1
     except OSError as exc:  # what the checks before could not see: a full disk, a race
         path = exc.filename or ""
-        raise SandboxError(f"cannot write the release: {exc.strerror or exc}", path) from None
+        raise SandboxError(f"the release stopped: {exc.strerror or exc}", path) from None
     print(format_table(table))
     return 1 if table.over_limit else 0
 

@@ -23,7 +23,7 @@ static int usage(void) {
           "       intro --wav F.wav                        the whole soundtrack\n"
           "       intro --obj SEED F.obj                   one generated ship\n"
           "       intro --state T                          the world's state at T, as text\n"
-          "T: seconds (a finite number >= 0); WxH: 16..8192 each, like 1280x720;\n"
+          "T: seconds, a finite number; WxH: 16..8192 each, like 1280x720;\n"
           "SEED: a whole number 0..2147483647\n",
           stderr);
     return 2;
@@ -44,10 +44,11 @@ static long parse_digits(const char *text, long low, long high, char **end) {
     return errno == ERANGE || value < low || value > high ? -1 : value;
 }
 
-/* The whole of `text` as a finite number of seconds >= 0 (digits first: no blank or sign). */
+/* The whole of `text` as a finite number of seconds, with no blank before it (which strtod
+ * would skip). */
 static int parse_time(const char *text, double *out) {
     char *end;
-    if (!isdigit((unsigned char)*text) && *text != '.') return 0;
+    if (!*text || isspace((unsigned char)*text)) return 0;
     errno = 0;
     double value = strtod(text, &end);
     if (end == text || *end || errno == ERANGE || !isfinite(value)) return 0;
@@ -71,7 +72,7 @@ static int parse_size(const char *text, int *w, int *h) {
 }
 
 static const char *const SIZE_EXPECTED = "WxH, 16..8192 each, like 1280x720";
-static const char *const TIME_EXPECTED = "seconds, a finite number >= 0";
+static const char *const TIME_EXPECTED = "seconds, a finite number";
 
 int main(int argc, char **argv) {
     if (argc == 3 && !strcmp(argv[1], "--wav")) {

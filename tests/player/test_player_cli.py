@@ -13,7 +13,7 @@ from tests.player.conftest import SANITIZER_ENV, run_player
 pytestmark = pytest.mark.gl
 
 OBJ = "expected a whole number 0..2147483647"
-TIME = "expected seconds, a finite number >= 0"
+TIME = "expected seconds, a finite number"
 SIZE = "expected WxH, 16..8192 each"
 STILL = ["--size", "160x90", "--out", "{out}.ppm"]
 # (arguments, what the message after `intro: OPTION VALUE: ` says; None: only the usage)
@@ -29,10 +29,10 @@ BAD = [
     (["--state", "nan"], TIME),
     (["--state", "inf"], TIME),
     (["--state", "1e999"], TIME),
-    (["--state", "-1"], TIME),
+    (["--state", " 1"], TIME),
     (["--state", "3s"], TIME),
     (["--still", "nan", *STILL], TIME),
-    (["--still", "-0.5", *STILL], TIME),
+    (["--still", "", *STILL], TIME),
     *(
         (["--still", "1", "--size", size, "--out", "{out}.ppm"], SIZE)
         for size in ("160x90junk", "160x", "x90", "+160x90", "160x 90", "8x8", "99999x90")
@@ -67,6 +67,7 @@ def test_good_arguments_still_work(size_player, tmp_path):
     state = run_player(size_player, "--state", "12.5").stdout
     assert state.startswith("time 12.5\n")
     assert run_player(size_player, "--state", ".5").stdout.startswith("time 0.5\n")
+    assert run_player(size_player, "--state", "-1").stdout.startswith("time -1\n")
     obj = tmp_path / "ship.obj"
     run_player(size_player, "--obj", "2147483647", str(obj))
     assert obj.read_text().count("\nv ") > 10
