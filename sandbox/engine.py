@@ -22,9 +22,9 @@ from sandbox.gl.offscreen import Offscreen
 from sandbox.gl.timings import FrameTimer
 from sandbox.params import SANDBOX_OWNER, Registry, parse_assignment
 from sandbox.presets import Preset, apply_preset, load_preset, save_preset
-from sandbox.project import Project
+from sandbox.project import Project, outside, outside_message
 from sandbox.render.scene import SceneRenderer
-from sandbox.scenes import load_scenes
+from sandbox.scenes import load_scenes, unknown_textures
 from sandbox.timeline import Timeline
 from sandbox.timeline.state import CameraState, WorldState
 
@@ -70,6 +70,7 @@ class Engine:
         # Scene files' texts that differ from the disk (the window's unsaved timeline edits):
         # loading reads these instead of the files.
         self.scene_texts: dict[Path, str] = {}
+        self.reference_problems: list[Problem] = []  # scenes naming textures that do not exist
         self.song: Song | None = None
         self.music_problems: list[Problem] = []
         self.stats = FrameStats()
@@ -87,6 +88,7 @@ class Engine:
         self.load_preset(self.preset_path)
         for assignment in self.overrides:
             self.registry.set(*parse_assignment(assignment, self.registry))
+        self.check_references()
 
     def prewarm(self) -> None:
         """Draw the middle of every scene once into a tiny target, so that drivers which
@@ -133,6 +135,10 @@ class Engine:
         if not midi.exists():
             self.song = self.renderer.song = None
             return
+        real = outside(midi, self.project.root)
+        if real is not None:  # the last good song stays, as for a file that does not parse
+            self.music_problems = [Problem(str(midi), 0, outside_message(real))]
+            return
         try:
             self.song = load_midi(midi)
         except MidiError as exc:
@@ -151,6 +157,12 @@ class Engine:
         self.scene_problems = []
         self.renderer.sync_objects(timeline, self.bakes.names)
         return True
+
+    def check_references(self) -> None:
+        """What the scenes name that the shaders do not give (a planet's texture); asked again
+        after every change to either."""
+        timeline, passes = self.timeline, self.bakes.passes
+        self.reference_problems = unknown_textures(timeline, passes) if timeline else []
 
     # -- live changes ----------------------------------------------------------------------
     def files_changed(self, paths: set[Path]) -> list[str]:
@@ -176,6 +188,7 @@ class Engine:
             reloaded.append("scenes")
         if self.preset_path.resolve() in paths:
             reloaded.append("preset on disk changed (not reloaded: use Load)")
+        self.check_references()
         self.stats.reloads = reloaded
         return reloaded
 
@@ -186,6 +199,7 @@ class Engine:
         self.renderer.reload_all()
         self.load_music()
         self.load_scenes()
+        self.check_references()
 
     def problems(self) -> list[Problem]:
         """Every current error, from shaders, scenes, presets and music, each once (a broken
@@ -194,6 +208,7 @@ class Engine:
             *self.bakes.problems(),
             *self.renderer.problems(),
             *self.scene_problems,
+            *self.reference_problems,
             *self.preset_problems,
             *self.music_problems,
         ]

@@ -6,8 +6,13 @@ import argparse
 import sys
 from pathlib import Path
 
-from sandbox.commands import _engine, _fail_on_problems
 from sandbox.errors import SandboxError
+from sandbox.headless import fail_on_problems, load_engine, print_problems
+from sandbox.outputs import check_output_file, check_output_folder
+
+# What `sandbox release --target T` writes into its folder.
+RELEASE_FILES = {"linux": ("intro", "intro.elf"), "windows": ("intro.exe", "intro-unpacked.exe")}
+EXPORT_FILES = ("intro_params.h", "intro_params.glsl", "intro_params.json")
 
 
 def _timeline_data(engine):
@@ -22,8 +27,9 @@ def cmd_export(args: argparse.Namespace) -> int:
     from sandbox.export import build_export, scenes_from_timeline
     from sandbox.export.json_export import write_export
 
-    engine = _engine(args)
-    _fail_on_problems(engine)
+    check_output_folder(Path(args.out), EXPORT_FILES)
+    engine = load_engine(args)
+    fail_on_problems(engine)
     events, seeds = _timeline_data(engine)
     data = build_export(engine.registry, events, seeds, scenes_from_timeline(engine.timeline))
     source = engine.project.relative(engine.preset_path)
@@ -46,6 +52,7 @@ def cmd_release(args: argparse.Namespace) -> int:
     limit = LIMIT if args.limit is None else args.limit
     out = Path(args.out)
     sets, target = args.set, args.target
+    check_output_folder(out, RELEASE_FILES[target])  # before a build that takes a while
     return _report(
         lambda: build_release(out, args.project, args.preset, sets, limit, _progress, target=target)
     )
@@ -54,16 +61,18 @@ def cmd_release(args: argparse.Namespace) -> int:
 def _report(build) -> int:
     """Run a release build and print its size table: 1 when over the limit, or when the project
     is refused (with the same `path:line: message` lines as `sandbox check`)."""
-    from sandbox.commands import _print_problems
     from sandbox.release.inputs import ProjectRefused
     from sandbox.release.sizes import format_table
 
     try:
         table = build()
     except ProjectRefused as refused:
-        _print_problems(refused.problems)
+        print_problems(refused.problems)
         print(f"error: {refused}", file=sys.stderr)
         return 1
+    except OSError as exc:  # what the checks before could not see: a full disk, a race
+        path = exc.filename or ""
+        raise SandboxError(f"the release stopped: {exc.strerror or exc}", path) from None
     print(format_table(table))
     return 1 if table.over_limit else 0
 
@@ -77,8 +86,12 @@ def cmd_render(args: argparse.Namespace) -> int:
     from sandbox.engine import MUSIC_FILE
     from sandbox.offline import EngineFrames, render_video, write_png_sequence
 
-    engine = _engine(args)
-    _fail_on_problems(engine)
+    if args.frames:
+        check_output_folder(Path(args.frames), flag="--frames")
+    else:
+        check_output_file(Path(args.out))
+    engine = load_engine(args)
+    fail_on_problems(engine)
     end = engine.duration if args.end is None else args.end
     if not 0 <= args.start < end <= engine.duration + 1e-9:
         raise SandboxError(

@@ -14,14 +14,17 @@ resolved by the `bar_beat_to_seconds(bar, beat)` callable, which returns absolut
 from __future__ import annotations
 
 import math
+import os
 import re
 import sys
-from collections.abc import Callable, Mapping
+import unicodedata
+from collections.abc import Callable, Collection, Mapping
 from pathlib import Path
 from typing import Any
 
 from sandbox.errors import Problem, SandboxError, SceneError
 from sandbox.kinds import GLOBAL_TARGETS, KINDS, Field
+from sandbox.project import outside, outside_message
 from sandbox.timeline.actions import ACTIONS
 from sandbox.timeline.calendar import Timeline
 from sandbox.timeline.easing import EASINGS
@@ -37,6 +40,7 @@ _BAR_BEAT = re.compile(r"^\s*(\d+)\s*:\s*(\d+(?:\.\d*)?)\s*$")
 _ID = re.compile(r"^[A-Za-z][A-Za-z0-9_\-]*$")
 _BAD = object()  # a field that was present but invalid (already reported)
 _FLOAT_MAX = int(sys.float_info.max)
+MAX_SCENE_NAME = 200
 
 
 OBJECT_FIELDS: dict[str, Mapping[str, Field]] = {
@@ -207,6 +211,11 @@ def _scene_header(f: _File, table: Any) -> tuple[str, float, float] | None:
         if key not in ("name", "start", "end"):
             f.report(f"scene: unknown field '{key}'", "scene", key)
     name = f.value(table, "name", Field("string", required=True), "scene")
+    if name is not _BAD:
+        problem = scene_name_problem(name)
+        if problem:
+            f.report(f"name: {problem}", "scene", "name")
+            name = _BAD
     start = f.value(table, "start", Field("number", required=True, low=0.0), "scene")
     end = f.value(table, "end", Field("number", required=True), "scene")
     if _BAD in (name, start, end):
@@ -215,6 +224,53 @@ def _scene_header(f: _File, table: Any) -> tuple[str, float, float] | None:
         f.report(f"scene end ({end:g} s) is not after its start ({start:g} s)", "scene", "end")
         return None
     return name, start, end
+
+
+def scene_name_problem(name: str) -> str | None:
+    """What is wrong with a scene name, or None: one line of text, at most
+    MAX_SCENE_NAME characters, no control characters (a NUL would end the name in the
+    intro's C data; CR, tabs and escapes garble the terminal and the panel)."""
+    if len(name) > MAX_SCENE_NAME:
+        return f"{len(name)} characters, more than {MAX_SCENE_NAME}"
+    control = next((c for c in name if unicodedata.category(c) == "Cc"), None)
+    if control is not None:
+        return f"control character U+{ord(control):04X} in a scene name (one line of text)"
+    return None
+
+
+def unknown_textures(timeline: Timeline, textures: Collection[str]) -> list[Problem]:
+    """Planets whose texture is no baked texture of the project (`textures`: the pass names),
+    at the line of their `texture` (or of their `[[objects]]`: without `texture` the id names
+    the texture). Checked against the passes found now, so it is asked again when they change."""
+    problems = []
+    known = ", ".join(sorted(textures)) or "none"
+    for scene in timeline.scenes:
+        index = {id(o): i for i, o in enumerate(scene.objects)}  # the file's [[objects]] order
+        lines: KeyLines | None = None
+        for obj in scene.objects:
+            texture = obj.props.get("texture") if obj.type == "planet" else None
+            if texture is None or texture in textures:
+                continue
+            if lines is None:
+                lines = _key_lines(Path(scene.path))
+            where = ("objects", index[id(obj)])
+            line = lines.line(*where, "texture") if lines else 0  # else the [[objects]] line
+            problems.append(
+                Problem(
+                    scene.path,
+                    line,
+                    f"texture: no baked texture {_show(texture)} for planet '{obj.id}' "
+                    f"(shaders/textures/ has: {known})",
+                )
+            )
+    return problems
+
+
+def _key_lines(path: Path) -> KeyLines | None:
+    try:
+        return KeyLines(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError):
+        return None  # changed since it loaded: the problem is still reported, at line 0
 
 
 def _objects(f: _File, items: Any) -> dict[str, ObjectDecl]:
@@ -513,7 +569,12 @@ def _read_folder(
         return [], [Problem(str(folder), 0, "no scene files (*.toml) in this folder")]
     scenes: list[Scene] = []
     problems: list[Problem] = []
+    project = Path(os.path.abspath(folder)).parent  # the scenes folder's own link counts too
     for path in paths:
+        real = outside(path, project)
+        if real is not None:
+            problems.append(Problem(str(path), 0, outside_message(real)))
+            continue
         text = texts.get(path) if texts else None
         if text is None:
             scene, found = parse_scene(path, bar_beat)

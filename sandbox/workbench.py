@@ -27,6 +27,7 @@ from pathlib import Path
 from types import TracebackType
 from typing import Any, Protocol
 
+from sandbox import shortcuts
 from sandbox.atomic import write_atomic
 from sandbox.clock import Clock, LoopRegion
 from sandbox.errors import Problem, SandboxError
@@ -38,8 +39,6 @@ from sandbox.timeline_editor import FileChange, TimelineEditor
 from sandbox.ui.free_camera import FreeCamera
 
 RECOVERY_DEBOUNCE_S = 1.0
-SEEK_STEP_S = 1.0
-SEEK_BIG_STEP_S = 10.0
 SEED_RANGE = (0, 2**31 - 1)  # for seeds declared without a range
 HISTORY_LIMIT = 500
 
@@ -544,42 +543,16 @@ class Workbench:
 
     # -- keys ------------------------------------------------------------------------------
     def handle_key(self, key: str, shift: bool = False, ctrl: bool = False) -> bool:
-        """A shortcut by key name (see `KEYS`); returns whether it was one."""
-        action = KEYS.get((key, ctrl))
-        if action is None:
+        """A shortcut by key name (the table is `sandbox.shortcuts`); returns whether it was one."""
+        shortcut = shortcuts.find(key, ctrl)
+        if shortcut is None:
             return False
-        action(self, shift)
+        shortcut.action(self, shift)
         return True
 
     def _fail(self, exc: SandboxError | OSError) -> bool:
         self.notice = str(exc)
         return False
-
-
-def _seek(sign: int) -> Callable[[Workbench, bool], None]:
-    return lambda wb, shift: wb.seek_by(sign * (SEEK_BIG_STEP_S if shift else SEEK_STEP_S))
-
-
-# (key name, ctrl held) → action(workbench, shift held); the names the window maps keys to.
-KEYS: dict[tuple[str, bool], Callable[[Workbench, bool], Any]] = {
-    ("space", False): lambda wb, _: wb.toggle_play(),
-    ("left", False): _seek(-1),
-    ("right", False): _seek(+1),
-    ("home", False): lambda wb, _: wb.seek_start(),
-    ("end", False): lambda wb, _: wb.seek_end(),
-    ("l", False): lambda wb, _: wb.toggle_loop_current_scene(),
-    ("f1", False): lambda wb, _: wb.toggle_panel(),
-    ("f5", False): lambda wb, _: wb.reload(),
-    ("f12", False): lambda wb, _: wb.request_screenshot(),
-    ("c", False): lambda wb, _: wb.scripted_camera(),
-    ("escape", False): lambda wb, _: wb.request_quit(),
-    ("k", False): lambda wb, _: wb.events.camera_key(),
-    ("insert", False): lambda wb, _: wb.events.add_at_playhead(),
-    ("delete", False): lambda wb, _: wb.events.delete_selected(),
-    ("s", True): lambda wb, _: wb.save(),
-    ("z", True): lambda wb, shift: wb.redo() if shift else wb.undo(),
-    ("y", True): lambda wb, _: wb.redo(),
-}
 
 
 def install_recovery_hooks(workbench: Workbench) -> None:

@@ -3,9 +3,10 @@
 #define RENDER_CONSTANTS_H
 
 #define DEPTH_UNIT 5 /* flare.py: the depth copy's texture unit */
-#define SHADOW_UNIT 6 /* shadows.py: the shadow map's unit */
+#define SHADOW_UNIT 6 /* shadows.py: the map of every caster */
+#define GROUND_UNIT 7 /* shadows.py: the map without the planets */
 #define SHADOW_REACH 200.0 /* shadows.py: casters towards the sun */
-#define FIRST_TEXTURE_UNIT 7 /* shader_objects.py: shader objects' samplers from here */
+#define FIRST_TEXTURE_UNIT 8 /* shader_objects.py: shader objects' samplers from here */
 #define SHIP_INSTANCE_FLOATS 18 /* fleets.py: mat4, variation, opacity */
 #define PARTICLE_INSTANCE_FLOATS 27 /* particles.py: model, (variation, opacity, arc, progress), ground, target */
 #define VERTICES_PER_PARTICLE 6 /* particles.py */

@@ -42,7 +42,8 @@ def header() -> str:
         "#define RENDER_CONSTANTS_H",
         "",
         _define("DEPTH_UNIT", flare.DEPTH_UNIT, "flare.py: the depth copy's texture unit"),
-        _define("SHADOW_UNIT", shadows.SHADOW_UNIT, "shadows.py: the shadow map's unit"),
+        _define("SHADOW_UNIT", shadows.SHADOW_UNIT, "shadows.py: the map of every caster"),
+        _define("GROUND_UNIT", shadows.GROUND_UNIT, "shadows.py: the map without the planets"),
         _define("SHADOW_REACH", shadows.SHADOW_REACH, "shadows.py: casters towards the sun"),
         _define(
             "FIRST_TEXTURE_UNIT",

@@ -19,7 +19,8 @@ from sandbox.gl.programs import Expander
 from sandbox.gl.source import expand
 from sandbox.params import Registry
 from sandbox.release.c_constants import check_limit
-from sandbox.release.data import DataPart, c_string
+from sandbox.release.c_literal import c_string
+from sandbox.release.part import DataPart
 from sandbox.render import frame, planets
 from sandbox.render.shader_objects import GL_SAMPLER_2D
 
@@ -52,7 +53,8 @@ class _Writer:
     def uniforms(self, name: str, pairs: Iterable[tuple[str, str]], registry: Registry) -> str:
         """A ParamUniform table `name` for (uniform, parameter id) pairs; its initializer."""
         rows = [
-            f'{{"{uniform}", "{param}", {UNIFORM_TYPES[registry.spec(param).type]}}}'
+            f"{{{c_string(uniform)}, {c_string(param)}, "
+            f"{UNIFORM_TYPES[registry.spec(param).type]}}}"
             for uniform, param in pairs
         ]
         if not rows:

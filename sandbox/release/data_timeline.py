@@ -21,7 +21,8 @@ from sandbox.kinds.base import COMMON_CHANNELS
 from sandbox.kinds.shader import SCENE_CHANNEL
 from sandbox.release.c_constants import check_limit
 from sandbox.release.c_kinds import enum_constant
-from sandbox.release.data import DataPart, c_string
+from sandbox.release.c_literal import c_double, c_string
+from sandbox.release.part import DataPart
 from sandbox.timeline.actions import ACTIONS
 from sandbox.timeline.model import TYPE_CHANNELS, ObjectDecl, channel_default
 from sandbox.timeline.state import FormationState, LiftState
@@ -41,7 +42,7 @@ def enum(prefix: str, name: str) -> str:
 
 def d(value: float) -> str:
     """A double literal that round-trips exactly."""
-    return repr(float(value))
+    return c_double(value)
 
 
 def vec(values: Iterable[float]) -> str:

@@ -167,10 +167,13 @@ class SceneRenderer:
         fbo = self.post.begin(size) if passes else out
         receivers = [name for name in self.shaders.slots if name in self.programs.slots]
         with self.timer.section("shadows"):  # the sun's depth map first: render/shadows.py
-            self.shadows.render(frame, fbo, self.programs, lambda caster: (
-                self.planets.draw_planets(caster, planets, "planet_caster")
-                + self.fleets.draw(caster, fleets, world.objects, "ship_caster")
-                + self.shaders.draw(caster, solids, caster=True)), receivers)  # fmt: skip
+            self.shadows.render(
+                frame, fbo, self.programs,
+                lambda caster: self.planets.draw_planets(caster, planets, "planet_caster"),
+                lambda caster: self.fleets.draw(caster, fleets, world.objects, "ship_caster")
+                + self.shaders.draw(caster, solids, caster=True),
+                receivers,
+            )  # fmt: skip
         ctx.viewport = (0, 0, *size)
         fbo.depth_mask = True  # glClear honours the depth mask
         ctx.clear(0.0, 0.0, 0.0, 1.0, depth=1.0)

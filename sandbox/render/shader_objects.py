@@ -49,7 +49,7 @@ from sandbox.timeline.model import ObjectDecl
 from sandbox.timeline.state import ShaderState
 
 GL_SAMPLER_2D = 0x8B5E
-FIRST_TEXTURE_UNIT = 7  # after the shadow map (6) and the depth copy (5) of flare.py
+FIRST_TEXTURE_UNIT = 8  # after the depth copy (5, flare.py) and the shadow maps (6, 7: shadows.py)
 TEXTURE_PREFIX = "u_tex_"
 DEFAULT_VERTEX = {"fullscreen": "lib/fullscreen.vert", "points": "lib/points.vert"}
 OBJECT_VERTEX = "lib/object.vert"

@@ -92,6 +92,6 @@ def low_resolution_release(tmp_path_factory: pytest.TempPathFactory) -> tuple[Pa
     from tests.e2e.test_player_window import short_project
 
     folder = tmp_path_factory.mktemp("low")
-    project, _ = short_project(folder, short=False)
+    project, _ = short_project(folder, time_scale=1.0)
     build_release(folder / "dist", project, target="windows", progress=lambda line: None)
     return project, folder / "dist"
