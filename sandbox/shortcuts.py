@@ -58,15 +58,15 @@ SHORTCUTS: tuple[Shortcut, ...] = (
     Shortcut("f12", "F12", "screenshot", lambda wb, _: wb.request_screenshot(), in_play=True),
     Shortcut("c", "C", "back to the scripted camera", lambda wb, _: wb.scripted_camera()),
     # The timeline editor's (sandbox/timeline_editor.py): the camera key, add and delete.
-    Shortcut("k", "K", "camera key at the playhead", lambda wb, _: wb.events.camera_key()),
+    Shortcut("k", "K", "camera key at the playhead", lambda wb, _: wb.camera_key()),
     Shortcut(
         "insert",
         "Insert",
         "add an event at the playhead",
-        lambda wb, _: wb.events.add_at_playhead(),
+        lambda wb, _: wb.add_event_at_playhead(),
     ),
     Shortcut(
-        "delete", "Delete", "delete the selected event", lambda wb, _: wb.events.delete_selected()
+        "delete", "Delete", "delete the selected event", lambda wb, _: wb.delete_selected_event()
     ),
     Shortcut("escape", "Esc", "quit", lambda wb, _: wb.request_quit(), in_play=True),
 )

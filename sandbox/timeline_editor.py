@@ -20,7 +20,7 @@ from bisect import bisect_left
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any, Protocol
 
 from sandbox.errors import Problem, SandboxError, SceneError
 from sandbox.scene_edit import (
@@ -37,8 +37,20 @@ from sandbox.scene_session import SceneSession
 from sandbox.timeline.actions import ACTIONS, ActionSpec
 from sandbox.timeline.model import GLOBAL_TARGETS, TYPE_CHANNELS
 
-if TYPE_CHECKING:
-    from sandbox.workbench import Workbench
+
+class EditorHost(Protocol):
+    """What the editor needs of the workbench that owns it (sandbox.workbench.Workbench)."""
+
+    engine: Any  # the Engine: project, song, timeline, scene_texts, world, load_scenes
+    clock: Any  # the Clock: time, duration
+    notice: str
+
+    def push_files_step(self, label: str, files: list[FileChange]) -> None: ...
+
+    def sync_duration(self) -> None: ...
+
+    def camera_override(self) -> Any: ...
+
 
 MIN_SNAP_SPACING_PX = 6.0  # beats closer than this on screen: snap to bars instead
 FREE_SNAP_S = 0.1  # without music, times snap to tenths of a second
@@ -118,7 +130,7 @@ class _Drag:
 class TimelineEditor:
     """Event editing in the live window; holds the selection and the open drag."""
 
-    wb: Workbench
+    wb: EditorHost
     session: SceneSession = field(init=False)
     selected: EventKey | None = None
     # Bars drawn in the last frame, by "scene:number": (x, y, width, height) in window points,

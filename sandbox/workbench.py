@@ -127,6 +127,16 @@ class Workbench:
         self.events = TimelineEditor(self)
 
     # -- transport -------------------------------------------------------------------------
+    # The timeline editor's keys (sandbox/shortcuts.py): on the editor, through the workbench.
+    def camera_key(self) -> Any:
+        return self.events.camera_key()
+
+    def add_event_at_playhead(self) -> Any:
+        return self.events.add_at_playhead()
+
+    def delete_selected_event(self) -> Any:
+        return self.events.delete_selected()
+
     def sync_duration(self) -> None:
         """Follow the engine's duration (it changes when scenes are edited)."""
         self.clock.duration = self.engine.duration

@@ -4,11 +4,19 @@ from __future__ import annotations
 
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any
+from typing import Any, Protocol
 
-if TYPE_CHECKING:
-    from sandbox.timeline.model import ObjectDecl
-    from sandbox.timeline.state import ObjectState, SceneRef
+from sandbox.timeline.state import ObjectState, SceneRef
+
+
+class Declared(Protocol):
+    """An object as a scene file declared it (sandbox.timeline.model.ObjectDecl)."""
+
+    id: str
+    type: str
+    initial: Mapping[str, Any]
+    props: Mapping[str, Any]
+    origin: str
 
 
 @dataclass(frozen=True)
@@ -48,7 +56,7 @@ class CField:
         return self.prop or self.name
 
 
-StateBuilder = Callable[["ObjectDecl", dict[str, Any], float, "SceneRef"], "ObjectState"]
+StateBuilder = Callable[[Declared, dict[str, Any], float, SceneRef], ObjectState]
 Declarer = Callable[[str, dict[str, Any]], tuple[dict[str, Any], dict[str, Any]]]
 
 
@@ -97,7 +105,7 @@ def common_initial(values: Mapping[str, Any]) -> dict[str, Any]:
     return {k: values[k] for k in COMMON_CHANNELS if values.get(k) is not None}
 
 
-def common_state(decl: ObjectDecl, values: Mapping[str, Any]) -> dict[str, Any]:
+def common_state(decl: Declared, values: Mapping[str, Any]) -> dict[str, Any]:
     """The ObjectState fields every local kind has, from its channel values at t."""
     opacity = values["opacity"]
     return {
