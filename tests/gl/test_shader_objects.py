@@ -295,31 +295,35 @@ void main() { f_color = vec4(vec3(texture(u_depth, v_uv).r < 1.0 ? 1.0 : 0.0), 1
         engine.release()
 
 
+FLARE_OFF = ("flare.glare=0.0", "flare.ghost_strength=0.0")
+
+
 def test_an_opaque_shader_object_hides_the_flare(ctx, project):
+    """A big ball between the camera and the sun: the flare (dimmed by the scene's depth at
+    the sun) goes. Without the ball, turning the flare off changes the frame; with it, not."""
     write_shader(project, "objects/flat.frag", FLAT_FRAG)
-    add_object(project, "", index=0)  # the sunrise without its post chain, as below
     engine = load(ctx, project)
     try:
         world = engine.world(12.0)
-        sun = np.array(world.sun.direction)
-        camera = np.array(world.camera.position)
-        lit = frame(engine, 12.0)
+        sun, camera = np.array(world.sun.direction), np.array(world.camera.position)
     finally:
         engine.release()
-    # A big ball between the camera and the sun: the flare (added last, dimmed by the scene's
-    # depth at the sun) must go.
+
+    def flare_share(project) -> float:
+        frames = []
+        for sets in ((), FLARE_OFF):
+            engine = load(ctx, project, sets)
+            try:
+                frames.append(frame(engine, 12.0))
+            finally:
+                engine.release()
+        return float((np.abs(frames[0] - frames[1]).max(axis=2) > 8).mean())
+
+    assert flare_share(project) > 0.05, "the flare shows where nothing hides the sun"
     where = [float(v) for v in camera + sun * 6.0]
     table = SPHERES.format(count=1).replace("[0.3, 1.2, -26.0]", str(where))
     add_object(project, table.replace("scale = 0.8", "scale = 1.5"), index=0, post_free=False)
-    engine = load(ctx, project)
-    try:
-        blocked = frame(engine, 12.0)
-        ball = magenta(blocked)
-        assert ball.mean() > 0.02
-        # The glare and ghosts were added all over the frame: without them it is darker.
-        assert blocked[~ball].sum() < 0.97 * lit[~ball].sum()
-    finally:
-        engine.release()
+    assert flare_share(project) < 0.002, "the ball hides the sun: no flare"
 
 
 def test_an_opaque_shader_object_casts_a_shadow(ctx, project):
