@@ -31,28 +31,21 @@ from sandbox.release.compile import (
     WARNINGS,
     find_gcc,
     player_includes,
-    rewritten_player,
+    rewritten_sources,
 )
 from sandbox.release.data import generate_parts, write_data
 from sandbox.release.inputs import load_inputs
-from sandbox.release.names import rewrite_c
 
 TIMES = (12.0, 30.0, 47.0, 65.0)  # one per scene: sunrise, departure, deep space, Earth
 
 DRIVER = r"""
 #include <stdio.h>
 #include <stdlib.h>
-#include <time.h>
 #include "gl.h"
 #include "gl_offscreen.h"
 #include "platform.h"
 #include "render_scene.h"
 #include "timeline_calendar.h"
-static double now(void) {
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return ts.tv_sec + ts.tv_nsec * 1e-9;
-}
 static int by_value(const void *a, const void *b) {
     double x = *(const double *)a, y = *(const double *)b;
     return (x > y) - (x < y);
@@ -69,11 +62,11 @@ int main(int argc, char **argv) {  /* W H REPEATS T... : one "T SECONDS" line pe
     for (int i = 4; i < argc; i++) {
         double t = atof(argv[i]);
         for (int r = -1; r < repeats; r++) {  /* r = -1: the untimed first draw */
-            double start = now();
+            double start = platform_seconds();
             calendar_evaluate(t, &world);
             scene_renderer_draw(&world, width, height);
             glFinish();
-            if (r >= 0) seconds[r] = now() - start;
+            if (r >= 0) seconds[r] = platform_seconds() - start;
         }
         qsort(seconds, repeats, sizeof *seconds, by_value);
         double median = repeats % 2 ? seconds[repeats / 2]
@@ -92,9 +85,8 @@ def build_driver(folder: Path, inputs) -> Path:
     release's names (its data is made with them)."""
     data_c = write_data(generate_parts(inputs), folder)
     names, salt = player_names(inputs, PLAYER_DIR)
-    data_c.write_text(rewrite_c(data_c.read_text(), data_c, names.interface))
     (folder / "bench_frames.c").write_text(DRIVER)
-    code = rewritten_player(PLAYER_DIR, folder / "player", names.interface, salt)
+    code = rewritten_sources([data_c], PLAYER_DIR, folder, names, salt)
     sources = [p for p in code if p.name != "main.c"]
     out = folder / "bench_frames"
     includes = player_includes(PLAYER_DIR, folder)

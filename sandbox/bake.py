@@ -40,6 +40,7 @@ error pattern; a pass that breaks later keeps its last good texture, with the er
 
 from __future__ import annotations
 
+import math
 import re
 from collections import Counter
 from collections.abc import Iterable
@@ -49,13 +50,13 @@ from pathlib import Path
 import moderngl
 import numpy as np
 
-from sandbox.errors import ParamError, Problem, SandboxError
+from sandbox.errors import Problem, SandboxError
 from sandbox.gl.annotations import parse_annotations
 from sandbox.gl.programs import ProgramSlot, error_program
 from sandbox.gl.textures import FORMATS, BakeTarget, fullscreen_quad
 from sandbox.gl.timings import FrameTimer
 from sandbox.params import ParamSpec, Registry
-from sandbox.project import Project
+from sandbox.project import Project, outside, outside_message
 
 VERTEX_SHADER = "lib/fullscreen.vert"
 PASS_FOLDER = "textures"
@@ -96,13 +97,21 @@ class PassInfo:
         return self.size[1] / self.size[0]
 
     @property
+    def max_width(self) -> int:
+        """The widest the target may be with neither side over MAX_RESOLUTION (a tall pass,
+        `@texture 64x4096`, may not be as wide as a square one)."""
+        return max(1, min(MAX_RESOLUTION, math.floor(MAX_RESOLUTION / self.aspect)))
+
+    @property
     def resolution_spec(self) -> ParamSpec:
+        widest = self.max_width
+        lowest = min(MIN_RESOLUTION, widest)
         return ParamSpec(
             id=f"{self.name}.resolution",
             type="int",
-            default=min(max(self.size[0], MIN_RESOLUTION), MAX_RESOLUTION),
-            min=MIN_RESOLUTION,
-            max=MAX_RESOLUTION,
+            default=min(max(self.size[0], lowest), widest),
+            min=lowest,
+            max=widest,
             label="Resolution (width)",
             kind="bake",
             origin=str(self.path),
@@ -182,6 +191,7 @@ class _Pass:
     slot: ProgramSlot
     target: BakeTarget
     error: SandboxError | None = None  # the last parse error of its file
+    bake_error: Problem | None = None  # the driver could not make its target
     reload_pending: bool = True
     serial: int = 0  # the cache's bake serial when this pass last baked (0: never)
     seen: dict[str, int] = field(default_factory=dict)  # param id → revision at last bake
@@ -225,7 +235,6 @@ class BakeCache:
         self.vertex = project.shaders / VERTEX_SHADER
         self.bakes: Counter[str] = Counter()
         self._passes: dict[str, _Pass] = {}
-        self._owned: dict[str, set[str]] = {}  # pass → param ids it declared
         self._serial = 0
         self._quad = fullscreen_quad(ctx)
         self._error_program: moderngl.Program | None = None
@@ -335,6 +344,8 @@ class BakeCache:
             item = self._passes[name]
             if item.error is not None:
                 out.append(item.error.problem)
+            if item.bake_error is not None:
+                out.append(item.bake_error)
             out += item.slot.problems
             program = item.slot.program
             unused = program is not None and program.get(MEASURE_UNIFORM, None) is None
@@ -347,7 +358,7 @@ class BakeCache:
                         "colour, not the field: write the field to red when it is 1",
                     )
                 )
-            if f"{name}.seed" not in self._owned.get(name, ()) and item.error is None:
+            if f"{name}.seed" not in self._owned(name) and item.error is None:
                 out.append(
                     Problem(
                         str(item.info.path),
@@ -382,8 +393,7 @@ class BakeCache:
     def _remove(self, name: str) -> None:
         self.textures.pop(name, None)
         self._release_pass(self._passes.pop(name))
-        for param_id in self._owned.pop(name, set()):
-            self.registry.remove(param_id)
+        self.registry.release_owner(_owner(name))
 
     def _release_pass(self, item: _Pass) -> None:
         if item.vao is not None:
@@ -400,6 +410,10 @@ class BakeCache:
     def _parse(self, item: _Pass) -> None:
         """Re-read a pass file's declarations and bring the registry in line with them."""
         name = item.info.path.stem
+        real = outside(item.info.path, self.project.root)
+        if real is not None:  # not even read: its lines would show in messages
+            item.error = SandboxError(outside_message(real), item.info.path)
+            return
         try:
             text = item.info.path.read_text(encoding="utf-8")
             info = parse_pass(text, item.info.path)
@@ -409,31 +423,17 @@ class BakeCache:
         except SandboxError as exc:
             item.error = exc
             return
-        item.error = None
-        declared: set[str] = set()
-        for spec in (info.resolution_spec, *info.params):
-            owner = self._owner(spec.id)
-            if owner not in (None, name):
-                where, _, line = spec.origin.rpartition(":")
-                item.error = ParamError(
-                    f"parameter {spec.id} is already declared by bake pass {owner}",
-                    where,
-                    int(line) if line.isdigit() else 0,
-                )
-                continue
-            self.registry.declare(spec)
-            declared.add(spec.id)
-        for gone in self._owned.get(name, set()) - declared:
-            self.registry.remove(gone)
-        self._owned[name] = declared
+        errors = self.registry.claim(_owner(name), (info.resolution_spec, *info.params))
+        item.error = errors[-1] if errors else None
         item.info = info
         if info.levels and item.measure is None:
             item.measure = _Measure(BakeTarget(self.ctx))
         elif not info.levels:
             self._release_measure(item)
 
-    def _owner(self, param_id: str) -> str | None:
-        return next((n for n, ids in self._owned.items() if param_id in ids), None)
+    def _owned(self, name: str) -> set[str]:
+        """The parameter ids pass `name` declares."""
+        return self.registry.owned_by(_owner(name))
 
     def _get(self, name: str) -> _Pass:
         try:
@@ -445,7 +445,7 @@ class BakeCache:
 
     def _stale(self, item: _Pass) -> bool:
         name = item.info.name
-        for param_id in self._owned.get(name, ()):
+        for param_id in self._owned(name):
             if self.registry.revision(param_id) != item.seen.get(param_id):
                 return True
         return any(
@@ -456,12 +456,23 @@ class BakeCache:
     def _bake(self, item: _Pass) -> None:
         info = item.info
         width = self.registry.values.get(f"{info.name}.resolution", info.size[0])
-        if item.target.ensure(info.target_size(int(width)), info.format):
-            self.textures[info.name] = item.target.texture  # type: ignore[assignment]
+        size = info.target_size(int(width))
+        try:
+            if item.target.ensure(size, info.format):
+                self.textures[info.name] = item.target.texture  # type: ignore[assignment]
+        except moderngl.Error as exc:  # the driver's limits or memory: say so, draw without it
+            item.bake_error = Problem(
+                str(info.path), 0, f"cannot make its {size[0]}x{size[1]} texture: {exc}"
+            )
+            item.target.release()
+            self.textures.pop(info.name, None)
+            self._mark_baked(item)  # tried: again only when its parameters change
+            return
+        item.bake_error = None
         inputs: list[tuple[int, moderngl.Texture]] = []
         if item.slot.program is not None:
             uniforms: dict[str, object] = {"u_resolution": item.target.size}
-            for param_id in self._owned.get(info.name, ()):
+            for param_id in self._owned(info.name):
                 spec = self.registry.spec(param_id)
                 if spec.uniform:
                     uniforms[spec.uniform] = self.registry.values[param_id]
@@ -475,15 +486,19 @@ class BakeCache:
                 uniforms[MEASURE_UNIFORM] = 0
             item.slot.set_uniforms(uniforms)
         item.target.render(self._vao(item), inputs)
+        self._mark_baked(item)
+        self.bakes[info.name] += 1
+
+    def _mark_baked(self, item: _Pass) -> None:
+        """Note the revisions and input serials this bake used (what `_stale` compares)."""
         self._serial += 1
         item.serial = self._serial
-        item.seen = {pid: self.registry.revision(pid) for pid in self._owned.get(info.name, ())}
+        item.seen = {pid: self.registry.revision(pid) for pid in self._owned(item.info.name)}
         item.input_serials = {
             source: self._passes[source].serial
-            for source in info.inputs.values()
+            for source in item.info.inputs.values()
             if source in self._passes
         }
-        self.bakes[info.name] += 1
 
     def _levels(
         self,
@@ -500,7 +515,7 @@ class BakeCache:
         shares = set(item.info.levels.values())
         seen = {
             pid: self.registry.revision(pid)
-            for pid in self._owned.get(item.info.name, ())
+            for pid in self._owned(item.info.name)
             if pid not in shares
         }
         if measure.seen != seen:
@@ -583,3 +598,8 @@ def _distribution(field: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     # Midpoints: a value's own texel counts half below, half above it.
     cumulative = (cumulative - 0.5 * weights[order]) / cumulative[-1]
     return field.ravel()[order], cumulative
+
+
+def _owner(name: str) -> str:
+    """How the registry names the owner of a pass's parameters."""
+    return f"bake pass {name}"

@@ -20,11 +20,11 @@ from sandbox.bake import BakeCache
 from sandbox.errors import MidiError, Problem, SandboxError, SceneError
 from sandbox.gl.offscreen import Offscreen
 from sandbox.gl.timings import FrameTimer
-from sandbox.params import Registry, parse_assignment
+from sandbox.params import SANDBOX_OWNER, Registry, parse_assignment
 from sandbox.presets import Preset, apply_preset, load_preset, save_preset
-from sandbox.project import Project
+from sandbox.project import Project, outside, outside_message
 from sandbox.render.scene import SceneRenderer
-from sandbox.scenes import load_scenes
+from sandbox.scenes import load_scenes, unknown_textures
 from sandbox.timeline import Timeline
 from sandbox.timeline.state import CameraState, WorldState
 
@@ -67,6 +67,10 @@ class Engine:
         self.overrides = list(overrides)
         self.timeline: Timeline | None = None
         self.scene_problems: list[Problem] = []
+        # Scene files' texts that differ from the disk (the window's unsaved timeline edits):
+        # loading reads these instead of the files.
+        self.scene_texts: dict[Path, str] = {}
+        self.reference_problems: list[Problem] = []  # scenes naming textures that do not exist
         self.song: Song | None = None
         self.music_problems: list[Problem] = []
         self.stats = FrameStats()
@@ -74,14 +78,17 @@ class Engine:
     # -- loading ---------------------------------------------------------------------------
     def load(self) -> None:
         """Declare every parameter, apply the preset and overrides, build programs and scenes."""
-        self.registry.declare_all(SceneRenderer.param_specs())
+        self.registry.claim(SANDBOX_OWNER, SceneRenderer.param_specs())
         self.bakes.discover()
-        self.load_preset(self.preset_path)
-        for assignment in self.overrides:
-            self.registry.set(*parse_assignment(assignment, self.registry))
+        # Every program declares its @param lines before the preset and the overrides set
+        # them: the object programs, and those of the scenes' shader objects.
         self.renderer.reload_all()
         self.load_music()
         self.load_scenes()
+        self.load_preset(self.preset_path)
+        for assignment in self.overrides:
+            self.registry.set(*parse_assignment(assignment, self.registry))
+        self.check_references()
 
     def prewarm(self) -> None:
         """Draw the middle of every scene once into a tiny target, so that drivers which
@@ -126,24 +133,36 @@ class Engine:
         midi = self.project.music / MUSIC_FILE
         self.music_problems = []
         if not midi.exists():
-            self.song = None
+            self.song = self.renderer.song = None
+            return
+        real = outside(midi, self.project.root)
+        if real is not None:  # the last good song stays, as for a file that does not parse
+            self.music_problems = [Problem(str(midi), 0, outside_message(real))]
             return
         try:
             self.song = load_midi(midi)
         except MidiError as exc:
             self.music_problems = [exc.problem]
+        self.renderer.song = self.song
 
     def load_scenes(self) -> bool:
         """(Re)load scenes/*.toml; on failure keep the last good timeline and keep the error."""
         bar_beat = self.song.tempo_map.bar_beat_to_seconds if self.song else None
         try:
-            timeline = load_scenes(self.project.scenes, bar_beat_to_seconds=bar_beat)
+            timeline = load_scenes(self.project.scenes, bar_beat, self.scene_texts)
         except SceneError as exc:
             self.scene_problems = list(getattr(exc, "problems", None) or [exc.problem])
             return False
         self.timeline = timeline
         self.scene_problems = []
+        self.renderer.sync_objects(timeline, self.bakes.names)
         return True
+
+    def check_references(self) -> None:
+        """What the scenes name that the shaders do not give (a planet's texture); asked again
+        after every change to either."""
+        timeline, passes = self.timeline, self.bakes.passes
+        self.reference_problems = unknown_textures(timeline, passes) if timeline else []
 
     # -- live changes ----------------------------------------------------------------------
     def files_changed(self, paths: set[Path]) -> list[str]:
@@ -156,6 +175,10 @@ class Engine:
             reloaded += [f"texture {n}" for n in self.bakes.files_changed(shaders)]
             if self.renderer.files_changed(shaders):
                 reloaded.append("objects")
+            if self.timeline is not None and self.renderer.sync_objects(
+                self.timeline, self.bakes.names
+            ):
+                reloaded.append("shader objects")
         music = {p for p in paths if p.is_relative_to(project.music.resolve())}
         if music:
             self.load_music()
@@ -165,6 +188,7 @@ class Engine:
             reloaded.append("scenes")
         if self.preset_path.resolve() in paths:
             reloaded.append("preset on disk changed (not reloaded: use Load)")
+        self.check_references()
         self.stats.reloads = reloaded
         return reloaded
 
@@ -175,6 +199,7 @@ class Engine:
         self.renderer.reload_all()
         self.load_music()
         self.load_scenes()
+        self.check_references()
 
     def problems(self) -> list[Problem]:
         """Every current error, from shaders, scenes, presets and music, each once (a broken
@@ -183,6 +208,7 @@ class Engine:
             *self.bakes.problems(),
             *self.renderer.problems(),
             *self.scene_problems,
+            *self.reference_problems,
             *self.preset_problems,
             *self.music_problems,
         ]
@@ -190,7 +216,7 @@ class Engine:
 
     def warnings(self) -> list[Problem]:
         """Things worth showing that are not errors (a preset's unknown ids, kept on save)."""
-        return list(self.preset_warnings)
+        return [*self.preset_warnings, *self.renderer.warnings()]
 
     def release(self) -> None:
         """Free every GL object the engine made (textures, programs, meshes)."""

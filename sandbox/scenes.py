@@ -14,101 +14,39 @@ resolved by the `bar_beat_to_seconds(bar, beat)` callable, which returns absolut
 from __future__ import annotations
 
 import math
+import os
 import re
 import sys
-from collections.abc import Callable, Mapping
-from dataclasses import dataclass
+import unicodedata
+from collections.abc import Callable, Collection, Mapping
 from pathlib import Path
 from typing import Any
 
 from sandbox.errors import Problem, SandboxError, SceneError
+from sandbox.kinds import GLOBAL_TARGETS, KINDS, Field
+from sandbox.project import outside, outside_message
 from sandbox.timeline.actions import ACTIONS
 from sandbox.timeline.calendar import Timeline
 from sandbox.timeline.easing import EASINGS
-from sandbox.timeline.formations import FORMATION_KINDS, heading_to_euler
-from sandbox.timeline.model import GLOBAL_TARGETS, TYPE_CHANNELS, Event, ObjectDecl, Scene
-from sandbox.timeline.state import FormationState, LiftState
-from sandbox.tomlfile import KeyLines, read_toml
+from sandbox.timeline.model import TYPE_CHANNELS, Event, ObjectDecl, Scene
+from sandbox.tomlfile import KeyLines, parse_toml, read_toml
 
 BarBeat = Callable[[int, float], float]
+# What the window keeps beside a scene file when that file changed on disk under unsaved edits
+# (sandbox.scene_session); never a scene.
+CONFLICT_SUFFIX = ".conflict.toml"
 
 _BAR_BEAT = re.compile(r"^\s*(\d+)\s*:\s*(\d+(?:\.\d*)?)\s*$")
 _ID = re.compile(r"^[A-Za-z][A-Za-z0-9_\-]*$")
 _BAD = object()  # a field that was present but invalid (already reported)
-_SEED_MAX = 2**31 - 1
 _FLOAT_MAX = int(sys.float_info.max)
+MAX_SCENE_NAME = 200
 
 
-@dataclass(frozen=True)
-class Field:
-    """One field of an object table: its kind, default (None: absent), range or choices."""
-
-    kind: str  # number | int | bool | string | vec3 | ints
-    default: Any = None
-    required: bool = False
-    low: float | None = None
-    high: float | None = None
-    choices: tuple[str, ...] = ()
-    nonzero: bool = False
-
-
-_COMMON = {
-    "position": Field("vec3"),
-    "rotation": Field("vec3"),
-    "scale": Field("number", low=0.0),
-    "opacity": Field("number", low=0.0, high=1.0),
+OBJECT_FIELDS: dict[str, Mapping[str, Field]] = {
+    name: kind.fields for name, kind in KINDS.items() if kind.declarable
 }
-
-OBJECT_FIELDS: dict[str, dict[str, Field]] = {
-    "planet": {
-        **_COMMON,
-        "texture": Field("string"),
-        "radius": Field("number", 1.0, low=1e-6),
-        "spin": Field("number", 0.0),
-        "clouds": Field("bool", False),
-    },
-    "fleet": {
-        **_COMMON,
-        "seeds": Field("ints", required=True, low=0, high=_SEED_MAX),
-        "count": Field("int", required=True, low=1, high=10000),
-        "formation": Field("string", "grid", choices=FORMATION_KINDS),
-        "spacing": Field("number", 2.0, low=0.0),
-        "radius": Field("number", 0.0, low=0.0),
-        "heading": Field("vec3", nonzero=True),
-        "landed_on": Field("string"),
-        "seed": Field("int", 1, low=0, high=_SEED_MAX),
-        "jitter": Field("number", 0.0, low=0.0),
-        "tilt_jitter": Field("number", 0.0, low=0.0),
-        "wobble": Field("number", 0.0, low=0.0),
-    },
-    "skydome": {
-        "rotation": Field("vec3"),
-        "opacity": Field("number", low=0.0, high=1.0),
-        "radius": Field("number", 500.0, low=1e-6),
-    },
-    "camera": {
-        "position": Field("vec3"),
-        "target": Field("vec3"),
-        "look_at": Field("vec3"),
-        "up": Field("vec3", nonzero=True),
-        "fov": Field("number", low=1.0, high=179.0),
-    },
-    "sun": {
-        "direction": Field("vec3", nonzero=True),
-        "position": Field("vec3", nonzero=True),
-        "distance": Field("number", low=1e-6),
-        "size": Field("number", low=0.0),
-        "opacity": Field("number", low=0.0, high=1.0),
-    },
-}
-
-_EXCLUSIVE = {
-    "fleet": ("heading", "rotation"),
-    "camera": ("target", "look_at"),
-    "sun": ("direction", "position"),
-}
-_SUN_DIRECTION = (0.0, 0.2, -1.0)
-_SUN_DISTANCE = 100.0
+_PATH = re.compile(r"^[A-Za-z0-9_][A-Za-z0-9_\-]*(/[A-Za-z0-9_][A-Za-z0-9_\-]*)*$")
 
 
 class _File:
@@ -137,17 +75,31 @@ class _File:
             return field.default
         raw = table[key]
         value = _convert(raw, field)
-        if isinstance(value, str) and field.kind != "string":
+        if isinstance(value, str) and field.kind not in ("string", "path", "strings"):
             self.report(f"{key}: {value}, got {_show(raw)}", *here)
             return _BAD
-        if field.kind == "string":
+        if field.kind in ("string", "path"):
             if not isinstance(raw, str) or not raw:
                 self.report(f"{key}: expected a non-empty string, got {_show(raw)}", *here)
                 return _BAD
             if field.choices and raw not in field.choices:
                 self.report(f"{key}: {raw!r} is not one of {', '.join(field.choices)}", *here)
                 return _BAD
+            if field.kind == "path" and not _PATH.match(raw):
+                self.report(f"{key}: expected a path under shaders/ like \"objects/ring\" "
+                            f"(no extension, no ..), got {_show(raw)}", *here)  # fmt: skip
+                return _BAD
             return raw
+        if field.kind == "strings":
+            names = raw if isinstance(raw, list) else None
+            if names is None or not all(isinstance(n, str) and n for n in names):
+                self.report(f"{key}: expected a list of names like [\"mars\"], got "
+                            f"{_show(raw)}", *here)  # fmt: skip
+                return _BAD
+            if field.max_items is not None and len(names) > field.max_items:
+                self.report(f"{key}: at most {field.max_items} names, got {len(names)}", *here)
+                return _BAD
+            return tuple(names)
         numbers = value if isinstance(value, tuple) else (value,)
         if field.kind != "bool":
             for number in numbers:
@@ -164,7 +116,7 @@ class _File:
 
 def _convert(raw: Any, field: Field) -> Any:
     """Convert to the field's kind; a string result is what was wrong (for non-strings)."""
-    if field.kind == "string":
+    if field.kind in ("string", "path", "strings"):
         return raw
     if field.kind == "bool":
         return raw if isinstance(raw, bool) else "expected true or false"
@@ -213,6 +165,23 @@ def parse_scene(
         data, lines = read_toml(path, SceneError)
     except SceneError as exc:
         return None, [exc.problem]
+    return _check_scene(path, data, lines, bar_beat_to_seconds)
+
+
+def parse_scene_text(
+    text: str, path: str | Path, bar_beat_to_seconds: BarBeat | None = None
+) -> tuple[Scene | None, list[Problem]]:
+    """`parse_scene` of a scene file's text that is not (or not yet) on disk at `path`."""
+    try:
+        data, lines = parse_toml(text, path, SceneError)
+    except SceneError as exc:
+        return None, [exc.problem]
+    return _check_scene(Path(path), data, lines, bar_beat_to_seconds)
+
+
+def _check_scene(
+    path: Path, data: dict[str, Any], lines: KeyLines, bar_beat_to_seconds: BarBeat | None
+) -> tuple[Scene | None, list[Problem]]:
     f = _File(path, lines)
     for key in data:
         if key not in ("scene", "objects", "events"):
@@ -242,6 +211,11 @@ def _scene_header(f: _File, table: Any) -> tuple[str, float, float] | None:
         if key not in ("name", "start", "end"):
             f.report(f"scene: unknown field '{key}'", "scene", key)
     name = f.value(table, "name", Field("string", required=True), "scene")
+    if name is not _BAD:
+        problem = scene_name_problem(name)
+        if problem:
+            f.report(f"name: {problem}", "scene", "name")
+            name = _BAD
     start = f.value(table, "start", Field("number", required=True, low=0.0), "scene")
     end = f.value(table, "end", Field("number", required=True), "scene")
     if _BAD in (name, start, end):
@@ -250,6 +224,53 @@ def _scene_header(f: _File, table: Any) -> tuple[str, float, float] | None:
         f.report(f"scene end ({end:g} s) is not after its start ({start:g} s)", "scene", "end")
         return None
     return name, start, end
+
+
+def scene_name_problem(name: str) -> str | None:
+    """What is wrong with a scene name, or None: one line of text, at most
+    MAX_SCENE_NAME characters, no control characters (a NUL would end the name in the
+    intro's C data; CR, tabs and escapes garble the terminal and the panel)."""
+    if len(name) > MAX_SCENE_NAME:
+        return f"{len(name)} characters, more than {MAX_SCENE_NAME}"
+    control = next((c for c in name if unicodedata.category(c) == "Cc"), None)
+    if control is not None:
+        return f"control character U+{ord(control):04X} in a scene name (one line of text)"
+    return None
+
+
+def unknown_textures(timeline: Timeline, textures: Collection[str]) -> list[Problem]:
+    """Planets whose texture is no baked texture of the project (`textures`: the pass names),
+    at the line of their `texture` (or of their `[[objects]]`: without `texture` the id names
+    the texture). Checked against the passes found now, so it is asked again when they change."""
+    problems = []
+    known = ", ".join(sorted(textures)) or "none"
+    for scene in timeline.scenes:
+        index = {id(o): i for i, o in enumerate(scene.objects)}  # the file's [[objects]] order
+        lines: KeyLines | None = None
+        for obj in scene.objects:
+            texture = obj.props.get("texture") if obj.type == "planet" else None
+            if texture is None or texture in textures:
+                continue
+            if lines is None:
+                lines = _key_lines(Path(scene.path))
+            where = ("objects", index[id(obj)])
+            line = lines.line(*where, "texture") if lines else 0  # else the [[objects]] line
+            problems.append(
+                Problem(
+                    scene.path,
+                    line,
+                    f"texture: no baked texture {_show(texture)} for planet '{obj.id}' "
+                    f"(shaders/textures/ has: {known})",
+                )
+            )
+    return problems
+
+
+def _key_lines(path: Path) -> KeyLines | None:
+    try:
+        return KeyLines(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError):
+        return None  # changed since it loaded: the problem is still reported, at line 0
 
 
 def _objects(f: _File, items: Any) -> dict[str, ObjectDecl]:
@@ -302,9 +323,10 @@ def _object(f: _File, table: dict[str, Any], i: int) -> ObjectDecl | None:
         else:
             f.report(f"unknown object type {_show(kind)} (known: {known})", *where, "type")
         return None
-    fields = OBJECT_FIELDS[kind]
+    spec = KINDS[kind]
+    fields = spec.fields
     ok = True
-    object_id = table.get("id", kind if kind in GLOBAL_TARGETS or kind == "skydome" else None)
+    object_id = table.get("id", kind if spec.default_id else None)
     if object_id is None:
         f.report(f"missing field 'id' of this {kind}", *where)
         ok = False
@@ -322,54 +344,20 @@ def _object(f: _File, table: dict[str, Any], i: int) -> ObjectDecl | None:
     for key, field in fields.items():
         values[key] = f.value(table, key, field, *where)
         ok = ok and values[key] is not _BAD
-    pair = _EXCLUSIVE.get(kind)
+    pair = spec.exclusive
     if pair and all(key in table for key in pair):
         f.report(f"give either {pair[0]} or {pair[1]}, not both", *where, pair[1])
         ok = False
     if not ok:
         return None
-    return _declaration(object_id, kind, values)
-
-
-def _declaration(object_id: str, kind: str, v: dict[str, Any]) -> ObjectDecl:
-    """Split checked fields into channel starting values and static properties."""
-    initial = {
-        k: v[k] for k in ("position", "rotation", "scale", "opacity") if v.get(k) is not None
-    }
-    props: dict[str, Any] = {}
-    if kind == "planet":
-        props = {
-            "texture": v["texture"] or object_id,
-            "radius": v["radius"],
-            "spin": v["spin"],
-            "clouds": v["clouds"],
-        }
-    elif kind == "fleet":
-        if v["heading"] is not None:
-            initial["rotation"] = heading_to_euler(v["heading"])
-        initial["formation"] = FormationState(v["formation"], v["spacing"], v["radius"])
-        landed = v["landed_on"]
-        initial["lift"] = LiftState(landed, 0.0) if landed else LiftState(None)
-        keys = ("seeds", "count", "seed", "jitter", "tilt_jitter", "wobble", "landed_on")
-        props = {k: v[k] for k in keys}
-    elif kind == "skydome":
-        props = {"radius": v["radius"]}
-    elif kind == "camera":
-        initial = {k: v[k] for k in ("position", "target", "up", "fov") if v[k] is not None}
-        if v["look_at"] is not None:
-            initial["target"] = v["look_at"]
-    elif kind == "sun":
-        initial = {k: v[k] for k in ("opacity",) if v[k] is not None}
-        if v["size"] is not None:
-            initial["scale"] = v["size"]
-        if v["position"] is not None:
-            initial["position"] = v["position"]
-        elif v["direction"] is not None or v["distance"] is not None:
-            direction = v["direction"] or _SUN_DIRECTION
-            distance = v["distance"] or _SUN_DISTANCE
-            length = math.hypot(*direction)  # squares of 1e-200 would underflow to 0
-            initial["position"] = tuple(c * distance / length for c in direction)
-    return ObjectDecl(object_id, kind, initial, props)
+    for key, message in spec.check(values) if spec.check else ():
+        f.report(f"{kind}: {message}", *where, key if key in table else "type")
+        ok = False
+    if not ok:
+        return None
+    initial, props = spec.declare(object_id, values)
+    origin = f"{f.path}:{f.line(*where, 'id') or f.line(*where)}"
+    return ObjectDecl(object_id, kind, initial, props, origin)
 
 
 def _events(
@@ -564,17 +552,34 @@ def load_scene(path: str | Path, bar_beat_to_seconds: BarBeat | None = None) -> 
     return scene
 
 
-def _read_folder(folder: str | Path, bar_beat: BarBeat | None) -> tuple[list[Scene], list[Problem]]:
+def scene_files(folder: str | Path) -> list[Path]:
+    """The scene files of a folder, in play order (filename order)."""
+    paths = sorted(Path(folder).glob("*.toml"))
+    return [p for p in paths if not p.name.endswith(CONFLICT_SUFFIX)]
+
+
+def _read_folder(
+    folder: str | Path, bar_beat: BarBeat | None, texts: Mapping[Path, str] | None = None
+) -> tuple[list[Scene], list[Problem]]:
     folder = Path(folder)
     if not folder.is_dir():
         return [], [Problem(str(folder), 0, "scene folder not found")]
-    paths = sorted(folder.glob("*.toml"))
+    paths = scene_files(folder)
     if not paths:
         return [], [Problem(str(folder), 0, "no scene files (*.toml) in this folder")]
     scenes: list[Scene] = []
     problems: list[Problem] = []
+    project = Path(os.path.abspath(folder)).parent  # the scenes folder's own link counts too
     for path in paths:
-        scene, found = parse_scene(path, bar_beat)
+        real = outside(path, project)
+        if real is not None:
+            problems.append(Problem(str(path), 0, outside_message(real)))
+            continue
+        text = texts.get(path) if texts else None
+        if text is None:
+            scene, found = parse_scene(path, bar_beat)
+        else:
+            scene, found = parse_scene_text(text, path, bar_beat)
         problems.extend(found)
         if scene is None:
             continue
@@ -600,9 +605,15 @@ def validate_scenes(
     return _read_folder(folder, bar_beat_to_seconds)[1]
 
 
-def load_scenes(folder: str | Path, bar_beat_to_seconds: BarBeat | None = None) -> Timeline:
-    """All scene files of `folder`, in filename order, as a Timeline; raises SceneError."""
-    scenes, problems = _read_folder(folder, bar_beat_to_seconds)
+def load_scenes(
+    folder: str | Path,
+    bar_beat_to_seconds: BarBeat | None = None,
+    texts: Mapping[Path, str] | None = None,
+) -> Timeline:
+    """All scene files of `folder`, in filename order, as a Timeline; raises SceneError.
+
+    `texts` gives some files' text instead of what is on disk (the window's unsaved edits)."""
+    scenes, problems = _read_folder(folder, bar_beat_to_seconds, texts)
     if problems:
         raise _error(problems)
     return Timeline(scenes)

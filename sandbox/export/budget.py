@@ -32,13 +32,16 @@ def measure_release(
     sets: Sequence[str] = (),
     progress: Callable[[str], None] = lambda line: None,
     detail: bool = False,
+    target: str = "linux",
 ) -> SizeTable:
-    """Build the release of `project` in a temporary folder and return its size table (with
-    the size profile when `detail`)."""
+    """Build the release of `project` for `target` in a temporary folder and return its size
+    table (with the size profile when `detail`)."""
     from sandbox.release.build import build_release
 
     with tempfile.TemporaryDirectory(prefix="intro-budget-") as folder:
-        return build_release(Path(folder), project, preset, sets, progress=progress, detail=detail)
+        return build_release(
+            Path(folder), project, preset, sets, progress=progress, detail=detail, target=target
+        )
 
 
 PR_SET_PDEATHSIG = 1

@@ -10,6 +10,7 @@
 #include "gl.h"
 #include "loading.h"
 #include "platform.h"
+#include "render_constants.h"
 #include "render_scene.h"
 #include "timeline_calendar.h"
 
@@ -80,7 +81,6 @@ static int synthesise(void *arg) {
  * scenes' spans are found by sampling it. */
 
 #define PREWARM_STEP 0.125
-#define MAX_SCENES 64
 #define PREWARM_FRAMES 3
 #define PREWARM_UNITS 4 /* a warm-up frame (its programs' first draws) weighs four bake bands */
 

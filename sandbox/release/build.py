@@ -18,14 +18,16 @@ import time
 from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 
+from sandbox.release import windows
 from sandbox.release.cm import code_range
 from sandbox.release.compile import PLAYER_DIR, compile_player, find_gcc, find_tool, strip_elf
-from sandbox.release.data import DataPart, generate_parts
+from sandbox.release.data import generate_parts
 from sandbox.release.data_params import salt_for
 from sandbox.release.inputs import load_inputs
 from sandbox.release.names import ReleaseNames, check_param_ids, release_names
 from sandbox.release.pack import pack
-from sandbox.release.sizes import LIMIT, SizeTable, size_table
+from sandbox.release.part import DataPart
+from sandbox.release.sizes import LIMIT, SizeTable, pe_size_table, size_table
 
 BUILD_PREFIX = ".intro-build-"
 STOPPING_SIGNALS = (signal.SIGTERM, signal.SIGHUP)
@@ -40,16 +42,21 @@ def build_release(
     progress: Callable[[str], None] = print,
     player_dir: Path = PLAYER_DIR,
     detail: bool = False,
+    target: str = "linux",
 ) -> SizeTable:
     """Build the release into `out_dir` and measure it (`detail`: with the size profile of
-    every function and data item). A project with problems raises ProjectRefused before
-    anything is compiled; a missing tool or header, SandboxError."""
+    every function and data item): for `target` "linux" DIR/intro and DIR/intro.elf, for
+    "windows" DIR/intro.exe and DIR/intro-unpacked.exe (sandbox/release/windows.py). A
+    project with problems raises ProjectRefused before anything is compiled; a missing tool
+    or header, SandboxError."""
     started = time.perf_counter()
 
     def step(text: str) -> None:
         progress(f"[{time.perf_counter() - started:5.1f} s] {text}")
 
     find_gcc(), find_tool("strip", "binutils")  # before a minute of work, not after
+    if target == "windows":
+        windows.find_tools()
     step("loading and checking the project…")
     inputs = load_inputs(project, preset, sets)
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -58,18 +65,31 @@ def build_release(
         parts = generate_parts(inputs)
         sources = write_part_sources(parts, work)
         names, salt = player_names(inputs, player_dir)
-        step("compiling the player (gcc, size flags; its code comes from the cache when built)…")
-        unstripped = compile_player(sources, work / "intro.full", False, player_dir, names, salt)
-        step("stripping…")
-        elf = strip_elf(unstripped, work / "intro.elf")
-        step("packing (context mixing behind our stub)…")
-        packed = pack(elf.read_bytes(), work, code_range(unstripped.read_bytes()))
-        (work / "intro").write_bytes(packed.data)
-        os.chmod(work / "intro", 0o755)
-        step("measuring the parts…")
-        table = size_table(parts, unstripped, elf, packed, limit, detail, player_dir)
-        publish(work, out_dir, ("intro.elf", "intro"))
-    step(f"wrote {out_dir / 'intro'} ({table.total:,} bytes) and {out_dir / 'intro.elf'} "
+        if target == "windows":
+            exe, packed_pe, _ = windows.make_release(sources, work, step, player_dir, names, salt)
+            step("measuring the parts…")
+            table = pe_size_table(
+                parts, exe, packed_pe.payload, packed_pe.stub, packed_pe.options, limit, player_dir
+            )
+            files = ("intro-unpacked.exe", "intro.exe")
+        else:
+            step(
+                "compiling the player (gcc, size flags; its code comes from the cache when built)…"
+            )
+            unstripped = compile_player(
+                sources, work / "intro.full", False, player_dir, names, salt
+            )
+            step("stripping…")
+            elf = strip_elf(unstripped, work / "intro.elf")
+            step("packing (context mixing behind our stub)…")
+            packed = pack(elf.read_bytes(), work, code_range(unstripped.read_bytes()))
+            (work / "intro").write_bytes(packed.data)
+            os.chmod(work / "intro", 0o755)
+            step("measuring the parts…")
+            table = size_table(parts, unstripped, elf, packed, limit, detail, player_dir)
+            files = ("intro.elf", "intro")
+        publish(work, out_dir, files)
+    step(f"wrote {out_dir / files[1]} ({table.total:,} bytes) and {out_dir / files[0]} "
          f"({table.elf:,} bytes)")  # fmt: skip
     return table
 

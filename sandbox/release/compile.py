@@ -59,20 +59,26 @@ SIZE_FLAGS = (
 LTO_FLAGS = ("-flto", "-flto-partition=one")
 
 # INTRO_CHECKED: the parameter table keeps its ids, and each lookup checks it found its id.
+# UBSan's default set leaves out float-to-int conversions that overflow: asked for by name.
 CHECKED_FLAGS = (
     "-O1",
     "-g",
     "-fno-omit-frame-pointer",
-    "-fsanitize=address,undefined",
+    "-fsanitize=address,undefined,float-cast-overflow",
     "-DINTRO_CHECKED",
 )
 # No -lGL: the GL functions come from eglGetProcAddress (gl_loader.c).
 LIBS = ("-lEGL", "-lX11", "-lasound", "-lpthread", "-lm")
 
 
-def player_sources(player_dir: Path = PLAYER_DIR) -> list[Path]:
-    """The player's C files, in a fixed order."""
-    return sorted(player_dir.glob("*.c"))
+# Each target's platform file; the rest of the player is shared by every target.
+PLATFORM_FILES = {"linux": "platform_linux.c", "windows": "platform_win32.c"}
+
+
+def player_sources(player_dir: Path = PLAYER_DIR, target: str = "linux") -> list[Path]:
+    """The player's C files for `target`, in a fixed order: the shared ones and its platform's."""
+    others = {name for key, name in PLATFORM_FILES.items() if key != target}
+    return sorted(p for p in player_dir.glob("*.c") if p.name not in others)
 
 
 def find_tool(name: str, package: str) -> str:
@@ -102,11 +108,8 @@ def compile_player(
     build with `param_salt` calls literal parameter ids by hash, and writes the link map
     `out`.map."""
     sources = [data] if isinstance(data, Path) else list(data)
-    interface = names.interface if names else {}
-    for source in sources:
-        source.write_text(rewrite_c(source.read_text(), source, interface))
     salt = None if checked else param_salt
-    code = rewritten_player(player_dir, out.parent / "player", interface, salt)
+    code = rewritten_sources(sources, player_dir, out.parent, names, salt)
     if checked:
         command = [find_gcc(), *WARNINGS, *CHECKED_FLAGS, *player_includes(player_dir, out.parent)]
         command += [*map(str, code), *map(str, sources)]
@@ -119,14 +122,34 @@ def compile_player(
     return out
 
 
-def rewritten_player(
-    player_dir: Path, folder: Path, interface: Mapping[str, str], param_salt: int | None
+def rewritten_sources(
+    data: Sequence[Path],
+    player_dir: Path,
+    work: Path,
+    names: ReleaseNames | None,
+    param_salt: int | None,
+    target: str = "linux",
 ) -> list[Path]:
-    """The player's C files as they are compiled: copies in `folder` with the release's names
-    (sandbox/release/names.py)."""
+    """Apply the release's `names` to the generated `data` files (in place) and return the
+    player's C files for `target` as rewritten copies in `work`/player."""
+    interface = names.interface if names else {}
+    for source in data:
+        source.write_text(rewrite_c(source.read_text(), source, interface))
+    return rewritten_player(player_dir, work / "player", interface, param_salt, target)
+
+
+def rewritten_player(
+    player_dir: Path,
+    folder: Path,
+    interface: Mapping[str, str],
+    param_salt: int | None,
+    target: str = "linux",
+) -> list[Path]:
+    """The player's C files for `target` as they are compiled: copies in `folder` with the
+    release's names (sandbox/release/names.py)."""
     folder.mkdir(parents=True, exist_ok=True)
     out = []
-    for path in player_sources(player_dir):
+    for path in player_sources(player_dir, target):
         copy = folder / path.name
         copy.write_text(rewrite_c(path.read_text(), path, interface, param_salt))
         out.append(copy)

@@ -25,7 +25,8 @@ import numpy as np
 
 from sandbox.audio.midi import Song, TempoMap, parse_midi
 from sandbox.errors import SandboxError
-from sandbox.release.data import DataPart, c_bytes
+from sandbox.release.c_literal import c_bytes
+from sandbox.release.part import DataPart
 
 FIELDS = ("program", "pitch", "velocity", "volume", "pan")  # after the channel, per channel
 

@@ -16,7 +16,8 @@ from collections.abc import Sequence
 
 from sandbox.errors import SandboxError
 from sandbox.export import flat_components
-from sandbox.release.data import DataPart, c_string
+from sandbox.release.c_literal import c_double, c_string
+from sandbox.release.part import DataPart
 
 FNV_OFFSET, FNV_PRIME = 0x811C9DC5, 0x01000193
 MAX_SALT = 1 << 16
@@ -49,7 +50,7 @@ def part(inputs) -> DataPart:
     for param in rows:
         components = [float(v) for v in flat_components(param.spec, param.value)]
         padded = (components + [0.0] * 4)[:4]
-        values.append("{{" + ",".join(f"{v:.17g}" for v in padded) + "}}")
+        values.append("{{" + ",".join(c_double(v) for v in padded) + "}}")
         size += 2 + 8 * 4
     hashes = ",".join(str(id_hash(p.spec.id, salt)) for p in rows)
     ids = ",".join(c_string(p.spec.id) for p in rows)

@@ -15,14 +15,16 @@ from pathlib import Path
 from sandbox import bake
 from sandbox.export.minify import minify
 from sandbox.gl import offscreen
+from sandbox.gl.programs import Expander
 from sandbox.gl.source import expand
 from sandbox.params import Registry
-from sandbox.procgen.ships import SHIP_PARAMS
+from sandbox.release.c_constants import check_limit
+from sandbox.release.c_literal import c_string
 from sandbox.release.compile import PLAYER_DIR
-from sandbox.release.data import DataPart, c_string
 from sandbox.release.names import release_names
+from sandbox.release.part import DataPart
 from sandbox.render import frame, planets
-from sandbox.render.fleets import SHIP_MATERIAL_PARAMS
+from sandbox.render.shader_objects import GL_SAMPLER_2D
 
 UNIFORM_TYPES = {
     "float": "UNIFORM_FLOAT",
@@ -45,11 +47,14 @@ class _Writer:
         self.size = 0
         self.items: list[tuple[str, bytes]] = []  # each shader's text, for the size profile
 
-    def shader(self, path: Path, root: Path, defines: dict[str, str] | None = None) -> str:
+    def shader(self, path: Path, root: Path, defines: dict[str, str] | None = None,
+               expander: Expander = expand) -> str:  # fmt: skip
         """A C string literal of the minified, expanded shader (what the sandbox compiles)."""
         names = self.names
         text = minify(
-            expand(path, root, defines).text, names=names.preferred, interface=names.interface
+            expander(path, root, defines or {}).text,
+            names=names.preferred,
+            interface=names.interface,
         )
         self.size += len(text) + 1
         label = path.relative_to(root).as_posix() + (f" [{', '.join(defines)}]" if defines else "")
@@ -59,7 +64,8 @@ class _Writer:
     def uniforms(self, name: str, pairs: Iterable[tuple[str, str]], registry: Registry) -> str:
         """A ParamUniform table `name` for (uniform, parameter id) pairs; its initializer."""
         rows = [
-            f'{{"{uniform}", "{param}", {UNIFORM_TYPES[registry.spec(param).type]}}}'
+            f"{{{c_string(uniform)}, {c_string(param)}, "
+            f"{UNIFORM_TYPES[registry.spec(param).type]}}}"
             for uniform, param in pairs
         ]
         if not rows:
@@ -95,18 +101,24 @@ def part(inputs) -> DataPart:
     out = _Writer(root)
 
     programs = []
-    for name, slot in engine.renderer.programs.slots.items():
-        vertex = out.shader(slot.stages["vertex_shader"], root, slot.defines)
-        fragment = out.shader(slot.stages["fragment_shader"], root, slot.defines)
-        programs.append(f"  {{{c_string(name)},\n{vertex},\n{fragment}}}")
+    objects = engine.renderer.programs
+    for index, (name, slot) in enumerate(objects.slots.items()):
+        vertex = out.shader(slot.stages["vertex_shader"], root, slot.defines, slot.expander)
+        fragment = out.shader(slot.stages["fragment_shader"], root, slot.defines, slot.expander)
+        pairs = [(s.uniform, s.id) for s in objects.params.specs(name) if s.uniform]
+        params = out.uniforms(f"program_params_{index}", pairs, registry)
+        programs.append(f"  {{{c_string(name)},\n{vertex},\n{fragment},\n  {params}}}")
 
     order = engine.bakes.names
+    check_limit("MAX_PASSES", len(order), "bake passes")
+    _check_shader_objects(engine)
     passes = []
     for name in order:
         info = engine.bakes.info(name)
         params = [(s.uniform, s.id) for s in info.params if s.uniform]
         uniforms = out.uniforms(f"bake_uniforms_{name}", params, registry)
         samplers = sorted(info.inputs.items())
+        check_limit("MAX_INPUTS", len(samplers), f"@input samplers in one pass ({name})")
         levels = sorted(info.levels.items())
         passes.append(
             f"  {{{c_string(name)},\n{out.shader(info.path, root)},\n"
@@ -124,12 +136,6 @@ def part(inputs) -> DataPart:
         materials.append(
             f"  {{{c_string(name)}, {out.uniforms(f'material_{name}', pairs, registry)}}}"
         )
-    ship_pairs = [
-        (s.uniform, s.id)
-        for s in SHIP_PARAMS + SHIP_MATERIAL_PARAMS
-        if s.uniform and s.id in registry.values
-    ]
-    ships = out.uniforms("ship_uniform_items", ship_pairs, registry)
     vertex = out.shader(engine.bakes.vertex, root)
 
     source = "\n".join(out.lines) + "\n"
@@ -140,7 +146,7 @@ def part(inputs) -> DataPart:
     source += f"const int bake_pass_count = {len(passes)};\n"
     source += "const Material planet_materials[] = {\n" + ",\n".join(materials) + "\n};\n"
     source += f"const int planet_material_count = {len(materials)};\n"
-    source += f"const ParamUniforms ship_uniforms = {ships};\n"
+    source += _music_clock(engine.song, out)
     constants = (
         frame.NEAR,
         frame.FAR,
@@ -155,3 +161,38 @@ def part(inputs) -> DataPart:
         + f"{c_string(bake.MEASURE_UNIFORM)}, {offscreen.DEFAULT_SAMPLES}}};\n"
     )
     return DataPart("render", source, out.size, tuple(out.items))
+
+
+def _music_clock(song, out: _Writer) -> str:
+    """The tempo map's tables for render_music.c (empty without a song)."""
+    tempo, meter = song.tempo_map.tables() if song is not None else ([], [])
+    ticks_per_beat = song.tempo_map.ticks_per_beat if song is not None else 1
+    out.size += 8 * (3 * len(tempo) + 4 * len(meter) + 1)
+
+    def rows(items: list[tuple[float, ...]]) -> str:
+        return ",\n".join("  {" + ", ".join(repr(v) for v in row) + "}" for row in items) or "  {0}"
+
+    return (
+        f"const TempoRow music_tempo[] = {{\n{rows(tempo)}\n}};\n"
+        f"const int music_tempo_count = {len(tempo)};\n"
+        f"const MeterRow music_meter[] = {{\n{rows(meter)}\n}};\n"
+        f"const int music_meter_count = {len(meter)};\n"
+        f"const double music_ticks_per_beat = {float(ticks_per_beat)!r};\n"
+    )
+
+
+def _check_shader_objects(engine) -> None:
+    """What the player's render_objects.c holds: sphere details and samplers per program."""
+    shaders = [
+        decl
+        for scene in (engine.timeline.scenes if engine.timeline else ())
+        for decl in scene.objects
+        if decl.type == "shader"
+    ]
+    spheres = {d.props["segments"] for d in shaders if d.props["mesh"] == "sphere"}
+    check_limit("MAX_SPHERES", len(spheres), "sphere details (segments) of shader objects")
+    for name in engine.renderer.shaders.slots:
+        program = engine.renderer.programs.slots[name].program
+        members = [program[m] for m in program] if program is not None else []
+        samplers = [m for m in members if getattr(m, "gl_type", None) == GL_SAMPLER_2D]
+        check_limit("MAX_SAMPLERS", len(samplers), f"sampler2D uniforms in {name}")

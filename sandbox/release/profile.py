@@ -22,8 +22,8 @@ import numpy as np
 
 from sandbox.release import elf as elffile
 from sandbox.release.cm import Coded
-from sandbox.release.data import DataPart
 from sandbox.release.linkmap import InputSection
+from sandbox.release.part import DataPart
 
 CODE = "code"
 ELF = "ELF"

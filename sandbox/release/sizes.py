@@ -9,23 +9,43 @@ What each figure means:
   (code + ELF also carries the payload's 12-byte header and the coder's last bytes);
 - *stub* is what runs first: our ELF header and the decoder, and the packed opcode tables its
   model reads; *total* is the size of DIR/intro.
+
+The Windows table (`pe_size_table`) has no per-byte costs, since LZMA does not give them: a
+data part's *packed* is its bytes compressed alone (an upper bound of its share), code + PE
+the rest of the stream, so its rows add up too.
 """
 
 from __future__ import annotations
 
+import struct
+import subprocess
+import tempfile
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from sandbox.errors import SandboxError
 from sandbox.release import elf
-from sandbox.release.compile import PLAYER_DIR
-from sandbox.release.data import DataPart
+from sandbox.release.compile import (
+    PLAYER_DIR,
+    SIZE_FLAGS,
+    WARNINGS,
+    explain_compiler_error,
+    find_gcc,
+)
 from sandbox.release.linkmap import read_map
 from sandbox.release.pack import Packed
+from sandbox.release.pack_pe import smallest_stream
+from sandbox.release.part import DataPart
 from sandbox.release.profile import ELF, Item, profile
 
 LIMIT = 65_536
 CODE_ROW = "code + ELF"
+# What a target's table calls its executable, the part ahead of the payload and the file.
+EXECUTABLE = {"linux": "ELF", "windows": "PE"}
+LOADER = {"linux": "stub", "windows": "stub (decoder, loader)"}
+OUTPUT = {"linux": "intro", "windows": "intro.exe"}
+SHF_ALLOC, SHF_EXECINSTR, SHT_PROGBITS = 0x2, 0x4, 1
 
 
 @dataclass(frozen=True)
@@ -49,6 +69,7 @@ class SizeTable:
     options: str
     limit: int = LIMIT
     items: tuple[Item, ...] = field(default=())
+    target: str = "linux"
 
     @property
     def total(self) -> int:
@@ -78,14 +99,15 @@ class SizeTable:
             "options": self.options,
             "limit": self.limit,
             "items": [[i.group, i.name, i.where, i.raw, i.bits] for i in self.items],
+            "target": self.target,
         }
 
     @classmethod
     def from_json(cls, data: dict) -> SizeTable:
         rows = tuple(SizeRow(name, raw, packed) for name, raw, packed in data["rows"])
         items = tuple(Item(*item) for item in data.get("items", ()))
-        fields = ("elf", "payload", "stub", "options", "limit")
-        return cls(rows, **{k: data[k] for k in fields}, items=items)
+        fields = ("elf", "payload", "stub", "options", "limit", "target")
+        return cls(rows, **{k: data[k] for k in fields if k in data}, items=items)
 
 
 def size_table(
@@ -121,24 +143,91 @@ def size_table(
     )
 
 
+def object_data(path: Path) -> bytes:
+    """The allocated, non-code PROGBITS sections of an ELF64 object file (unwinding tables
+    aside), concatenated: the bytes its definitions add to an executable."""
+    blob = path.read_bytes()
+    shoff = struct.unpack_from("<Q", blob, 0x28)[0]
+    entsize, count, names_index = struct.unpack_from("<HHH", blob, 0x3A)
+    headers = [shoff + i * entsize for i in range(count)]
+    names_offset = struct.unpack_from("<Q", blob, headers[names_index] + 0x18)[0]
+    out = bytearray()
+    for header in headers:
+        name, kind, flags = struct.unpack_from("<IIQ", blob, header)
+        offset, size = struct.unpack_from("<QQ", blob, header + 0x18)
+        title = blob[names_offset + name : blob.index(b"\0", names_offset + name)]
+        data = kind == SHT_PROGBITS and flags & SHF_ALLOC and not flags & SHF_EXECINSTR
+        if data and not title.startswith(b".eh_frame"):
+            out += blob[offset : offset + size]
+    return bytes(out)
+
+
+def part_bytes(part: DataPart, player_dir: Path = PLAYER_DIR) -> bytes:
+    """What `part` alone puts into the executable: its definitions compiled with the size flags
+    (pointers between its tables are relocations, left as zeros in an object file)."""
+    if not part.source.strip():
+        return b""
+    with tempfile.TemporaryDirectory(prefix="intro-part-") as folder:
+        source = Path(folder) / f"data_{part.name}.c"
+        source.write_text(f'#include "data.h"\n{part.source}')
+        obj = source.with_suffix(".o")
+        command = [find_gcc(), *WARNINGS, *SIZE_FLAGS, f"-I{player_dir}", "-c", str(source)]
+        result = subprocess.run([*command, "-o", str(obj)], capture_output=True, text=True)
+        if result.returncode != 0:
+            raise SandboxError(explain_compiler_error(result.stderr))
+        return object_data(obj)
+
+
+def pe_size_table(
+    parts: Sequence[DataPart],
+    exe: Path,
+    payload: int,
+    stub: int,
+    options: str,
+    limit: int = LIMIT,
+    player_dir: Path = PLAYER_DIR,
+) -> SizeTable:
+    """Measure the Windows release whose stripped executable is `exe`, packed into a stream of
+    `payload` bytes behind a stub of `stub` bytes."""
+    data_rows = []
+    for part in parts:
+        raw = part_bytes(part, player_dir)
+        data_rows.append(SizeRow(part.name, len(raw), len(smallest_stream(raw)) if raw else 0))
+    size = exe.stat().st_size
+    code = SizeRow(
+        f"code + {EXECUTABLE['windows']}",
+        size - sum(r.raw for r in data_rows),
+        payload - sum(r.packed for r in data_rows),
+    )
+    return SizeTable((code, *data_rows), size, payload, stub, options, limit, target="windows")
+
+
 def format_table(table: SizeTable) -> str:
     """The table as text: rows, payload, stub, total against the limit and a verdict."""
     width = 22
     rule = "-" * (width + 24)
-    lines = [f"{'part':<{width}} {'in ELF':>10} {'packed':>10}", rule]
+    executable = EXECUTABLE[table.target]
+    lines = [f"{'part':<{width}} {'in ' + executable:>10} {'packed':>10}", rule]
     for row in table.rows:
         lines.append(f"{row.name:<{width}} {row.raw:>10,} {row.packed:>10,}")
     lines += [
         rule,
         f"{'payload (one stream)':<{width}} {table.elf:>10,} {table.payload:>10,}",
-        f"{'stub':<{width}} {'':>10} {table.stub:>10,}",
-        f"{'total (intro)':<{width}} {'':>10} {table.total:>10,}  of {table.limit:,}",
+        f"{LOADER[table.target]:<{width}} {'':>10} {table.stub:>10,}",
+        f"{f'total ({OUTPUT[table.target]})':<{width}} {'':>10} {table.total:>10,}"
+        f"  of {table.limit:,}",
     ]
     verdict = "OVER THE LIMIT by" if table.over_limit else "headroom"
     lines.append(f"{verdict} {abs(table.headroom):,} bytes ({table.fraction:.1%} used)")
-    lines.append(
-        f"packed: {table.options}; a row's packed figure is the coder's bits for its bytes"
-    )
+    if table.target == "windows":
+        lines.append(
+            f"packed: {table.options}; a data part's figure is it packed alone, "
+            f"code + {executable}'s is the rest of the stream"
+        )
+    else:
+        lines.append(
+            f"packed: {table.options}; a row's packed figure is the coder's bits for its bytes"
+        )
     return "\n".join(lines)
 
 

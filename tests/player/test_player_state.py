@@ -9,6 +9,7 @@ to Python alone cannot go untested in C.
 
 from __future__ import annotations
 
+import functools
 import random
 import re
 import shutil
@@ -18,12 +19,16 @@ import numpy as np
 import pytest
 
 from sandbox.audio.midi import load_midi
+from sandbox.audio.music_clock import MUSIC_PARAMS, MusicClock
 from sandbox.engine import MUSIC_FILE
 from sandbox.errors import SandboxError
+from sandbox.kinds import KINDS, CField
+from sandbox.kinds.shader import slot_name
 from sandbox.project import bundled_project_dir
 from sandbox.release.compile import PLAYER_DIR
 from sandbox.release.data_timeline import MAX_OBJECTS, OPTION_ENUMS, enum, timeline_part
 from sandbox.release.devbuild import build_unpacked
+from sandbox.render.shader_objects import mesh_vertex
 from sandbox.scenes import load_scenes
 from sandbox.timeline import (
     ACTIONS,
@@ -31,7 +36,6 @@ from sandbox.timeline import (
     FORMATION_KINDS,
     FleetState,
     PlanetState,
-    SkydomeState,
     Timeline,
     WorldState,
     fleet_instance_matrices,
@@ -484,8 +488,11 @@ def _numbers(values) -> list[str]:
     return [repr(float(v)) for v in values]
 
 
-def expected_state(world: WorldState) -> dict[str, list[str]]:
-    """Python's world at one instant in the player's `--state` form."""
+def expected_state(world: WorldState, project: Path | None = None) -> dict[str, list[str]]:
+    """Python's world at one instant in the player's `--state` form, with the music uniforms
+    (`project`: the folder of the project, whose shaders and music the player has)."""
+    project = project or bundled_project_dir()
+    shaders = project / "shaders"
     scene = world.scene
     camera, sun = world.camera, world.sun
     music = "none" if world.music_start is None else repr(float(world.music_start))
@@ -502,6 +509,11 @@ def expected_state(world: WorldState) -> dict[str, list[str]]:
         "sun.opacity": _numbers([sun.opacity]),
         "music.start": [music],
     }
+    clock = music_clock(project)
+    values = clock.at(world.time)
+    state["music.beat"] = _numbers([values.beat])
+    state["music.bar"] = _numbers([values.bar])
+    state["music.channels"] = _numbers(values.channels)
     for obj in world.objects.values():
         key = obj.id
         state[f"object.{key}"] = [obj.type]
@@ -510,16 +522,36 @@ def expected_state(world: WorldState) -> dict[str, list[str]]:
         state[f"{key}.scale"] = _numbers([obj.scale])
         state[f"{key}.opacity"] = _numbers([obj.opacity])
         state[f"{key}.visible"] = [str(int(obj.visible))]
+        for field in KINDS[obj.type].c_row:  # the kind's static properties (sandbox/kinds/)
+            state[f"{key}.{field.name}"] = _prop(field, getattr(obj, field.key), obj, shaders)
         if isinstance(obj, PlanetState):
-            state[f"{key}.texture"] = [obj.texture]
-            state[f"{key}.radius"] = _numbers([obj.radius])
-            state[f"{key}.clouds"] = [str(int(obj.clouds))]
             state[f"{key}.explosion"] = _numbers([obj.explosion])
-        elif isinstance(obj, SkydomeState):
-            state[f"{key}.radius"] = _numbers([obj.radius])
         elif isinstance(obj, FleetState):
             state.update(_fleet_state(obj, world))
     return state
+
+
+@functools.cache
+def music_clock(project: Path) -> MusicClock:
+    """The music uniforms of a project's song, at the default envelope decay."""
+    song = load_midi(project / "music" / MUSIC_FILE)
+    return MusicClock(song, MUSIC_PARAMS[0].default)
+
+
+def _prop(field: CField, value, obj, shaders: Path) -> list[str]:
+    """A property as the player writes it: numbers, names, seed lists; absent is the default.
+    A program is written as the slot that draws it (its own .vert, or the mesh's default)."""
+    value = field.default if value is None else value
+    if field.c_type == "program":
+        own = (shaders / f"{value}.vert").is_file()
+        return [slot_name(value, None if own else mesh_vertex(obj.mesh))]
+    if field.c_type in ("seeds", "textures"):
+        return [str(v) for v in value]
+    if field.c_type in ("int", "bool"):
+        return [str(int(value))]
+    if field.c_type == "double":
+        return _numbers([value])
+    return [str(value)]
 
 
 def _fleet_state(fleet: FleetState, world: WorldState) -> dict[str, list[str]]:
@@ -531,14 +563,8 @@ def _fleet_state(fleet: FleetState, world: WorldState) -> dict[str, list[str]]:
         formation = formation.previous
     lift = fleet.lift
     state = {
-        f"{key}.seeds": [str(s) for s in fleet.seeds],
-        f"{key}.count": [str(fleet.count)],
         f"{key}.formation": chain,
         f"{key}.lift": [lift.planet or "none", *_numbers([lift.progress, lift.stagger])],
-        f"{key}.seed": [str(fleet.seed)],
-        f"{key}.jitter": _numbers([fleet.jitter]),
-        f"{key}.tilt_jitter": _numbers([fleet.tilt_jitter]),
-        f"{key}.wobble": _numbers([fleet.wobble]),
         f"{key}.time": _numbers([fleet.time]),
         f"{key}.launch": _numbers([fleet.launch.progress, *fleet.launch.target, fleet.launch.arc]),
     }
@@ -617,12 +643,13 @@ def test_every_registry_name_has_its_c_enum_constant():
 
 
 def test_timeline_data_refuses_what_the_player_cannot_hold():
-    from sandbox.export import ExportObject, ExportScene, build_export
+    from sandbox.export import ExportScene, build_export
     from sandbox.params import Registry
+    from sandbox.timeline.model import ObjectDecl
 
     with pytest.raises(SandboxError, match="no scenes"):
         timeline_part(build_export(Registry(), [], []))
-    domes = tuple(ExportObject(f"d{i}", "skydome") for i in range(MAX_OBJECTS + 1))
+    domes = tuple(ObjectDecl(f"d{i}", "skydome") for i in range(MAX_OBJECTS + 1))
     crowded = build_export(Registry(), [], [], [ExportScene("crowd", 0.0, 1.0, domes)])
     with pytest.raises(SandboxError, match="crowd has 65 objects"):
         timeline_part(crowded)
@@ -661,7 +688,8 @@ def test_state_equals_python_at_random_times(scene_set_project):
     times += [s.start for s in timeline.scenes] + [e.start for e in timeline.events]
     times += [e.end for e in timeline.events]
     for t in times:
-        assert_same_state(player_state(player, t), expected_state(timeline.evaluate(t)), t)
+        world = timeline.evaluate(t)
+        assert_same_state(player_state(player, t), expected_state(world, root), t)
 
 
 def test_bundled_intro_state_equals_python(checked_player):

@@ -9,8 +9,8 @@ import pytest
 
 from sandbox.release import cm, elf
 from sandbox.release.compile import STRIP_SECTIONS, explain_compiler_error, strip_elf
-from sandbox.release.data import DataPart
 from sandbox.release.linkmap import read_map
+from sandbox.release.part import DataPart
 from sandbox.release.profile import CODE, ELF, Item, definitions, profile
 from sandbox.release.sizes import LIMIT, SizeRow, SizeTable, format_detail, format_table
 
