@@ -7,19 +7,23 @@ UBSan with float-cast-overflow) fed a song of 279,621 s, which check refuses, sa
 
 from __future__ import annotations
 
+import dataclasses
 import subprocess
 from pathlib import Path
 
+import mido
 import pytest
 
+from sandbox.audio.midi import Song, parse_midi
 from sandbox.project import new_project
 from sandbox.release.build import build_release
 from sandbox.release.c_literal import c_bytes
 from sandbox.release.compile import compile_player
 from sandbox.release.data import generate_parts, write_data
+from sandbox.release.data_audio import note_stream
 from sandbox.release.inputs import load_inputs
 from sandbox.release.part import DataPart
-from tests.gl.test_hostile_project import long_song, replace_line
+from tests.gl.test_hostile_project import replace_line
 from tests.player.conftest import SANITIZER_ENV, run_player
 
 pytestmark = pytest.mark.gl
@@ -45,13 +49,34 @@ def test_trigraphs_quotes_and_crlf_build_and_reach_the_player(tmp_path):
     assert "does not compile" not in still.stderr and frame.stat().st_size > 64 * 36 * 3
 
 
+LONG_SONG_TICKS = 0x0FFFFFFF + 480  # one beat's note, then the largest delta a MIDI file holds
+
+
+def song_lasting(ticks: int, path: Path) -> Song:
+    """A one-note song lasting `ticks`: what the note stream of long_song's file would be if
+    the sandbox did not refuse its length (the player must refuse it on its own)."""
+    short = parse_midi(short_song(path).read_bytes())
+    return dataclasses.replace(short, duration=float(short.tempo_map.ticks_to_seconds(ticks)))
+
+
+def short_song(path: Path) -> Path:
+    midi = mido.MidiFile(ticks_per_beat=480)
+    midi.tracks.append(mido.MidiTrack())
+    midi.tracks[0] += [
+        mido.Message("note_on", note=60, velocity=100, time=0),
+        mido.Message("note_off", note=60, velocity=0, time=480),
+    ]
+    midi.save(path)
+    return path
+
+
 def test_the_checked_player_refuses_a_song_too_long_to_synthesise(tmp_path):
     """Data `sandbox release` would never write (check refuses the song first), compiled with
     the checked flags: no sanitizer report, a message and status 1."""
     inputs = load_inputs(None, sets=FAST)
-    midi = long_song(tmp_path / "long.mid").read_bytes()
+    notes = note_stream(song_lasting(LONG_SONG_TICKS, tmp_path / "long.mid"))
     parts = [
-        DataPart("audio", c_bytes("intro_midi", midi), len(midi)) if p.name == "audio" else p
+        DataPart("audio", c_bytes("intro_notes", notes), len(notes)) if p.name == "audio" else p
         for p in generate_parts(inputs)
     ]
     inputs.engine.release()
