@@ -26,7 +26,7 @@ import pytest
 from PIL import Image
 
 from sandbox.presets import flatten, preset_text
-from sandbox.project import new_project
+from sandbox.project import Project, new_project
 
 TOOLS = ("Xvfb", "xdotool", "import")
 LOW_RESOLUTION = 64  # texels: bakes in milliseconds on llvmpipe
@@ -189,14 +189,19 @@ def launch(xvfb: str, tmp_path: Path) -> Iterator[Callable[..., App]]:
 def small_intro(tmp_path: Path) -> Path:
     """A copy of the bundled intro whose preset bakes every texture at LOW_RESOLUTION."""
     project = new_project(tmp_path / "intro")
-    preset = project.default_preset
-    values = flatten(tomllib.loads(preset.read_text())) if preset.exists() else {}
-    values.pop("schema", None)
-    for bake in sorted((project.shaders / "textures").glob("*.glsl")):
-        if "@texture" in bake.read_text():
-            values[f"{bake.stem}.resolution"] = LOW_RESOLUTION
-    preset.write_text(preset_text(values))
+    textures = sorted((project.shaders / "textures").glob("*.glsl"))
+    bakes = [path.stem for path in textures if "@texture" in path.read_text()]
+    set_preset_values(project.root, {f"{stem}.resolution": LOW_RESOLUTION for stem in bakes})
     return project.root
+
+
+def set_preset_values(root: Path, values: dict[str, Any]) -> None:
+    """Set parameters by stable id in the project's default preset, keeping its other values
+    (before the app starts: the preset is what it loads)."""
+    preset = Project(root).default_preset
+    current = flatten(tomllib.loads(preset.read_text())) if preset.exists() else {}
+    current.pop("schema", None)
+    preset.write_text(preset_text({**current, **values}))
 
 
 # -- sound: a private PulseAudio server with a null sink, recorded from its monitor -------------

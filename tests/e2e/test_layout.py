@@ -7,7 +7,6 @@ file (`view`: x, y, width, height); the screenshots say whether that is where th
 
 from __future__ import annotations
 
-import re
 import subprocess
 from pathlib import Path
 
@@ -18,6 +17,8 @@ from PIL import Image
 from sandbox.audio.midi import load_midi
 from sandbox.engine import MUSIC_FILE
 from sandbox.scenes import load_scenes
+from tests.e2e.conftest import set_preset_values
+from tests.e2e.test_live_window import paint_sky
 
 pytestmark = pytest.mark.e2e
 
@@ -38,12 +39,12 @@ def bounding_box(mask: np.ndarray) -> tuple[int, int, int, int]:
 
 @pytest.fixture
 def magenta_intro(small_intro: Path) -> tuple[Path, float]:
-    """The small intro with a magenta sky, and a time in its deep-space scene."""
+    """The small intro with a magenta sky out to the view's edges, and a time in its
+    deep-space scene. The post chain still runs; only the grade's vignette, which darkens the
+    edges out of `magenta()`, is tuned away (the test is about where the picture goes)."""
     sky = small_intro / SKY
-    source = sky.read_text()
-    output = re.search(r"^\s*out\s+vec4\s+(\w+)\s*;", source, re.M).group(1)
-    end = source.rstrip().rfind("}")
-    sky.write_text(f"{source[:end]}    {output} = vec4(1.0, 0.0, 1.0, 1.0);\n}}\n")
+    sky.write_text(paint_sky(sky.read_text(), "1.0, 0.0, 1.0"))
+    set_preset_values(small_intro, {"grade.vignette": 0.0})
     tempo = load_midi(small_intro / "music" / MUSIC_FILE).tempo_map  # scenes may use bar:beat
     scenes = load_scenes(small_intro / "scenes", tempo.bar_beat_to_seconds).scenes
     deep_space = scenes[len(scenes) // 2]
