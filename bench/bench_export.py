@@ -2,7 +2,8 @@
 
 Renders `--frames` frames of the bundled intro through `EngineFrames` at each size and reports
 frames/s for drawing + readback alone, for the H.264 video writer, and for the PNG writer; then
-times `build_export` + the three export writers, median of `--repeat` runs. (The budget is a
+times `sandbox export`'s writing (the player's data and the JSON, the project loaded once),
+median of `--repeat` runs. (The budget is a
 real release build now: bench_release.py times it.)
 
     python bench/bench_export.py [--frames 30] [--repeat 20] [--sizes 1280x720,1920x1080] [--json]
@@ -19,11 +20,11 @@ from pathlib import Path
 from benchlib import median_seconds, parse_size
 
 from sandbox.engine import Engine
-from sandbox.export import build_export, events_from_timeline, seeds_from_timeline
-from sandbox.export.json_export import write_export
 from sandbox.gl.context import headless_context, renderer_name
 from sandbox.offline import EngineFrames, render_video, write_png_sequence
 from sandbox.project import open_project
+from sandbox.release.export import write_export
+from sandbox.release.inputs import load_inputs
 
 START = 20.0  # mid-intro: ships and planets on screen
 
@@ -78,14 +79,10 @@ def main() -> None:
     for size in sizes:
         results["render"].append(bench_render(engine, size, args.frames, args.fps))
 
-    events = events_from_timeline(engine.timeline) if engine.timeline else []
-    seeds = seeds_from_timeline(engine.timeline) if engine.timeline else []
+    inputs = load_inputs(None)
     with tempfile.TemporaryDirectory() as temp:
-        results["export_ms"] = _median_ms(
-            lambda: write_export(build_export(engine.registry, events, seeds), Path(temp)),
-            args.repeat,
-        )
-    results["events"], results["params"] = len(events), len(engine.registry)
+        results["export_ms"] = _median_ms(lambda: write_export(inputs, Path(temp)), args.repeat)
+    results["events"], results["params"] = len(inputs.export.events), len(inputs.export.params)
     if args.json:
         print(json.dumps(results, indent=2))
         return

@@ -113,7 +113,11 @@ def build_parser() -> argparse.ArgumentParser:
     audio.add_argument("--midi", metavar="FILE", help="MIDI file (default: the project's music)")
     audio.add_argument("--out", default="theme.wav", help="output WAV (theme.wav)")
 
-    export = command("export", "write intro_params.h, intro_params.glsl and intro_params.json")
+    export = command(
+        "export",
+        "write what the player reads: intro_data.c (the release's C data, its names applied)"
+        " and intro_params.json (parameters, calendar, scenes, for other tools)",
+    )
     export.add_argument("--out", default="export", help="output folder (export/)")
     budget = command(
         "budget", "build the release in a temporary folder; its packed size, part by part"

@@ -4,36 +4,28 @@ from __future__ import annotations
 
 import argparse
 import sys
+from collections.abc import Callable
 from pathlib import Path
+from typing import TypeVar
 
 from sandbox.errors import SandboxError
 from sandbox.headless import fail_on_problems, load_engine, print_problems
 from sandbox.outputs import check_output_file, check_output_folder
 
+T = TypeVar("T")
 # What `sandbox release --target T` writes into its folder.
 RELEASE_FILES = {"linux": ("intro", "intro.elf"), "windows": ("intro.exe", "intro-unpacked.exe")}
-EXPORT_FILES = ("intro_params.h", "intro_params.glsl", "intro_params.json")
-
-
-def _timeline_data(engine):
-    from sandbox.export import events_from_timeline, seeds_from_timeline
-
-    if engine.timeline is None:
-        raise SandboxError("the scenes do not load; `sandbox check` lists the problems")
-    return events_from_timeline(engine.timeline), seeds_from_timeline(engine.timeline)
 
 
 def cmd_export(args: argparse.Namespace) -> int:
-    from sandbox.export import build_export, scenes_from_timeline
-    from sandbox.export.json_export import write_export
+    from sandbox.release.export import EXPORT_FILES, export_project
 
-    check_output_folder(Path(args.out), EXPORT_FILES)
-    engine = load_engine(args)
-    fail_on_problems(engine)
-    events, seeds = _timeline_data(engine)
-    data = build_export(engine.registry, events, seeds, scenes_from_timeline(engine.timeline))
-    source = engine.project.relative(engine.preset_path)
-    for path in write_export(data, Path(args.out), source=source):
+    out = Path(args.out)
+    check_output_folder(out, EXPORT_FILES)
+    paths = _refusing(lambda: export_project(out, args.project, args.preset, args.set, _progress))
+    if paths is None:
+        return 1
+    for path in paths:
         print(f"wrote {path}")
     return 0
 
@@ -66,22 +58,31 @@ def _report(build, detail: int | None = None) -> int:
     """Run a release build and print its size table (and its `detail` top items): 1 when over
     the limit, or when the project is refused (with the same `path:line: message` lines as
     `sandbox check`)."""
-    from sandbox.release.inputs import ProjectRefused
     from sandbox.release.sizes import format_detail, format_table
 
-    try:
-        table = build()
-    except ProjectRefused as refused:
-        print_problems(refused.problems)
-        print(f"error: {refused}", file=sys.stderr)
+    table = _refusing(build)
+    if table is None:
         return 1
-    except OSError as exc:  # what the checks before could not see: a full disk, a race
-        path = exc.filename or ""
-        raise SandboxError(f"the release stopped: {exc.strerror or exc}", path) from None
     print(format_table(table))
     if detail is not None:
         print("\n" + format_detail(table, detail))
     return 1 if table.over_limit else 0
+
+
+def _refusing(work: Callable[[], T]) -> T | None:
+    """What `work` (which loads the project as `sandbox release` does) returns, or None when the
+    project is refused, after printing its `path:line: message` lines as `sandbox check` does."""
+    from sandbox.release.inputs import ProjectRefused
+
+    try:
+        return work()
+    except ProjectRefused as refused:
+        print_problems(refused.problems)
+        print(f"error: {refused}", file=sys.stderr)
+        return None
+    except OSError as exc:  # what the checks before could not see: a full disk, a race
+        path = exc.filename or ""
+        raise SandboxError(f"stopped: {exc.strerror or exc}", path) from None
 
 
 def _progress(line: str) -> None:

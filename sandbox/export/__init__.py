@@ -2,12 +2,8 @@
 
 `build_export()` snapshots a registry and a calendar into an `ExportData`, checking everything
 the writers rely on (finite numbers, C-identifier names without collisions, 32-bit seeds). The
-writers (`c_header`, `glsl_defines`, `json_export`) and the budget only read `ExportData`, so all
-of them describe exactly the same intro. The binary forms here (`pack_events`, `pack_params`)
-are the compact data a player would embed; the budget compresses them.
-
-Event records hold the first three params in `v[3]` (the thesis's vector of three floats);
-params beyond the third go to one shared pool, addressed by `extra_offset`/`extra_count`.
+release's data parts (sandbox/release/data_*.py), `json_export` and the budget only read
+`ExportData`, so all of them describe exactly the same intro.
 
 `scenes` carries what a player needs besides the events to rebuild the calendar: each scene's
 span and objects (channel values at the scene's start, static properties), including the
@@ -18,7 +14,6 @@ from __future__ import annotations
 
 import math
 import re
-import struct
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -29,11 +24,7 @@ from sandbox.params import VECTOR_SIZES, ParamSpec, Registry, Value
 from sandbox.timeline.model import ObjectDecl
 from sandbox.timeline.state import FormationState, LiftState
 
-EVENT_INLINE_PARAMS = 3
 INT32_MIN, INT32_MAX = -(2**31), 2**31 - 1
-# One event record as the C struct lays it out: start, end, target, action, easing, v[3],
-# extra_offset, extra_count — all 4-byte fields, little-endian, no padding.
-EVENT_STRUCT = struct.Struct("<2f3i3f2i")
 
 _NOT_IDENT = re.compile(r"[^A-Za-z0-9]+")
 
@@ -66,7 +57,7 @@ class ExportScene:
 
 @dataclass(frozen=True)
 class ExportParam:
-    """One parameter as exported: its declaration, its value and its C/GLSL name."""
+    """One parameter as exported: its declaration, its value and its C identifier."""
 
     spec: ParamSpec
     value: Value
@@ -89,16 +80,6 @@ class ExportData:
     actions: tuple[str, ...]
     easings: tuple[str, ...]
     scenes: tuple[ExportScene, ...] = ()
-
-    def extra_params(self) -> tuple[tuple[float, ...], tuple[tuple[int, int], ...]]:
-        """The shared pool of params beyond the third, and (offset, count) into it per event."""
-        pool: list[float] = []
-        spans: list[tuple[int, int]] = []
-        for event in self.events:
-            extra = event.params[EVENT_INLINE_PARAMS:]
-            spans.append((len(pool) if extra else 0, len(extra)))
-            pool.extend(extra)
-        return tuple(pool), tuple(spans)
 
 
 def c_identifier(name: str) -> str:
@@ -201,45 +182,6 @@ def _object_numbers(obj: ObjectDecl) -> list[float]:
         items = value if isinstance(value, tuple | list) else (value,)
         numbers.extend(v for v in items if isinstance(v, float))
     return numbers
-
-
-def pack_events(data: ExportData) -> bytes:
-    """The calendar as the player would embed it: event records, then the extra-params pool
-    (float32), then the seeds (int32); little-endian, counts first."""
-    pool, spans = data.extra_params()
-    records = []
-    for event, (offset, count) in zip(data.events, spans, strict=True):
-        inline = (*event.params[:EVENT_INLINE_PARAMS], 0.0, 0.0, 0.0)[:EVENT_INLINE_PARAMS]
-        records.append(
-            EVENT_STRUCT.pack(
-                event.start,
-                event.end,
-                data.targets.index(event.target),
-                data.actions.index(event.action),
-                data.easings.index(event.easing),
-                *inline,
-                offset,
-                count,
-            )
-        )
-    head = struct.pack("<3I", len(data.events), len(pool), len(data.seeds))
-    tail = struct.pack(f"<{len(pool)}f{len(data.seeds)}i", *pool, *data.seeds)
-    return head + b"".join(records) + tail
-
-
-def pack_params(data: ExportData) -> bytes:
-    """Parameter values in id order: float32 per float component, int32 per int, one byte per
-    bool — what a player would read if it did not compile the values in."""
-    out = bytearray()
-    for param in data.params:
-        for item in flat_components(param.spec, param.value):
-            if param.spec.type == "bool":
-                out += struct.pack("<?", item)
-            elif param.spec.type == "int":
-                out += struct.pack("<i", item)
-            else:
-                out += struct.pack("<f", item)
-    return bytes(out)
 
 
 def events_from_timeline(timeline: Any) -> list[ExportEvent]:

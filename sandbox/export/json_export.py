@@ -1,5 +1,6 @@
-"""`intro_params.json`: everything the C and GLSL headers hold, for other engines and tools;
-and `write_export()`, which writes all three files of `sandbox export`.
+"""`intro_params.json`, which `sandbox export` writes beside the player's data
+(sandbox/release/export.py): the parameters, the calendar, the scenes and the ship seeds, for
+other engines and tools.
 
 Numbers keep full float64 precision (JSON from Python's `repr`); events refer to targets,
 actions and easings by name, with the enum order alongside for engines that want indices.
@@ -8,18 +9,13 @@ actions and easings by name, with the enum order alongside for engines that want
 from __future__ import annotations
 
 import json
-from pathlib import Path
 from typing import Any
 
-from sandbox.atomic import write_atomic
 from sandbox.export import ExportData
-from sandbox.export.c_header import c_header
-from sandbox.export.glsl_defines import glsl_defines
 from sandbox.timeline.state import FormationState, LiftState
 
 FORMAT_NAME = "intro-sandbox-export"
 FORMAT_VERSION = 1
-FILE_NAMES = ("intro_params.h", "intro_params.glsl", "intro_params.json")
 
 
 def _plain(value: Any) -> Any:
@@ -93,14 +89,3 @@ def export_dict(data: ExportData, source: str = "") -> dict[str, Any]:
 def export_json(data: ExportData, source: str = "") -> str:
     """The text of `intro_params.json`."""
     return json.dumps(export_dict(data, source), indent=2, allow_nan=False) + "\n"
-
-
-def write_export(data: ExportData, out_dir: Path, source: str = "") -> list[Path]:
-    """Write `intro_params.h`, `.glsl` and `.json` into `out_dir` (created when missing), each
-    atomically; returns their paths. Everything is rendered before anything is written, so a
-    failure leaves the previous export untouched."""
-    texts = (c_header(data, source), glsl_defines(data, source), export_json(data, source))
-    paths = [out_dir / name for name in FILE_NAMES]
-    for path, text in zip(paths, texts, strict=True):
-        write_atomic(path, text)
-    return paths

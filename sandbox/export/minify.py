@@ -33,10 +33,9 @@ from pathlib import Path
 
 import numpy as np
 
-from sandbox.export import glsl_conditionals, glsl_prune, glsl_rename, glsl_units
-from sandbox.export.glsl_defines import glsl_literal
+from sandbox.export import flat_components, glsl_conditionals, glsl_prune, glsl_rename, glsl_units
 from sandbox.gl.source import expand
-from sandbox.params import Registry
+from sandbox.params import VECTOR_SIZES, ParamSpec, Registry, Value
 
 _COMMENT = re.compile(r"//[^\n]*|/\*.*?(?:\*/|\Z)", re.S)
 _TOKEN = re.compile(
@@ -202,6 +201,33 @@ def _origin_path(origin: str, project_root: Path) -> Path | None:
                 return (base / path).resolve()
         return None
     return path.resolve()
+
+
+def glsl_float(value: float) -> str:
+    """A GLSL float literal with 9 significant digits (enough for a float32) and always a
+    decimal point (`2.0`, `1.0e+10`)."""
+    text = f"{float(value):.9g}"
+    mantissa, e, exponent = text.partition("e")
+    if "." not in mantissa:
+        mantissa += ".0"
+    return mantissa + e + exponent
+
+
+def glsl_literal(spec: ParamSpec, value: Value) -> str:
+    """`value` of a parameter of `spec`'s type as a GLSL expression: floats by `glsl_float`,
+    ints plain (INT_MIN as an expression: `2147483648` is no int), bools `true`/`false`,
+    vectors as constructors; a negative number parenthesised, so `a-X` never reads `a--0.5`."""
+    if spec.type == "bool":
+        return "true" if value else "false"
+    if spec.type in VECTOR_SIZES:
+        items = ", ".join(glsl_float(v) for v in flat_components(spec, value))
+        return f"vec{VECTOR_SIZES[spec.type]}({items})"
+    if spec.type == "int":
+        number = int(value)  # type: ignore[arg-type]
+        text = "-2147483647 - 1" if number == -(2**31) else str(number)
+    else:
+        text = glsl_float(value)  # type: ignore[arg-type]
+    return f"({text})" if text.startswith("-") else text
 
 
 def program_constants(

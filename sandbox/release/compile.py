@@ -108,8 +108,23 @@ def compile_player(
     build with `param_salt` calls literal parameter ids by hash, and writes the link map
     `out`.map."""
     sources = [data] if isinstance(data, Path) else list(data)
+    rename_data(sources, names)
+    return compile_renamed(sources, out, checked, player_dir, names, param_salt)
+
+
+def compile_renamed(
+    sources: Sequence[Path],
+    out: Path,
+    checked: bool = False,
+    player_dir: Path = PLAYER_DIR,
+    names: ReleaseNames | None = None,
+    param_salt: int | None = None,
+) -> Path:
+    """`compile_player` for data that already carries the release's `names` (such as the
+    `intro_data.c` that `sandbox export` writes): only the player's C files are rewritten."""
     salt = None if checked else param_salt
-    code = rewritten_sources(sources, player_dir, out.parent, names, salt)
+    interface = names.interface if names else {}
+    code = rewritten_player(player_dir, out.parent / "player", interface, salt)
     if checked:
         command = [find_gcc(), *WARNINGS, *CHECKED_FLAGS, *player_includes(player_dir, out.parent)]
         command += [*map(str, code), *map(str, sources)]
@@ -132,10 +147,16 @@ def rewritten_sources(
 ) -> list[Path]:
     """Apply the release's `names` to the generated `data` files (in place) and return the
     player's C files for `target` as rewritten copies in `work`/player."""
+    rename_data(data, names)
+    interface = names.interface if names else {}
+    return rewritten_player(player_dir, work / "player", interface, param_salt, target)
+
+
+def rename_data(data: Sequence[Path], names: ReleaseNames | None) -> None:
+    """Apply the release's `names` to the generated `data` files, in place."""
     interface = names.interface if names else {}
     for source in data:
         source.write_text(rewrite_c(source.read_text(), source, interface))
-    return rewritten_player(player_dir, work / "player", interface, param_salt, target)
 
 
 def rewritten_player(

@@ -4,6 +4,7 @@ its music, and a PNG sequence)."""
 
 import json
 import math
+import re
 from pathlib import Path
 
 import imageio_ffmpeg
@@ -57,14 +58,34 @@ def test_audio_names_a_corrupt_midi_file(tmp_path, capsys):
     assert not (tmp_path / "x.wav").exists()
 
 
-def test_export_writes_header_glsl_and_json(project, tmp_path):
+def test_export_writes_the_players_data_and_json(project, tmp_path, capsys):
     out = tmp_path / "export"
     assert main(["export", str(project), "--out", str(out), "--set", "earth.fraction=0.3"]) == 0
+    assert capsys.readouterr().out.split() == ["wrote", str(out / "intro_data.c"),
+                                               "wrote", str(out / "intro_params.json")]  # fmt: skip
     data = json.loads((out / "intro_params.json").read_text())
     assert data["params"]["earth.fraction"]["value"] == 0.3
     assert len(data["events"]) > 10 and data["ship_seeds"]
-    assert "EARTH_FRACTION" in (out / "intro_params.h").read_text()
-    assert "#define EARTH_FRACTION 0.3" in (out / "intro_params.glsl").read_text()
+    source = (out / "intro_data.c").read_text()
+    assert source.startswith(f'#line 1 "{out / "intro_data.c"}"\n')
+    for symbol in ("intro_param_hashes[]", "intro_params[]", "intro_param_count"):
+        assert symbol in source  # the parts the player's data.h declares
+    assert '"u_time"' not in source  # the release's short names are applied
+
+
+def test_export_refuses_a_project_with_problems_and_keeps_the_last_export(tmp_path, capsys):
+    broken = new_project(tmp_path / "broken").root
+    out = tmp_path / "export"
+    assert main(["export", str(broken), "--out", str(out), *FAST]) == 0
+    kept = {p.name: p.read_text() for p in out.iterdir()}
+    shader = broken / "shaders" / "objects" / "planet.frag"
+    shader.write_text(shader.read_text() + "\nthis is not glsl;\n")
+    capsys.readouterr()
+    assert main(["export", str(broken), "--out", str(out), *FAST]) == 1
+    err = capsys.readouterr().err
+    assert re.search(rf"^{re.escape(str(shader))}:\d+: ", err, re.M), err
+    assert "nothing was compiled" in err and "Traceback" not in err
+    assert {p.name: p.read_text() for p in out.iterdir()} == kept
 
 
 def test_budget_reports_a_real_build_against_64_kib(project, capsys):

@@ -57,5 +57,5 @@ def test_sandbox_export_writes_files_everyone_may_read(tmp_path):
         preexec_fn=lambda: os.umask(0o022),
     )
     written = sorted(out.iterdir())
-    assert [p.name for p in written] == ["intro_params.glsl", "intro_params.h", "intro_params.json"]
+    assert [p.name for p in written] == ["intro_data.c", "intro_params.json"]
     assert {p.name: mode(p) for p in written} == {p.name: 0o644 for p in written}

@@ -4,6 +4,7 @@ conditionals resolved, dead code pruned, identifiers renamed (their pixels: test
 import shutil
 import subprocess
 
+import numpy as np
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
@@ -11,12 +12,15 @@ from hypothesis import strategies as st
 from sandbox.export import glsl_conditionals, glsl_rename, glsl_units
 from sandbox.export.minify import (
     fold_uniforms,
+    glsl_float,
+    glsl_literal,
     join_tokens,
     minify,
     shared_names,
     shorten_number,
     tokens,
 )
+from sandbox.params import ParamSpec
 
 LAYOUT_ONLY = {"prune": False, "rename": False}  # comments, spaces and numbers only
 
@@ -109,6 +113,45 @@ def test_minified_source_validates(tmp_path):
         path.write_text(text.replace("#line 1 0\n", ""))
         result = subprocess.run([GLSLANG, str(path)], capture_output=True, text=True)
         assert result.returncode == 0, result.stdout
+
+
+def test_float_literals_round_trip_a_float32_and_read_as_floats():
+    assert glsl_float(2.0) == "2.0"
+    assert glsl_float(1e10) == "1.0e+10"
+    assert glsl_float(0.45) == "0.45"
+    for value in (0.45, 1.0, -0.0, 1e-30, 3.0e12, 1 / 3, 1.2345678e-7):
+        assert np.float32(float(glsl_float(value))) == np.float32(value)
+
+
+LITERAL_PARAMS = [
+    (ParamSpec("a.fraction", "float", 0.45), 0.3333333, "float"),
+    (ParamSpec("a.huge", "float", -3.0e12), -3.0e12, "float"),
+    (ParamSpec("a.count", "int", -7), -7, "int"),
+    (ParamSpec("a.least", "int", 0), -(2**31), "int"),
+    (ParamSpec("a.flag", "bool", True), False, "bool"),
+    (ParamSpec("a.offset", "vec2", (0.0, 0.0)), (-1.5, 2.0), "vec2"),
+    (ParamSpec("a.sea", "color", (0.0, 0.0, 0.0)), (0.05, 0.15, 0.4), "vec3"),
+    (ParamSpec("a.tint", "vec4", (0.0, 0.0, 0.0, 0.0)), (1.0, 0.9, 0.7, 0.5), "vec4"),
+]
+
+
+def test_parameter_literals_are_glsl_of_their_type(tmp_path):
+    """What folding writes for each type compiles as a constant of that type, and a negative
+    one after a minus stays a subtraction (glslang would refuse `1 --7` as a decrement)."""
+    lines = []
+    for index, (spec, value, glsl_type) in enumerate(LITERAL_PARAMS):
+        literal = glsl_literal(spec, value)
+        lines.append(f"const {glsl_type} c{index} = {literal};")
+        if glsl_type in ("float", "int"):
+            lines.append(f"const {glsl_type} d{index} = {glsl_type}(1) -{literal};")
+    assert glsl_literal(*LITERAL_PARAMS[2][:2]) == "(-7)"
+    assert glsl_literal(*LITERAL_PARAMS[6][:2]) == "vec3(0.05, 0.15, 0.4)"
+    shader = "#version 330\nout vec4 color;\n" + "\n".join(lines)
+    shader += "\nvoid main() { color = vec4(c6, c0 + d1 + float(c2 + d3)); }\n"
+    path = tmp_path / "literals.frag"
+    path.write_text(shader)
+    result = subprocess.run([GLSLANG, str(path)], capture_output=True, text=True)
+    assert result.returncode == 0, result.stdout + shader
 
 
 PROGRAM = """#version 330 core
