@@ -127,8 +127,6 @@ def build_export(
     for spec in registry:
         value = spec.coerce(registry.values[spec.id])
         name = c_identifier(spec.id)
-        if name.startswith("GL_"):
-            raise SandboxError(f"parameter {spec.id} would export as {name}: GLSL reserves GL_")
         if spec.type == "int" and not INT32_MIN <= value <= INT32_MAX:  # type: ignore[operator]
             raise SandboxError(f"parameter {spec.id}: {value} does not fit in a 32-bit int")
         params.append(ExportParam(spec, value, name))
