@@ -17,9 +17,11 @@ import pytest
 
 BENCH = Path(__file__).resolve().parents[2] / "bench" / "soak.py"
 CYCLES, WARMUP = 40, 10
-# Between cycles 10 and 40 the resident set moves by a few MiB (allocator, driver caches; over
-# 1,000 cycles it stays within 3 MiB, see bench/soak.py); a leak grows with every cycle.
-RSS_GROWTH_KIB = 16 * 1024
+MIDDLE = (WARMUP + CYCLES) // 2
+# A leak grows with every cycle, so in both halves after warm-up; the resident set otherwise
+# moves by a few MiB in one step or another (allocator, driver caches, another test's garbage
+# freed late in a long suite: over 200 cycles alone it grows 7 MiB in all, see bench/soak.py).
+HALF_GROWTH_KIB = 8 * 1024
 
 
 def _import_soak():
@@ -37,7 +39,9 @@ soak = _import_soak()
 @pytest.fixture(scope="module")
 def report(gl_session_context: moderngl.Context):
     ctx = gl_session_context
-    result = soak.run_soak(CYCLES, warmup=WARMUP, step_s=4.1, ctx=ctx)  # ~2 loops of the intro
+    result = soak.run_soak(  # ~2 loops of the intro
+        CYCLES, warmup=WARMUP, step_s=4.1, ctx=ctx, sample_every=MIDDLE - WARMUP
+    )
     ctx.enable_only(moderngl.NOTHING)  # as the conftest's `ctx` fixture leaves it
     ctx.blend_func = moderngl.DEFAULT_BLENDING
     ctx.depth_func = "<"
@@ -89,6 +93,7 @@ def test_nothing_is_left_after_release(report):
 
 
 def test_memory_growth_is_bounded(report):
-    warm, end = report.snapshot(WARMUP), report.snapshot(CYCLES)
-    assert end.rss_kib - warm.rss_kib < RSS_GROWTH_KIB
+    warm, middle, end = (report.snapshot(i) for i in (WARMUP, MIDDLE, CYCLES))
+    halves = [middle.rss_kib - warm.rss_kib, end.rss_kib - middle.rss_kib]
+    assert min(halves) < HALF_GROWTH_KIB, f"KiB grown in each half after warm-up: {halves}"
     assert end.python_objects - warm.python_objects < 100
