@@ -35,7 +35,9 @@ PLAYER_DIR = Path(__file__).resolve().parent.parent / "player"
 WARNINGS = ("-std=c11", "-Wall", "-Wextra", "-Werror", "-D_GNU_SOURCE")
 # The size build's flags, all safe at any size (none changes what the code computes):
 SIZE_FLAGS = (
-    "-Os",  # favour size over speed
+    "-Oz",  # favour size over speed, harder than -Os (gcc 12): -83 bytes packed
+    "-fno-inline-small-functions",  # a call is smaller than a copy of the body: -85 more
+    "-fno-jump-tables",  # compare chains pack better than tables of offsets: -30
     "-ffunction-sections",  # one section per function and per datum, so that
     "-fdata-sections",  # --gc-sections can drop whatever nothing references
     "-fno-asynchronous-unwind-tables",  # no .eh_frame: C needs no unwinding
@@ -44,6 +46,8 @@ SIZE_FLAGS = (
     "-fomit-frame-pointer",
     "-fvisibility=hidden",  # nothing exported from the executable
     "-fno-plt",  # library calls through the GOT, no PLT stubs
+    "-fno-ipa-sra",  # keep signatures: fewer specialised clones (-14)
+    "-mno-red-zone",  # leaf functions address their locals the same way as others (-14)
     "-fno-math-errno",  # sqrt and the like as instructions: only errno is not set (same values)
     "-malign-data=abi",  # arrays at their type's alignment, not padded out to 32 bytes
     "-no-pie",  # a fixed load address: no relocations of our own code and data
