@@ -1,6 +1,5 @@
 /* The final intro: plays the release fullscreen with its music, or one of the test faces
  * that the suite compares with the sandbox (see usage()). */
-#include <ctype.h>
 #include <errno.h>
 #include <limits.h>
 #include <math.h>
@@ -45,7 +44,7 @@ static int bad(const char *option, const char *value, const char *expected) {
 /* Digits at `text` (no blank or sign before them, which strtol would take) as a number in
  * [low, high], `*end` after them; -1 when they are not one. */
 static long parse_digits(const char *text, long low, long high, char **end) {
-    if (!isdigit((unsigned char)*text)) return -1;
+    if (*text < '0' || *text > '9') return -1; /* isdigit's C locale, with no import */
     errno = 0;
     long value = strtol(text, end, 10);
     return errno == ERANGE || value < low || value > high ? -1 : value;
@@ -55,7 +54,7 @@ static long parse_digits(const char *text, long low, long high, char **end) {
  * would skip). */
 static int parse_time(const char *text, double *out) {
     char *end;
-    if (!*text || isspace((unsigned char)*text)) return 0;
+    if (!*text || *text == ' ' || (*text >= '\t' && *text <= '\r')) return 0; /* isspace */
     errno = 0;
     double value = strtod(text, &end);
     if (end == text || *end || errno == ERANGE || !isfinite(value)) return 0;
@@ -103,7 +102,7 @@ int main(int argc, char **argv) {
         calendar_evaluate(t, &world);
         state_write(&world, stdout);
         if (music_init()) return 1;
-        music_write(atof(argv[2]), stdout);
+        music_write(t, stdout); /* t is strtod's reading of argv[2], as atof's */
         music_free();
         return 0;
     }
