@@ -48,6 +48,19 @@ SIZE_FLAGS = (
     "-fno-plt",  # library calls through the GOT, no PLT stubs
     "-fno-ipa-sra",  # keep signatures: fewer specialised clones (-14)
     "-mno-red-zone",  # leaf functions address their locals the same way as others (-14)
+    # Passes that reorder or move code for speed make it less repetitive, which the packer
+    # pays for (each measured with the others on, bytes of the packed total):
+    "-fno-schedule-insns2",  # instructions in source order, not interleaved: -1,202
+    "-fno-move-loop-invariants",  # -150
+    "-fno-caller-saves",  # -176
+    "-fno-optimize-sibling-calls",  # -43
+    "-fno-tree-tail-merge",  # -53
+    "-fno-peephole2",  # -8
+    "-fno-if-conversion",  # -9
+    "-fno-tree-loop-im",  # these four together: -93
+    "-fno-tree-coalesce-vars",
+    "-fno-tree-scev-cprop",
+    "-fno-tree-loop-ivcanon",
     "-fno-math-errno",  # sqrt and the like as instructions: only errno is not set (same values)
     "-malign-data=abi",  # arrays at their type's alignment, not padded out to 32 bytes
     "-no-pie",  # a fixed load address: no relocations of our own code and data
