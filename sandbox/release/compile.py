@@ -33,24 +33,17 @@ from sandbox.release.toolcache import cached, compiler_identity, content_key
 
 PLAYER_DIR = Path(__file__).resolve().parent.parent / "player"
 WARNINGS = ("-std=c11", "-Wall", "-Wextra", "-Werror", "-D_GNU_SOURCE")
-# The size build's flags, all safe at any size (none changes what the code computes):
-SIZE_FLAGS = (
+# How the code is generated, for Linux and Windows alike (sandbox/release/windows.py): the
+# smallest packed code, not the smallest raw code; none changes what the code computes.
+CODE_FLAGS = (
     "-Oz",  # favour size over speed, harder than -Os (gcc 12): -83 bytes packed
     "-fno-inline-small-functions",  # a call is smaller than a copy of the body: -85 more
     "-fno-jump-tables",  # compare chains pack better than tables of offsets: -30
-    "-ffunction-sections",  # one section per function and per datum, so that
-    "-fdata-sections",  # --gc-sections can drop whatever nothing references
-    "-fno-asynchronous-unwind-tables",  # no .eh_frame: C needs no unwinding
-    "-fno-unwind-tables",
-    "-fno-stack-protector",  # no canary code in every function
-    "-fomit-frame-pointer",
-    "-fvisibility=hidden",  # nothing exported from the executable
-    "-fno-plt",  # library calls through the GOT, no PLT stubs
     "-fno-ipa-sra",  # keep signatures: fewer specialised clones (-14)
     "-mno-red-zone",  # leaf functions address their locals the same way as others (-14)
     # Passes that reorder or move code for speed make it less repetitive, which the packer
     # pays for (each measured with the others on, bytes of the packed total):
-    "-fno-schedule-insns2",  # instructions in source order, not interleaved: -1,202
+    "-fno-schedule-insns2",  # instructions in source order, not interleaved: -1,280
     "-fno-move-loop-invariants",  # -150
     "-fno-caller-saves",  # -176
     "-fno-optimize-sibling-calls",  # -43
@@ -61,6 +54,18 @@ SIZE_FLAGS = (
     "-fno-tree-coalesce-vars",
     "-fno-tree-scev-cprop",
     "-fno-tree-loop-ivcanon",
+)
+# The size build's flags, all safe at any size (none changes what the code computes):
+SIZE_FLAGS = (
+    *CODE_FLAGS,
+    "-ffunction-sections",  # one section per function and per datum, so that
+    "-fdata-sections",  # --gc-sections can drop whatever nothing references
+    "-fno-asynchronous-unwind-tables",  # no .eh_frame: C needs no unwinding
+    "-fno-unwind-tables",
+    "-fno-stack-protector",  # no canary code in every function
+    "-fomit-frame-pointer",
+    "-fvisibility=hidden",  # nothing exported from the executable
+    "-fno-plt",  # library calls through the GOT, no PLT stubs
     "-fno-math-errno",  # sqrt and the like as instructions: only errno is not set (same values)
     "-malign-data=abi",  # arrays at their type's alignment, not padded out to 32 bytes
     "-no-pie",  # a fixed load address: no relocations of our own code and data
