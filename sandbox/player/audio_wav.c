@@ -4,18 +4,24 @@
 
 #include <errno.h>
 #include <math.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <string.h>
 
-static void put_u16(unsigned char *p, unsigned v) {
-    p[0] = (unsigned char)v;
-    p[1] = (unsigned char)(v >> 8);
-}
-
-static void put_u32(unsigned char *p, unsigned long v) {
-    put_u16(p, (unsigned)(v & 0xffff));
-    put_u16(p + 2, (unsigned)(v >> 16));
-}
+/* The header as `wave` writes it; the player runs on x86-64 only, whose integers are stored
+ * little-endian as WAV's are, so the fields are written as they lie in memory. */
+typedef struct {
+    char riff[4];
+    uint32_t riff_size;
+    char wave_fmt[8];
+    uint32_t fmt_size;
+    uint16_t format, channels;
+    uint32_t rate, byte_rate;
+    uint16_t block_align, bits;
+    char data[4];
+    uint32_t data_size;
+} WavHeader;
+_Static_assert(sizeof(WavHeader) == 44, "the WAV header has no padding");
 
 static short to_int16(float sample) {
     double v = isnan(sample) ? 0.0 : (double)sample;
@@ -25,29 +31,20 @@ static short to_int16(float sample) {
 
 int wav_write(const char *path, const Pcm *pcm) {
     unsigned long data_bytes = (unsigned long)pcm->frames * (unsigned long)pcm->channels * 2;
-    unsigned char header[44];
-    memcpy(header, "RIFF", 4);
-    put_u32(header + 4, 36 + data_bytes);
-    memcpy(header + 8, "WAVEfmt ", 8);
-    put_u32(header + 16, 16);
-    put_u16(header + 20, 1); /* PCM */
-    put_u16(header + 22, (unsigned)pcm->channels);
-    put_u32(header + 24, (unsigned long)pcm->rate);
-    put_u32(header + 28, (unsigned long)pcm->rate * (unsigned long)pcm->channels * 2);
-    put_u16(header + 32, (unsigned)pcm->channels * 2);
-    put_u16(header + 34, 16);
-    memcpy(header + 36, "data", 4);
-    put_u32(header + 40, data_bytes);
+    uint32_t channels = (uint32_t)pcm->channels, rate = (uint32_t)pcm->rate;
+    WavHeader header = {"RIFF", (uint32_t)(36 + data_bytes), "WAVEfmt ", 16, 1 /* PCM */,
+                        (uint16_t)channels, rate, rate * channels * 2, (uint16_t)(channels * 2),
+                        16, "data", (uint32_t)data_bytes};
 
     FILE *out = fopen(path, "wb");
-    int ok = out && fwrite(header, sizeof header, 1, out) == 1;
+    int ok = out && fwrite(&header, sizeof header, 1, out) == 1;
     long count = (long)pcm->frames * pcm->channels;
-    unsigned char chunk[8192];
+    short chunk[4096];
     for (long i = 0; ok && i < count;) {
         size_t used = 0;
-        for (; i < count && used < sizeof chunk; i++, used += 2)
-            put_u16(chunk + used, (unsigned)(unsigned short)to_int16(pcm->samples[i]));
-        ok = fwrite(chunk, 1, used, out) == used;
+        for (; i < count && used < sizeof chunk / sizeof chunk[0]; i++)
+            chunk[used++] = to_int16(pcm->samples[i]);
+        ok = fwrite(chunk, sizeof chunk[0], used, out) == used;
     }
     int saved = errno;
     if (out && fclose(out)) ok = 0, saved = errno;
