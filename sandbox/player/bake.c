@@ -186,8 +186,8 @@ GLuint bake_texture(const char *name) {
 void bake_free(void) {
     for (int i = 0; i < bake_pass_count && i < MAX_PASSES; ++i) {
         target_release(&targets[i]);
-        if (programs[i]) glDeleteProgram(programs[i]);
-        if (quads[i]) glDeleteVertexArrays(1, &quads[i]);
+        glDeleteProgram(programs[i]);
+        glDeleteVertexArrays(1, &quads[i]);
         programs[i] = quads[i] = 0;
     }
     target_release(&measure);

@@ -3,7 +3,8 @@
  * wglGetProcAddress on Windows, whose opengl32.dll exports only GL 1.1), so the executable
  * imports one loader instead of every GL function. gl_functions.h is generated at build time
  * from the player's sources (sandbox/release/gl_functions.py): it maps each gl* function they
- * call to its pointer, so new code calls GL as always. */
+ * call to its pointer, so new code calls GL as always. glDelete* ignores the name 0, so the
+ * player's free functions call it for names never made as well. */
 #ifndef GL_H
 #define GL_H
 #if defined(_WIN32) && !defined(APIENTRY)

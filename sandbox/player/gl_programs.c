@@ -76,7 +76,7 @@ GLuint program_named(const char *name) {
 
 void programs_free(void) {
     for (int i = 0; built && i < render_program_count; ++i)
-        if (built[i]) glDeleteProgram(built[i]);
+        glDeleteProgram(built[i]);
     free(built);
     built = NULL;
 }

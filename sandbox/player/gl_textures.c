@@ -72,8 +72,8 @@ void target_render(const BakeTarget *target, GLuint quad, const GLuint *inputs, 
 }
 
 void target_release(BakeTarget *target) {
-    if (target->framebuffer) glDeleteFramebuffers(1, &target->framebuffer);
-    if (target->texture) glDeleteTextures(1, &target->texture);
+    glDeleteFramebuffers(1, &target->framebuffer);
+    glDeleteTextures(1, &target->texture);
     target->framebuffer = target->texture = 0;
     target->width = target->height = 0;
 }
@@ -102,7 +102,7 @@ GLuint fallback_texture(unsigned rgba) {
 
 void fallback_textures_free(void) {
     for (int i = 0; i < 4; ++i) {
-        if (fallbacks[i].texture) glDeleteTextures(1, &fallbacks[i].texture);
+        glDeleteTextures(1, &fallbacks[i].texture);
         fallbacks[i].texture = 0;
     }
 }
@@ -129,6 +129,6 @@ GLuint fullscreen_quad(GLint location) {
 }
 
 void fullscreen_quad_free(void) {
-    if (quad_buffer) glDeleteBuffers(1, &quad_buffer);
+    glDeleteBuffers(1, &quad_buffer);
     quad_buffer = 0;
 }

@@ -52,8 +52,8 @@ void depth_copy(DepthCopy *copy, int width, int height) {
 }
 
 void depth_copy_free(DepthCopy *copy) {
-    if (copy->framebuffer) glDeleteFramebuffers(1, &copy->framebuffer);
-    if (copy->texture) glDeleteTextures(1, &copy->texture);
+    glDeleteFramebuffers(1, &copy->framebuffer);
+    glDeleteTextures(1, &copy->texture);
     *copy = (DepthCopy){0};
 }
 

@@ -138,9 +138,9 @@ const GpuMesh *fleets_mesh(int seed) {
 void fleets_free(void) {
     for (int i = 0; i < batch_count; ++i) {
         Batch *b = &batches[i];
-        if (b->vao) glDeleteVertexArrays(1, &b->vao);
-        if (b->caster_vao) glDeleteVertexArrays(1, &b->caster_vao);
-        if (b->instances) glDeleteBuffers(1, &b->instances);
+        glDeleteVertexArrays(1, &b->vao);
+        glDeleteVertexArrays(1, &b->caster_vao);
+        glDeleteBuffers(1, &b->instances);
         gpu_mesh_free(&b->mesh);
         free(b->data);
     }

@@ -101,7 +101,7 @@ void gpu_mesh_draw(const GpuMesh *gpu, GLuint vao, int instances) {
 }
 
 void gpu_mesh_free(GpuMesh *gpu) {
-    if (gpu->vbo) glDeleteBuffers(1, &gpu->vbo);
-    if (gpu->ibo) glDeleteBuffers(1, &gpu->ibo);
+    glDeleteBuffers(1, &gpu->vbo);
+    glDeleteBuffers(1, &gpu->ibo);
     gpu->vbo = gpu->ibo = 0;
 }

@@ -183,8 +183,8 @@ int particles_draw(const Frame *frame, const ObjectState *const *fleets, int cou
 
 void particles_free(void) {
     for (int s = 0; s < 2; ++s) {
-        if (sets[s].vao) glDeleteVertexArrays(1, &sets[s].vao);
-        if (sets[s].buffer) glDeleteBuffers(1, &sets[s].buffer);
+        glDeleteVertexArrays(1, &sets[s].vao);
+        glDeleteBuffers(1, &sets[s].buffer);
         free(sets[s].data);
         memset(&sets[s], 0, sizeof sets[s]);
     }

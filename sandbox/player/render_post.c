@@ -15,9 +15,9 @@ static int width, height;
 static DepthCopy depth;
 
 static void release_targets(void) {
-    if (msaa) glDeleteFramebuffers(1, &msaa);
-    if (colour) glDeleteRenderbuffers(1, &colour);
-    if (depth_buffer) glDeleteRenderbuffers(1, &depth_buffer);
+    glDeleteFramebuffers(1, &msaa);
+    glDeleteRenderbuffers(1, &colour);
+    glDeleteRenderbuffers(1, &depth_buffer);
     glDeleteFramebuffers(2, framebuffers);
     glDeleteTextures(2, frames);
     msaa = colour = depth_buffer = 0;

@@ -126,8 +126,8 @@ static void receiver_uniforms(const Mat4 matrix, double texel, double strength) 
 
 static void free_maps(void) {
     for (int m = 0; m < MAPS; ++m) {
-        if (framebuffers[m]) glDeleteFramebuffers(1, &framebuffers[m]);
-        if (maps[m]) glDeleteTextures(1, &maps[m]);
+        glDeleteFramebuffers(1, &framebuffers[m]);
+        glDeleteTextures(1, &maps[m]);
         framebuffers[m] = maps[m] = 0;
     }
     map_size = 0;
