@@ -54,6 +54,7 @@ CODE_FLAGS = (
     "-fno-tree-coalesce-vars",
     "-fno-tree-scev-cprop",
     "-fno-tree-loop-ivcanon",
+    "-fno-tree-sra",  # structs kept whole, not split into scalars: -44
 )
 # The size build's flags, all safe at any size (none changes what the code computes):
 SIZE_FLAGS = (
