@@ -34,13 +34,15 @@ from sandbox.release.toolcache import cached, compiler_identity, content_key
 PLAYER_DIR = Path(__file__).resolve().parent.parent / "player"
 WARNINGS = ("-std=c11", "-Wall", "-Wextra", "-Werror", "-D_GNU_SOURCE")
 # How the code is generated, for Linux and Windows alike (sandbox/release/windows.py): the
-# smallest packed code, not the smallest raw code; none changes what the code computes.
+# smallest packed code, not the smallest raw code; none changes what the code computes. Each
+# figure is the bytes of the packed total it saved (bench/README.md, size_steps).
 CODE_FLAGS = (
-    "-Oz",  # favour size over speed, harder than -Os (gcc 12): -83 bytes packed
-    "-fno-inline-small-functions",  # a call is smaller than a copy of the body: -85 more
-    "-fno-jump-tables",  # compare chains pack better than tables of offsets: -30
-    "-fno-ipa-sra",  # keep signatures: fewer specialised clones (-14)
+    "-Oz",  # size over speed, harder than -Os (gcc 12): -83 alone, 0 with the flags below
+    "-fno-inline-small-functions",  # a call is smaller than a copy of the body: -96
+    "-fno-jump-tables",  # compare chains pack better than tables of offsets: -33
+    "-fno-ipa-sra",  # keep signatures: fewer specialised clones (-13)
     "-mno-red-zone",  # leaf functions address their locals the same way as others (-14)
+    # (those five each alone on -Os and the flags of SIZE_FLAGS)
     # Passes that reorder or move code for speed make it less repetitive, which the packer
     # pays for (each measured with the others on, bytes of the packed total):
     "-fno-schedule-insns2",  # instructions in source order, not interleaved: -1,280
