@@ -40,7 +40,7 @@ soak = _import_soak()
 def report(gl_session_context: moderngl.Context):
     ctx = gl_session_context
     result = soak.run_soak(  # ~2 loops of the intro
-        CYCLES, warmup=WARMUP, step_s=4.1, ctx=ctx, sample_every=MIDDLE - WARMUP
+        CYCLES, warmup=WARMUP, step_s=4.1, ctx=ctx, sample_every=MIDDLE
     )
     ctx.enable_only(moderngl.NOTHING)  # as the conftest's `ctx` fixture leaves it
     ctx.blend_func = moderngl.DEFAULT_BLENDING
