@@ -76,7 +76,7 @@ class Coded:
 def encoder() -> Path:
     """The encoder executable, compiled on first use."""
     gcc = find_gcc()
-    sources = [PACKER_DIR / "model.h", PACKER_DIR / "encode.c"]
+    sources = [PACKER_DIR / n for n in ("model.h", "decode.h", "encode.c")]
     key = content_key([compiler_identity(gcc), " ".join(ENCODER_FLAGS), *sources])
 
     def make(path: Path) -> None:
@@ -98,6 +98,13 @@ def code_range(blob: bytes) -> tuple[int, int]:
     return min(s.offset for s in code), max(s.offset + s.size for s in code)
 
 
+def _run_encoder(args: list[str]) -> None:
+    result = subprocess.run([str(encoder()), *args], capture_output=True)
+    if result.returncode != 0:
+        message = result.stderr.decode(errors="replace").strip()
+        raise SandboxError(f"the packer failed: {message}")
+
+
 def encode(data: bytes, code: tuple[int, int], folder: Path) -> Coded:
     """`data` coded for the stub (behind the opcode tables), with the x86 filter and model
     over the file range `code` (the coder's files in a temporary folder inside `folder`)."""
@@ -106,14 +113,20 @@ def encode(data: bytes, code: tuple[int, int], folder: Path) -> Coded:
     with tempfile.TemporaryDirectory(prefix="intro-cm-", dir=folder) as folder:
         work = Path(folder)
         (work / "in").write_bytes(stream)
-        command = [str(encoder()), *(str(work / n) for n in ("in", "out", "costs"))]
-        result = subprocess.run([*command, str(lo), str(hi)], capture_output=True)
-        if result.returncode != 0:
-            message = result.stderr.decode(errors="replace").strip()
-            raise SandboxError(f"the packer failed: {message}")
+        _run_encoder([*(str(work / n) for n in ("in", "out", "costs")), str(lo), str(hi)])
         payload = (work / "out").read_bytes()
         costs = np.fromfile(work / "costs", dtype=np.float32)
     if len(costs) != len(stream):
         raise SandboxError("the packer wrote costs for the wrong number of bytes")
     tables = float(costs[:X86_TABLES].sum(dtype=np.float64))
     return Coded(payload, costs[X86_TABLES:], tables)
+
+
+def decode(payload: bytes, folder: Path) -> bytes:
+    """What the stubs make of `payload` (the encoder's -d mode runs their decoder, decode.h):
+    the file, without the opcode tables."""
+    with tempfile.TemporaryDirectory(prefix="intro-cm-", dir=folder) as folder:
+        work = Path(folder)
+        (work / "payload").write_bytes(payload)
+        _run_encoder(["-d", str(work / "payload"), str(work / "file")])
+        return (work / "file").read_bytes()

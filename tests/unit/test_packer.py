@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from sandbox.errors import SandboxError
 from sandbox.release import cm, stub, toolcache
 from sandbox.release.pack import pack
 
@@ -100,6 +101,23 @@ def test_costs_are_one_per_byte_and_add_up_to_the_coded_bits(tmp_path):
     # Zeros after zeros are nearly free; the ELF header, new to the model, is not.
     zeros = data.rfind(bytes(64))
     assert coded.bits(zeros, zeros + 64) < coded.bits(0, 64) / 10
+
+
+def test_the_encoders_check_mode_decodes_as_the_stubs_do(tmp_path):
+    """cm.decode (decode.h, the stubs' decoder, in the encoder) gives back the input of every
+    kind, with the x86 filter undone over the code range; a damaged stream decodes to
+    something else (the coder has no check of its own: the packers compare)."""
+    rng = random.Random(9)
+    calls = bytes([0xE8, 1, 2, 3, 4, 0xFF, 0x15, 9, 8, 7, 6, 0xE9, 0, 0, 0, 0]) * 500
+    data = calls + bytes(rng.getrandbits(8) for _ in range(5_000)) + b"main" * 100 + bytes(300)
+    for code in ((0, len(calls)), (0, 0), (7, len(data))):
+        coded = cm.encode(data, code, tmp_path)
+        assert cm.decode(coded.payload, tmp_path) == data
+    damaged = bytearray(coded.payload)
+    damaged[len(damaged) // 2] ^= 0x55
+    assert cm.decode(bytes(damaged), tmp_path) != data
+    with pytest.raises(SandboxError, match="not a payload"):
+        cm.decode(b"\xff" * 12, tmp_path)
 
 
 def test_code_range_is_the_machine_code(tmp_path):

@@ -10,7 +10,7 @@
  * No libc: raw system calls, entered at _start. Built by sandbox/release/stub.py with stub.ld
  * (code, constants and data from STUB_BASE; the payload right after them in the file; the
  * tables in .bss at a fixed address above the largest payload). */
-#include "model.h"
+#include "decode.h"
 
 #define SYS_write 1
 #define SYS_open 2
@@ -29,13 +29,6 @@
 #define EINVAL 22
 #define SPARE_FD 9
 
-/* The payload as sandbox/release/cm.py writes it: the decoded size (the model's X86_TABLES,
- * then the ELF), the machine code's range in it, then the arithmetic-coded bits. */
-typedef struct {
-    uint32_t size, code_lo, code_hi;
-    uint8_t bits[];
-} Payload;
-
 extern const Payload payload; /* stub.ld: right after the stub's own bytes */
 static uint8_t decoded[MAX_INPUT];
 static Model model;
@@ -48,22 +41,6 @@ static long sys(long n, long a, long b, long c, long d, long e) {
                      : "a"(n), "D"(a), "S"(b), "d"(c), "r"(r10), "r"(r8)
                      : "rcx", "r11", "memory");
     return ret;
-}
-
-static void decode(void) {
-    model_init(&model, decoded);
-    model.code_lo = payload.code_lo, model.code_hi = payload.code_hi;
-    const uint8_t *in = payload.bits;
-    uint32_t x1 = 0, x2 = 0xffffffff, x = 0;
-    for (int i = 0; i < 4; i++) x = x << 8 | *in++;
-    for (uint32_t n = payload.size * 8; n; n--) {
-        uint32_t mid = x1 + (uint32_t)(((uint64_t)(x2 - x1) * (uint32_t)model_predict(&model)) >> 12);
-        int y = x <= mid;
-        if (y) x2 = mid; else x1 = mid + 1;
-        model_update(&model, y);
-        while (!((x1 ^ x2) >> 24)) x1 <<= 8, x2 = x2 << 8 | 255, x = x << 8 | *in++;
-    }
-    x86_filter(decoded, payload.code_lo, payload.code_hi, 1);
 }
 
 /* The whole ELF into fd; 0, or the negative errno of the write that failed. */
@@ -117,7 +94,7 @@ __attribute__((noreturn, used)) void start(long *stack) {
     envp_of = argv_of + stack[0] + 1;
     long ignore[4] = {1}; /* SIG_IGN: a file-size limit fails a write instead of killing us */
     sys(SYS_rt_sigaction, SIGXFSZ, (long)ignore, (long)xfsz_action, 8, 0);
-    decode();
+    cm_decode(&payload, &model, decoded);
     long fd = sys(SYS_memfd_create, (long)"intro", MFD_CLOEXEC | MFD_EXEC, 0, 0, 0);
     if (fd == -EINVAL) fd = sys(SYS_memfd_create, (long)"intro", MFD_CLOEXEC, 0, 0, 0);
     long err = fd;
