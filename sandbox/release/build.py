@@ -68,9 +68,7 @@ def build_release(
         if target == "windows":
             exe, packed_pe, _ = windows.make_release(sources, work, step, player_dir, names, salt)
             step("measuring the parts…")
-            table = pe_size_table(
-                parts, exe, packed_pe.payload, packed_pe.stub, packed_pe.options, limit, player_dir
-            )
+            table = pe_size_table(parts, exe, packed_pe, limit, player_dir)
             files = ("intro-unpacked.exe", "intro.exe")
         else:
             step(

@@ -2,19 +2,17 @@
 that decodes the player's PE file in memory, maps it as the Windows loader would and runs it.
 Nothing is written to disk.
 
-The payload is the PE file as a raw LZMA1 stream (Python's lzma at preset 9e; the stub's
-decoder, lzma_decode.c, is written here), after a call filter over the code section: each
-`E8 rel32` call gets its target as an absolute offset, so every call of one function is the
-same five bytes. The literal/position bits are tuned per build, and the filter is kept only
-where it makes the stream smaller. The stub is freestanding (kernel32 only) at a fixed base
-below the player's, and the player has no TLS (its own entry point, no MinGW start files),
-which the stub would otherwise have to run.
+The payload is the Linux intro's: the PE file coded by our context-mixing coder
+(sandbox/release/cm.py), with its x86 filter and instruction model over the code section, and
+the stub decodes it with the very model source the encoder ran (sandbox/release/packer/
+model.h and decode.h). That coder packs the player about a fifth smaller than LZMA at preset
+9e with an E8 call filter, more than its larger decoder costs (bench/README.md, "windows"). The
+stub is freestanding (kernel32 only) at a fixed base below the player's, and the player has no
+TLS (its own entry point, no MinGW start files), which the stub would otherwise have to run.
 """
 
 from __future__ import annotations
 
-import itertools
-import lzma
 import struct
 import subprocess
 import tempfile
@@ -23,14 +21,15 @@ from pathlib import Path
 
 from sandbox.atomic import write_atomic
 from sandbox.errors import SandboxError
+from sandbox.release import cm
 from sandbox.release.compile import PLAYER_DIR, WARNINGS
 
 STUB_DIR = PLAYER_DIR / "stub_win32"
-STUB_SOURCES = ("stub.c", "lzma_decode.c")
-LITERAL_CONTEXT_BITS = range(0, 5)  # lc + lp must stay within the decoder's LZMA_MAX_LC_LP (4)
-POSITION_BITS = range(0, 3)
+PACKER = "context mixing (sandbox/release/packer), x86 filter over .text, PE stub"
 STUB_FLAGS = (
-    "-Os",
+    "-Oz",
+    "-fwrapv",  # model.h's arithmetic defined on overflow, as in the encoder
+    f"-I{cm.PACKER_DIR}",
     "-ffreestanding",  # no C runtime: the stub's own loops, kernel32 for the rest
     "-nostdlib",
     "-fno-tree-loop-distribute-patterns",  # no memcpy/memset calls made out of the loops
@@ -101,113 +100,28 @@ def code_range(data: bytes) -> tuple[int, int]:
     raise SandboxError("the PE file has no code section")
 
 
-def absolute_calls(data: bytes, start: int, end: int, decode: bool = False) -> bytes:
-    """The call filter (and, with `decode`, its inverse, as stub.c's restore_calls): in
-    [start, end), each E8 byte's next four bytes, a little-endian rel32, become the call's
-    target (rel32 + the offset after the instruction), modulo 2**32; the scan skips them."""
-    out = bytearray(data)
-    i = start
-    while i + 5 <= end:
-        if out[i] == 0xE8:
-            value = struct.unpack_from("<I", out, i + 1)[0]
-            step = -(i + 5) if decode else i + 5
-            struct.pack_into("<I", out, i + 1, (value + step) & 0xFFFFFFFF)
-            i += 5
-        else:
-            i += 1
-    return bytes(out)
-
-
-def _lzma1(size: int, lc: int, pb: int) -> dict:
-    return {
-        "id": lzma.FILTER_LZMA1,
-        "preset": 9 | lzma.PRESET_EXTREME,
-        "dict_size": max(1 << 16, 1 << (size - 1).bit_length()),
-        "lc": lc,
-        "lp": 0,
-        "pb": pb,
-        "nice_len": 273,
-    }
-
-
-def raw_lzma(data: bytes, lc: int, pb: int) -> bytes:
-    """`data` as a raw LZMA1 stream at preset 9e with the given literal/position bits."""
-    return lzma.compress(data, format=lzma.FORMAT_RAW, filters=[_lzma1(len(data), lc, pb)])
-
-
-@dataclass(frozen=True)
-class Payload:
-    """The packed player and what the stub needs to unpack it."""
-
-    stream: bytes
-    unpacked_size: int
-    lc: int
-    pb: int
-    call_start: int  # the call filter's range; empty when the filter did not pay
-    call_end: int
-
-    @property
-    def options(self) -> str:
-        calls = "E8 call filter + " if self.call_end > self.call_start else ""
-        return f"{calls}raw lzma1 preset 9e, lc={self.lc} lp=0 pb={self.pb}"
-
-
-def smallest_payload(exe: bytes) -> Payload:
-    """The smallest stream of the PE file `exe` over the lc/pb grid, with and without the
-    call filter."""
-    start, end = code_range(exe)
-    best = None
-    for (lo, hi), lc, pb in itertools.product(
-        ((start, end), (0, 0)), LITERAL_CONTEXT_BITS, POSITION_BITS
-    ):
-        stream = raw_lzma(absolute_calls(exe, lo, hi), lc, pb)
-        if best is None or len(stream) < len(best.stream):
-            best = Payload(stream, len(exe), lc, pb, lo, hi)
-    return best
-
-
-def smallest_stream(data: bytes) -> bytes:
-    """`data` alone as the smallest raw LZMA1 stream over the lc/pb grid (the size table's
-    figure for a data part)."""
-    grid = itertools.product(LITERAL_CONTEXT_BITS, POSITION_BITS)
-    return min((raw_lzma(data, lc, pb) for lc, pb in grid), key=len)
-
-
-def unpack(payload: Payload) -> bytes:
-    """What the stub makes of `payload` (liblzma's decoder here, the stub's in the tests)."""
-    filters = [_lzma1(payload.unpacked_size, payload.lc, payload.pb)]
-    data = lzma.decompress(payload.stream, format=lzma.FORMAT_RAW, filters=filters)
-    return absolute_calls(
-        data[: payload.unpacked_size], payload.call_start, payload.call_end, decode=True
-    )
-
-
-def payload_source(payload: Payload) -> str:
-    """payload.c: the stream and its PayloadInfo (stub.h)."""
-    stream = payload.stream
-    body = ",\n".join(",".join(map(str, stream[i : i + 32])) for i in range(0, len(stream), 32))
-    info = (
-        f"{len(payload.stream)}u, {payload.unpacked_size}u, {payload.lc}, 0, {payload.pb}, "
-        f"{payload.call_start}u, {payload.call_end}u"
-    )
+def payload_source(stream: Path) -> str:
+    """payload.S: the coded stream as the stub's `payload` (decode.h's Payload), with the
+    bytes the coder may read past its end."""
     return (
-        '/* Generated by sandbox/release/pack_pe.py: do not edit. */\n#include "stub.h"\n'
-        f"const PayloadInfo payload_info = {{{info}}};\n"
-        f"const unsigned char payload[] = {{\n{body or '0'}\n}};\n"
+        "/* Generated by sandbox/release/pack_pe.py: do not edit. */\n"
+        '.section .rdata,"dr"\n.balign 4\n.globl payload\npayload:\n'
+        f'.incbin "{stream}"\n.zero 4\n'
     )
 
 
-def compile_stub(payload: Payload, out: Path, gcc: str) -> Path:
-    """Build the stub with `payload` inside into the executable `out`."""
+def compile_stub(payload: bytes, out: Path, gcc: str) -> Path:
+    """Build the stub with the coded `payload` inside into the executable `out`."""
     with tempfile.TemporaryDirectory(prefix="intro-stub-") as folder:
-        source = Path(folder) / "payload.c"
-        source.write_text(payload_source(payload))
+        stream = Path(folder) / "payload.bin"
+        stream.write_bytes(payload)
+        source = Path(folder) / "payload.S"
+        source.write_text(payload_source(stream))
         command = [
             gcc,
             *WARNINGS,
             *STUB_FLAGS,
-            f"-I{STUB_DIR}",
-            *(str(STUB_DIR / name) for name in STUB_SOURCES),
+            str(STUB_DIR / "stub.c"),
             str(source),
             "-o",
             str(out),
@@ -225,11 +139,13 @@ def compile_stub(payload: Payload, out: Path, gcc: str) -> Path:
 
 @dataclass(frozen=True)
 class PackedPe:
-    """The packed executable's parts: the stub (all of it but the stream) and the stream."""
+    """The packed executable's parts: the stub (all of it but the coded stream) and the
+    stream, and the coder's bits per byte of the player."""
 
     stub: int
     payload: int
-    options: str
+    coded: cm.Coded
+    options: str = PACKER
 
 
 def pack_pe(exe: Path, out: Path, gcc: str) -> PackedPe:
@@ -237,11 +153,11 @@ def pack_pe(exe: Path, out: Path, gcc: str) -> PackedPe:
     data = exe.read_bytes()
     if has_tls(data):
         raise SandboxError(f"{exe} has a TLS directory, which the stub does not run", exe)
-    payload = smallest_payload(data)
-    if unpack(payload) != data:
-        raise AssertionError("the packed player does not round-trip")  # never expected
     with tempfile.TemporaryDirectory(prefix="intro-pack-") as folder:
-        built = compile_stub(payload, Path(folder) / "intro.exe", gcc)
-        packed = built.read_bytes()
+        work = Path(folder)
+        coded = cm.encode(data, code_range(data), work)
+        if cm.decode(coded.payload, work) != data:
+            raise SandboxError("the packed player does not round-trip (a packer bug)", exe)
+        packed = compile_stub(coded.payload, work / "intro.exe", gcc).read_bytes()
     write_atomic(out, packed)
-    return PackedPe(len(packed) - len(payload.stream), len(payload.stream), payload.options)
+    return PackedPe(len(packed) - len(coded.payload), len(coded.payload), coded)

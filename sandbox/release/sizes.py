@@ -10,9 +10,10 @@ What each figure means:
 - *stub* is what runs first: our ELF header and the decoder, and the packed opcode tables its
   model reads; *total* is the size of DIR/intro.
 
-The Windows table (`pe_size_table`) has no per-byte costs, since LZMA does not give them: a
-data part's *packed* is its bytes compressed alone (an upper bound of its share), code + PE
-the rest of the stream, so its rows add up too.
+The Windows table (`pe_size_table`) is packed by the same coder, but the PE build has no link
+map to place the parts in the file: a data part's *packed* is its bytes coded alone (an upper
+bound of its share), code + PE the rest of the payload, so its rows add up too; the stub
+again carries the opcode tables' bits.
 """
 
 from __future__ import annotations
@@ -25,7 +26,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from sandbox.errors import SandboxError
-from sandbox.release import elf
+from sandbox.release import cm, elf
 from sandbox.release.compile import (
     PLAYER_DIR,
     SIZE_FLAGS,
@@ -35,7 +36,7 @@ from sandbox.release.compile import (
 )
 from sandbox.release.linkmap import read_map
 from sandbox.release.pack import Packed
-from sandbox.release.pack_pe import smallest_stream
+from sandbox.release.pack_pe import PackedPe
 from sandbox.release.part import DataPart
 from sandbox.release.profile import ELF, Item, profile
 
@@ -110,6 +111,13 @@ class SizeTable:
         return cls(rows, **{k: data[k] for k in fields if k in data}, items=items)
 
 
+def split_tables(coded: cm.Coded, stub: int) -> tuple[int, int]:
+    """The payload's bytes less the decoder's packed opcode tables, and the stub's bytes with
+    them: the tables are the decoder's, whatever it unpacks."""
+    tables = round(coded.table_bits / 8)
+    return len(coded.payload) - tables, stub + tables
+
+
 def size_table(
     parts: Sequence[DataPart],
     unstripped: Path,
@@ -130,17 +138,14 @@ def size_table(
     for part in parts:
         raw, share = totals.get(part.name, (0, 0.0))
         data_rows.append(SizeRow(part.name, raw, round(share)))
-    tables = round(packed.coded.table_bits / 8)  # the decoder's opcode tables: the stub's
-    payload = packed.payload - tables
+    payload, stub = split_tables(packed.coded, packed.stub)
     code = SizeRow(
         CODE_ROW,
         len(blob) - sum(r.raw for r in data_rows),
         payload - sum(r.packed for r in data_rows),
     )
     items = found.items if detail else ()
-    return SizeTable(
-        (code, *data_rows), len(blob), payload, packed.stub + tables, packed.options, limit, items
-    )
+    return SizeTable((code, *data_rows), len(blob), payload, stub, packed.options, limit, items)
 
 
 def object_data(path: Path) -> bytes:
@@ -178,28 +183,36 @@ def part_bytes(part: DataPart, player_dir: Path = PLAYER_DIR) -> bytes:
         return object_data(obj)
 
 
+def packed_alone(data: bytes) -> int:
+    """The bytes the coder spends on `data` coded on its own (no code range)."""
+    if not data:
+        return 0
+    with tempfile.TemporaryDirectory(prefix="intro-part-") as folder:
+        return round(cm.encode(data, (0, 0), Path(folder)).bits(0, len(data)) / 8)
+
+
 def pe_size_table(
     parts: Sequence[DataPart],
     exe: Path,
-    payload: int,
-    stub: int,
-    options: str,
+    packed: PackedPe,
     limit: int = LIMIT,
     player_dir: Path = PLAYER_DIR,
 ) -> SizeTable:
-    """Measure the Windows release whose stripped executable is `exe`, packed into a stream of
-    `payload` bytes behind a stub of `stub` bytes."""
+    """Measure the Windows release whose stripped executable `exe` was packed into `packed`."""
     data_rows = []
     for part in parts:
         raw = part_bytes(part, player_dir)
-        data_rows.append(SizeRow(part.name, len(raw), len(smallest_stream(raw)) if raw else 0))
+        data_rows.append(SizeRow(part.name, len(raw), packed_alone(raw)))
     size = exe.stat().st_size
+    payload, stub = split_tables(packed.coded, packed.stub)
     code = SizeRow(
         f"code + {EXECUTABLE['windows']}",
         size - sum(r.raw for r in data_rows),
         payload - sum(r.packed for r in data_rows),
     )
-    return SizeTable((code, *data_rows), size, payload, stub, options, limit, target="windows")
+    return SizeTable(
+        (code, *data_rows), size, payload, stub, packed.options, limit, target="windows"
+    )
 
 
 def format_table(table: SizeTable) -> str:
@@ -221,7 +234,7 @@ def format_table(table: SizeTable) -> str:
     lines.append(f"{verdict} {abs(table.headroom):,} bytes ({table.fraction:.1%} used)")
     if table.target == "windows":
         lines.append(
-            f"packed: {table.options}; a data part's figure is it packed alone, "
+            f"packed: {table.options}; a data part's figure is it coded alone, "
             f"code + {executable}'s is the rest of the stream"
         )
     else:

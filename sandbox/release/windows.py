@@ -111,6 +111,6 @@ def make_release(
     the packed file."""
     step("cross-compiling the player (MinGW-w64, size flags)…")
     exe = compile_windows(data, work / "intro-unpacked.exe", player_dir, names, param_salt)
-    step("packing (LZMA inside the PE stub)…")
+    step("packing (context mixing behind the PE stub)…")
     output = work / "intro.exe"
     return exe, pack_pe(exe, output, find_mingw()), output

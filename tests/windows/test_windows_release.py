@@ -1,21 +1,21 @@
 """`sandbox release --target windows`: DIR/intro.exe (the PE stub with the packed player, at
 most 64 KiB) and DIR/intro-unpacked.exe beside it, a size table that adds up, imports from
-system DLLs only; the stub's decoder (built for the host from the same source) and the call
-filter undo exactly what the packer did; a missing cross-compiler names its Debian package.
+system DLLs only; the payload inside the stub is the context-mixing coder's, and its decoder
+(the stubs' decode.h, run by the encoder's check mode) gives back the player byte for byte; a
+missing cross-compiler names its Debian package.
 """
 
 from __future__ import annotations
 
 import os
-import random
 import re
 import subprocess
 import sys
 from pathlib import Path
 
 from sandbox.cli import build_parser
-from sandbox.release.compile import WARNINGS, find_gcc
-from sandbox.release.pack_pe import STUB_DIR, absolute_calls, code_range, smallest_payload
+from sandbox.release import cm
+from sandbox.release.pack_pe import PACKER, code_range
 from sandbox.release.sizes import LIMIT, format_table
 from sandbox.release.windows import MINGW_PACKAGE
 
@@ -37,7 +37,8 @@ def test_packed_exe_fits_and_its_table_adds_up(windows_release):
     assert table.elf == windows_release.unpacked.stat().st_size
     assert sum(row.packed for row in table.rows) == table.payload
     assert sum(row.raw for row in table.rows) == table.elf
-    assert 1_000 < table.stub < 8_000, "the stub: headers, decoder, loader"
+    assert 3_000 < table.stub < 6_000, "the stub: headers, imports, loader, decoder, tables"
+    assert table.options == PACKER
     text = format_table(table)
     for label in ("code + PE", "render", "stub (decoder, loader)", "total (intro.exe)"):
         assert label in text
@@ -50,44 +51,15 @@ def test_only_system_dlls_are_imported(windows_release):
     assert imported_dlls(windows_release.packed) == {"kernel32.dll"}
 
 
-def test_the_stub_decoder_undoes_the_packer(windows_release, tmp_path):
-    """lzma_decode.c built for the host decodes the payload the packer chose; undoing the
-    call filter gives the player's file byte for byte; a damaged stream is refused."""
+def test_the_stub_decodes_its_payload_to_the_player(windows_release, tmp_path):
+    """intro.exe carries the coder's stream of the player (x86 filter and model over the code
+    section), which the stubs' decoder turns back into the player's file byte for byte."""
     exe = windows_release.unpacked.read_bytes()
-    payload = smallest_payload(exe)
-    driver = tmp_path / "decode.c"
-    driver.write_text(
-        '#include <stdio.h>\n#include <stdlib.h>\n#include "lzma_decode.h"\n'
-        "int main(int argc, char **argv) {\n"
-        "    static unsigned char in[1 << 20], out[1 << 22];\n"
-        "    size_t n = fread(in, 1, sizeof in, stdin), size = strtoul(argv[1], 0, 10);\n"
-        "    if (argc != 4 || lzma_decode(in, n, out, size, atoi(argv[2]), 0, atoi(argv[3])))\n"
-        "        return 1;\n"
-        "    return fwrite(out, 1, size, stdout) != size;\n}\n"
-    )
-    decoder = tmp_path / "decode"
-    command = [find_gcc(), *WARNINGS, "-O1", f"-I{STUB_DIR}", str(driver)]
-    subprocess.run([*command, str(STUB_DIR / "lzma_decode.c"), "-o", str(decoder)], check=True)
-    args = [str(decoder), str(payload.unpacked_size), str(payload.lc), str(payload.pb)]
-    decoded = subprocess.run(args, input=payload.stream, capture_output=True, check=True).stdout
-    restored = absolute_calls(decoded, payload.call_start, payload.call_end, decode=True)
-    assert restored == exe
-    damaged = bytearray(payload.stream)
-    damaged[len(damaged) // 2] ^= 0x55
-    result = subprocess.run(args, input=bytes(damaged), capture_output=True)
-    assert result.returncode != 0 or result.stdout != decoded
-
-
-def test_call_filter_round_trips_and_makes_calls_repeat():
-    rng = random.Random(7)
-    data = bytes(rng.randrange(256) for _ in range(20_000)) + b"\xe8\x01\x02"
-    assert absolute_calls(absolute_calls(data, 0, len(data)), 0, len(data), decode=True) == data
-    # Two calls of one function from different places: the same five bytes once filtered.
-    code = bytearray(64)
-    code[0:5] = b"\xe8" + (40 - 5).to_bytes(4, "little", signed=True)
-    code[20:25] = b"\xe8" + (40 - 25).to_bytes(4, "little", signed=True)
-    filtered = absolute_calls(bytes(code), 0, 64)
-    assert filtered[0:5] == filtered[20:25] == b"\xe8" + (40).to_bytes(4, "little")
+    coded = cm.encode(exe, code_range(exe), tmp_path)
+    assert coded.payload in windows_release.packed.read_bytes()
+    assert cm.decode(coded.payload, tmp_path) == exe
+    # The table's payload is that stream less the opcode tables, which it counts in the stub.
+    assert windows_release.table.payload == len(coded.payload) - round(coded.table_bits / 8)
 
 
 def test_code_range_is_the_text_section(windows_release):
