@@ -3,11 +3,13 @@ stub's bytes and its decoder's, the unpacking time, and frame time under Wine ag
 Linux player on the same frames.
 
 - sizes: `sandbox release` for both targets of the bundled intro;
-- stub: intro.exe less its LZMA stream (PE headers, loader, decoder, imports); the decoder's
-  and the loader's machine code as the stub's compiler makes them (`.text` of each object);
-- unpack: the stub's decoder (lzma_decode.c, the same source, -Os) built for this machine
-  decoding the payload, median of `--repeats`; and under Wine, `intro.exe --state 0`
-  against `intro-unpacked.exe --state 0` (the difference: unpacking and mapping, plus noise);
+- stub: intro.exe less its coded stream (PE headers, imports, loader, decoder, the packed
+  opcode tables); the decoder's machine code (decode.h and model.h) and the whole stub's as
+  the stub's compiler makes them (`.text` of each object);
+- unpack: the stub's decoder (decode.h, the same source and optimisation) built for this
+  machine decoding the payload, median of `--repeats` runs (a fresh process each: the model
+  starts from zeroed tables); and under Wine, `intro.exe --state 0` against
+  `intro-unpacked.exe --state 0` (the difference: unpacking and mapping, plus noise);
 - frames: bench_player_frames.py's frame driver (the player's sources but main.c), built for
   Linux and for Windows; the Windows one runs under Wine (WGL on Xvfb, the same Mesa
   llvmpipe through GLX), the two taking turns, one timed draw of each frame per round.
@@ -34,40 +36,35 @@ from pathlib import Path
 from bench_player_frames import DRIVER, TIMES, build_driver
 from benchlib import parse_size
 
+from sandbox.release import cm
 from sandbox.release.build import build_release
 from sandbox.release.compile import find_gcc, player_sources
 from sandbox.release.data import generate_parts, write_data
 from sandbox.release.inputs import load_inputs
-from sandbox.release.pack_pe import STUB_DIR, STUB_FLAGS, smallest_payload
+from sandbox.release.pack_pe import STUB_DIR, STUB_FLAGS, code_range
 from sandbox.release.sizes import format_table
 from sandbox.release.windows import compile_windows, find_mingw
 
+DECODER = """#include "decode.h"
+void decode(const Payload *p, Model *m, uint8_t *out) { cm_decode(p, m, out); }
+"""
 DECODE_DRIVER = r"""
 #include <stdio.h>
-#include <stdlib.h>
 #include <time.h>
-#include "lzma_decode.h"
-int main(int argc, char **argv) { /* SIZE LC PB REPEATS < stream: median seconds */
-    static unsigned char in[1 << 20], out[1 << 22];
-    static double seconds[1000];
-    size_t n = fread(in, 1, sizeof in, stdin), size = strtoul(argv[1], 0, 10);
-    int repeats = atoi(argv[4]);
-    if (argc != 5 || repeats < 1 || repeats > 999) return 1;
-    for (int r = 0; r < repeats; r++) {
-        struct timespec a, b;
-        clock_gettime(CLOCK_MONOTONIC, &a);
-        if (lzma_decode(in, n, out, size, atoi(argv[2]), 0, atoi(argv[3]))) return 1;
-        clock_gettime(CLOCK_MONOTONIC, &b);
-        seconds[r] = (b.tv_sec - a.tv_sec) + 1e-9 * (b.tv_nsec - a.tv_nsec);
-    }
-    for (int i = 1; i < repeats; i++) /* insertion sort: a few dozen values */
-        for (int j = i; j > 0 && seconds[j] < seconds[j - 1]; j--) {
-            double t = seconds[j]; seconds[j] = seconds[j - 1]; seconds[j - 1] = t;
-        }
-    printf("%.9f\n", seconds[repeats / 2]);
+#include "decode.h"
+static uint8_t in[1 << 22] __attribute__((aligned(64))), out[MAX_INPUT];
+static Model model;
+int main(void) { /* < payload: the decoding's seconds */
+    if (fread(in, 1, sizeof in - 4, stdin) < sizeof(Payload)) return 1;
+    struct timespec a, b;
+    clock_gettime(CLOCK_MONOTONIC, &a);
+    cm_decode((const Payload *)in, &model, out);
+    clock_gettime(CLOCK_MONOTONIC, &b);
+    printf("%.9f\n", (b.tv_sec - a.tv_sec) + 1e-9 * (b.tv_nsec - a.tv_nsec));
     return 0;
 }
 """
+OPTIMISATION = next(f for f in STUB_FLAGS if f.startswith("-O"))
 
 
 @contextlib.contextmanager
@@ -90,6 +87,7 @@ def wine_session(folder: Path):
         while not Path(f"/tmp/.X11-unix/X{number}").exists():
             time.sleep(0.05)
         subprocess.run(["wineboot", "-i"], env=env, capture_output=True, check=True)
+        subprocess.run(["wineserver", "-p"], env=env, check=True)  # no restart per program
         yield env
     finally:
         subprocess.run(["wineserver", "-k"], env=env, capture_output=True)
@@ -102,9 +100,7 @@ def text_bytes(source: Path, gcc: str) -> int:
     with tempfile.TemporaryDirectory() as tmp:
         obj = Path(tmp) / "x.o"
         flags = [f for f in STUB_FLAGS if not f.startswith(("-Wl,", "-s"))]
-        subprocess.run(
-            [gcc, *flags, f"-I{STUB_DIR}", "-c", str(source), "-o", str(obj)], check=True
-        )
+        subprocess.run([gcc, *flags, "-c", str(source), "-o", str(obj)], check=True)
         dump = subprocess.run(
             ["x86_64-w64-mingw32-objdump", "-h", str(obj)], capture_output=True, text=True
         ).stdout
@@ -113,16 +109,16 @@ def text_bytes(source: Path, gcc: str) -> int:
 
 def host_decode_seconds(exe: bytes, repeats: int, folder: Path) -> tuple[float, int]:
     """Median seconds of the stub's decoder, built for this machine, on the payload of `exe`."""
-    payload = smallest_payload(exe)
+    payload = cm.encode(exe, code_range(exe), folder).payload
     (folder / "decode.c").write_text(DECODE_DRIVER)
     decoder = folder / "decode"
-    sources = [str(folder / "decode.c"), str(STUB_DIR / "lzma_decode.c")]
-    subprocess.run([find_gcc(), "-Os", f"-I{STUB_DIR}", *sources, "-o", str(decoder)], check=True)
-    args = [str(decoder), str(payload.unpacked_size), str(payload.lc), str(payload.pb)]
-    run = subprocess.run(
-        [*args, str(repeats)], input=payload.stream, capture_output=True, check=True
-    )
-    return float(run.stdout), len(payload.stream)
+    command = [find_gcc(), OPTIMISATION, "-fwrapv", f"-I{cm.PACKER_DIR}", str(folder / "decode.c")]
+    subprocess.run([*command, "-o", str(decoder)], check=True)
+    runs = [
+        float(subprocess.run([str(decoder)], input=payload, capture_output=True, check=True).stdout)
+        for _ in range(repeats)
+    ]
+    return statistics.median(runs), len(payload)
 
 
 def wine_seconds(env: dict, exe: Path, *args: str) -> float:
@@ -154,13 +150,16 @@ def main() -> None:
         linux, windows = tables["linux"].total, tables["windows"].total
         report["sizes"] = {"linux": linux, "windows": windows, "windows/linux": windows / linux}
         gcc = find_mingw()
+        (folder / "decoder.c").write_text(DECODER)
+        decoder, whole = text_bytes(folder / "decoder.c", gcc), text_bytes(STUB_DIR / "stub.c", gcc)
         report["stub"] = {
-            "stub share of intro.exe": tables["windows"].stub,
-            "decoder code (lzma_decode.c)": text_bytes(STUB_DIR / "lzma_decode.c", gcc),
-            "loader code (stub.c)": text_bytes(STUB_DIR / "stub.c", gcc),
+            "stub share of intro.exe (opcode tables included)": tables["windows"].stub,
+            "all the stub's code (stub.c, .text)": whole,
+            "of it the decoder (decode.h, model.h)": decoder,
+            "of it the loader": whole - decoder,
         }
         unpacked = folder / "windows" / "intro-unpacked.exe"
-        host, stream = host_decode_seconds(unpacked.read_bytes(), 21, folder)
+        host, stream = host_decode_seconds(unpacked.read_bytes(), args.repeats, folder)
         report["unpack"] = {"host decode ms": 1000 * host, "stream bytes": stream}
 
         inputs = load_inputs(None)
@@ -211,9 +210,11 @@ def main() -> None:
         print(f"| {name} | {value:,} |")
     u = report["unpack"]
     print(
-        f"\n| unpacking | |\n|---|---:|\n| stub's decoder on this CPU, {u['stream bytes']:,}-byte"
+        f"\n| unpacking | |\n|---|---:|\n| the stub's decoder on this CPU, "
+        f"{u['stream bytes']:,}-byte",
+        end=" ",
     )
-    print(f"stream, median of 21 | {u['host decode ms']:.1f} ms |")
+    print(f"stream, median of {args.repeats} | {u['host decode ms']:.1f} ms |")
     print(f"| under Wine: intro.exe --state 0 | {u['wine: packed --state 0 s']:.3f} s |")
     print(f"| under Wine: intro-unpacked.exe --state 0 | {u['wine: unpacked --state 0 s']:.3f} s |")
     print(f"\nframes at {args.size[0]}x{args.size[1]}, median of {args.repeats} rounds:\n")
