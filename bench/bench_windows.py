@@ -27,6 +27,7 @@ import contextlib
 import json
 import os
 import re
+import shutil
 import statistics
 import subprocess
 import tempfile
@@ -37,8 +38,8 @@ from bench_player_frames import DRIVER, TIMES, build_driver
 from benchlib import parse_size
 
 from sandbox.release import cm
-from sandbox.release.build import build_release
-from sandbox.release.compile import find_gcc, player_sources
+from sandbox.release.build import build_release, player_names
+from sandbox.release.compile import PLAYER_DIR, find_gcc
 from sandbox.release.data import generate_parts, write_data
 from sandbox.release.inputs import load_inputs
 from sandbox.release.pack_pe import STUB_DIR, STUB_FLAGS, code_range
@@ -87,7 +88,11 @@ def wine_session(folder: Path):
         while not Path(f"/tmp/.X11-unix/X{number}").exists():
             time.sleep(0.05)
         subprocess.run(["wineboot", "-i"], env=env, capture_output=True, check=True)
-        subprocess.run(["wineserver", "-p"], env=env, check=True)  # no restart per program
+        # A persistent server, and Wine's services started once with no pipes of ours (they
+        # stay, and would hold a captured program's output open): no start-up per program.
+        quiet = {"stdout": subprocess.DEVNULL, "stderr": subprocess.DEVNULL}
+        subprocess.run(["wineserver", "-p"], env=env, check=True, **quiet)
+        subprocess.run(["wine", "cmd", "/c", "exit"], env=env, check=True, **quiet)
         yield env
     finally:
         subprocess.run(["wineserver", "-k"], env=env, capture_output=True)
@@ -166,10 +171,13 @@ def main() -> None:
         (folder / "linux-driver").mkdir()
         linux_driver = build_driver(folder / "linux-driver", inputs)
         data_c = write_data(generate_parts(inputs), folder)
-        (folder / "bench_frames.c").write_text(DRIVER)
-        sources = [p for p in player_sources(target="windows") if p.name != "main.c"]
+        # The player's sources with the frame driver in main.c's place, built as the release.
+        driver_dir = folder / "windows-driver"
+        shutil.copytree(PLAYER_DIR, driver_dir, ignore=shutil.ignore_patterns("main.c"))
+        (driver_dir / "bench_frames.c").write_text(DRIVER)
+        names, salt = player_names(inputs, PLAYER_DIR)
         windows_driver = compile_windows(
-            data_c, folder / "bench_frames.exe", sources=[*sources, folder / "bench_frames.c"]
+            [data_c], folder / "bench_frames.exe", driver_dir, names, salt
         )
         size = [str(args.size[0]), str(args.size[1]), "1", *map(repr, TIMES)]
         with wine_session(folder) as env:
