@@ -6,9 +6,10 @@ The payload is the Linux intro's: the PE file coded by our context-mixing coder
 (sandbox/release/cm.py), with its x86 filter and instruction model over the code section, and
 the stub decodes it with the very model source the encoder ran (sandbox/release/packer/
 model.h and decode.h). That coder packs the player about a fifth smaller than LZMA at preset
-9e with an E8 call filter, more than its larger decoder costs (bench/README.md, "windows"). The
-stub is freestanding (kernel32 only) at a fixed base below the player's, and the player has no
-TLS (its own entry point, no MinGW start files), which the stub would otherwise have to run.
+9e with an E8 call filter, more than its larger decoder costs (bench/README.md,
+"windows_packer"). The stub is freestanding (kernel32 only) at a fixed base below the
+player's, and the player has no TLS (its own entry point, no MinGW start files), which the
+stub would otherwise have to run.
 """
 
 from __future__ import annotations
@@ -27,7 +28,7 @@ from sandbox.release.compile import PLAYER_DIR, WARNINGS
 STUB_DIR = PLAYER_DIR / "stub_win32"
 PACKER = "context mixing (sandbox/release/packer), x86 filter over .text, PE stub"
 STUB_FLAGS = (
-    "-Oz",
+    "-Oz",  # smaller than -Os, as fast here (bench/README.md, "windows_packer")
     "-fwrapv",  # model.h's arithmetic defined on overflow, as in the encoder
     f"-I{cm.PACKER_DIR}",
     "-ffreestanding",  # no C runtime: the stub's own loops, kernel32 for the rest
