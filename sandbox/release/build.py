@@ -56,7 +56,7 @@ def build_release(
 
     find_gcc(), find_tool("strip", "binutils")  # before a minute of work, not after
     if target == "windows":
-        windows.find_tools()
+        windows.find_mingw()
     step("loading and checking the project…")
     inputs = load_inputs(project, preset, sets)
     out_dir.mkdir(parents=True, exist_ok=True)

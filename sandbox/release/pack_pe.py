@@ -42,6 +42,7 @@ STUB_FLAGS = (
     "-Wl,-e,stub_start",
     "-Wl,--image-base=0x400000",  # fixed, below the player's preferred 0x140000000
     "-Wl,--disable-dynamicbase",  # so no relocations of its own
+    "-Wl,--no-insert-timestamp",  # the same player gives the same file
     f"-Wl,-T,{STUB_DIR / 'stub.ld'}",  # one section (see stub.ld)
     "-Wl,--subsystem,windows",
     "-s",

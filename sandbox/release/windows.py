@@ -27,7 +27,6 @@ from sandbox.release.pack_pe import PackedPe, pack_pe
 
 MINGW_PACKAGE = "gcc-mingw-w64-x86-64"
 MINGW_GCC = "x86_64-w64-mingw32-gcc"
-MINGW_STRIP = "x86_64-w64-mingw32-strip"
 MINGW_INCLUDE = Path("/usr/x86_64-w64-mingw32/include")
 
 # The C runtime is msvcrt.dll's own: MinGW's C99 stdio replacement (__USE_MINGW_ANSI_STDIO,
@@ -49,6 +48,7 @@ WINDOWS_SIZE_FLAGS = (
     "-Wl,--gc-sections",
     "-Wl,--disable-dynamicbase",  # loaded at its fixed base (the stub maps it there), so
     "-Wl,--disable-reloc-section",  # no relocation table
+    "-Wl,--no-insert-timestamp",  # the same sources give the same file
     "-Wl,--stack,8388608",  # Linux's 8 MiB main stack, not Windows' 1 MiB default
     "-mwindows",  # a GUI program: no console window of its own (stdio still reaches a parent's)
 )
@@ -58,11 +58,6 @@ WINDOWS_LIBS = ("-lopengl32", "-lgdi32", "-lwinmm", "-luser32", "-lkernel32", "-
 def find_mingw() -> str:
     """The MinGW-w64 cross-compiler; SandboxError naming its Debian package if absent."""
     return find_tool(MINGW_GCC, MINGW_PACKAGE)
-
-
-def find_tools() -> None:
-    """SandboxError naming the Debian package of a missing cross-compiler or strip."""
-    find_mingw(), find_tool(MINGW_STRIP, MINGW_PACKAGE)
 
 
 def compile_windows(
@@ -76,7 +71,6 @@ def compile_windows(
     executable `out` (the release's `names` and parameter hash salt applied as for Linux)."""
     work = out.parent
     code = rewritten_sources(data, player_dir, work, names, param_salt, target="windows")
-    unstripped = work / "intro-windows.exe"
     command = [
         find_mingw(),
         *WARNINGS,
@@ -85,17 +79,14 @@ def compile_windows(
         *player_includes(player_dir, work),
         *map(str, code),
         *map(str, data),
+        "-s",  # stripped by the linker: strip would stamp the time into the header again
         "-o",
-        str(unstripped),
+        str(out),
         *WINDOWS_LIBS,
     ]
     result = subprocess.run(command, capture_output=True, text=True)
     if result.returncode != 0:
         raise SandboxError(f"the Windows player did not compile:\n{result.stderr.strip()}")
-    strip = find_tool(MINGW_STRIP, MINGW_PACKAGE)
-    result = subprocess.run([strip, "-s", str(unstripped), "-o", str(out)], capture_output=True)
-    if result.returncode != 0:
-        raise SandboxError(f"strip failed:\n{result.stderr.decode().strip()}", unstripped)
     return out
 
 

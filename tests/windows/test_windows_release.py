@@ -15,6 +15,7 @@ from pathlib import Path
 
 from sandbox.cli import build_parser
 from sandbox.release import cm
+from sandbox.release.build import build_release
 from sandbox.release.pack_pe import PACKER, code_range
 from sandbox.release.sizes import LIMIT, format_table
 from sandbox.release.windows import MINGW_PACKAGE
@@ -89,3 +90,11 @@ def test_a_missing_cross_compiler_names_its_debian_package(tmp_path):
     assert result.returncode != 0
     assert MINGW_PACKAGE in result.stderr and "Traceback" not in result.stderr
     assert not (tmp_path / "out").exists()
+
+
+def test_the_same_project_gives_the_same_files(windows_release, tmp_path):
+    """No build time in either PE header (the linker's stamp is off, and nothing strips after
+    it), so a release can be checked against another build of the same project."""
+    build_release(tmp_path, target="windows", progress=lambda line: None)
+    assert (tmp_path / "intro-unpacked.exe").read_bytes() == windows_release.unpacked.read_bytes()
+    assert (tmp_path / "intro.exe").read_bytes() == windows_release.packed.read_bytes()
