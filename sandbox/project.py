@@ -8,7 +8,7 @@ from pathlib import Path
 
 from sandbox.errors import SandboxError
 
-PROJECT_FOLDERS = ("shaders", "scenes", "presets", "music")
+PROJECT_FOLDERS = ("shaders", "scenes", "presets", "music", "midi")
 DEFAULT_PRESET = "default.toml"
 
 
@@ -33,6 +33,15 @@ class Project:
     @property
     def music(self) -> Path:
         return self.root / "music"
+
+    @property
+    def midi(self) -> Path:
+        """The controllers' mappings (`sandbox.midi_map`); the folder may not exist yet."""
+        return self.root / "midi"
+
+    @property
+    def midi_mappings(self) -> Path:
+        return self.midi / "mappings.toml"
 
     @property
     def default_preset(self) -> Path:

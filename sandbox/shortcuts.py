@@ -57,6 +57,7 @@ SHORTCUTS: tuple[Shortcut, ...] = (
     Shortcut("y", "Ctrl+Y", "redo", lambda wb, _: wb.redo(), ctrl=True),
     Shortcut("f12", "F12", "screenshot", lambda wb, _: wb.request_screenshot(), in_play=True),
     Shortcut("c", "C", "back to the scripted camera", lambda wb, _: wb.scripted_camera()),
+    Shortcut("m", "M", "MIDI learn mode (click a slider)", lambda wb, _: wb.toggle_midi_learn()),
     # The timeline editor's (sandbox/timeline_editor.py): the camera key, add and delete.
     Shortcut("k", "K", "camera key at the playhead", lambda wb, _: wb.camera_key()),
     Shortcut(

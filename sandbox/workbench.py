@@ -31,6 +31,7 @@ from sandbox import shortcuts
 from sandbox.atomic import write_atomic
 from sandbox.clock import Clock, LoopRegion
 from sandbox.errors import Problem, SandboxError
+from sandbox.midi.controls import Incoming, MidiControls
 from sandbox.params import Registry, Value
 from sandbox.presets import Preset, load_preset, preset_text, preset_values
 from sandbox.project import Project
@@ -121,10 +122,13 @@ class Workbench:
     _last_change: float | None = None  # when the values last changed, not yet in recovery
     _screenshot: Path | None = None
     _shots: int = 0
+    _live: dict[str, Value] = field(default_factory=dict)  # before-values of controller changes
     events: TimelineEditor = field(init=False)
+    midi: MidiControls = field(init=False)
 
     def __post_init__(self) -> None:
         self.events = TimelineEditor(self)
+        self.midi = MidiControls(self.engine.project.midi_mappings, self, self.now)
 
     # -- transport -------------------------------------------------------------------------
     # The timeline editor's keys (sandbox/shortcuts.py): on the editor, through the workbench.
@@ -263,6 +267,43 @@ class Workbench:
                 self._push(Step(f"set {param_id}", [(param_id, before, after)]))
         return changed
 
+    def set_live(self, param_id: str, value: Any) -> bool:
+        """A value from a controller: no undo step each time; `commit_live` makes the changes
+        since the last commit one step (the controls call it when they have been still)."""
+        before = self.registry.get(param_id)
+        changed = self.registry.set(param_id, value)
+        if changed:
+            self._live.setdefault(param_id, before)
+            self._changed()
+        return changed
+
+    def commit_live(self) -> None:
+        """The controller changes so far as one undo step."""
+        live, self._live = self._live, {}
+        changes = [
+            (pid, before, self.registry.get(pid))
+            for pid, before in live.items()
+            if pid in self.registry.specs and self.registry.get(pid) != before
+        ]
+        if changes:
+            self._push(Step("MIDI " + ", ".join(pid for pid, _, _ in changes), changes))
+
+    def recall_preset(self, name: str) -> bool:
+        """A pad's preset, by file name in the project's presets/ folder."""
+        return self.load(self.engine.project.presets / name)
+
+    def toggle_midi_learn(self) -> None:
+        """The learn key: clicking a slider then arms it for the next control that moves."""
+        self.midi.toggle_learn_mode()
+
+    def midi_frame(self, messages: Iterable[Incoming]) -> None:
+        """Once a frame, on the GL thread: the messages that arrived, then smoothing."""
+        for message in messages:
+            self.midi.feed(message)
+        self.midi.update()
+        if self.midi.notice:
+            self.notice, self.midi.notice = self.midi.notice, ""
+
     def reset_param(self, param_id: str, to_default: bool = False) -> bool:
         """Back to the loaded preset's value (or the declared default)."""
         try:
@@ -315,6 +356,7 @@ class Workbench:
 
     def undo(self) -> bool:
         self.end_edit()
+        self.commit_live()
         if not self._undo:
             return False
         step = self._undo.pop()
@@ -328,6 +370,7 @@ class Workbench:
 
     def redo(self) -> bool:
         self.end_edit()
+        self.commit_live()
         if not self._redo:
             return False
         step = self._redo.pop()
