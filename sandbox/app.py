@@ -21,6 +21,9 @@ Environment variables (for tests, benchmarks and scripted runs):
 - `SANDBOX_AUDIO=0`: skip synthesising and playing the music.
 - `SANDBOX_TEST_STALL=AT:SECONDS`: once the clock passes AT, hold the GIL for SECONDS in the frame
   loop, as moderngl does through a slow shader compile (the sound tests check it plays on).
+- `MIDO_BACKEND=mido.backends.rtmidi/UNIX_JACK` (for one): the MIDI system (`sandbox.midi.ports`);
+  the status file's `midi` says which ports are open, the mappings, learning, the mapped values
+  and where each control is, and `widgets` where the panel drew what tests click (window pixels).
 - `SANDBOX_WINDOW=NAME`: moderngl-window's window class (default `pyglet`; `headless` uses EGL).
 - `SANDBOX_UI_SCALE=1.5`: the panels' scale, where the screen's own content scale is wrong.
 - `XDG_CONFIG_HOME`: the panel layout is kept in `$XDG_CONFIG_HOME/intro-sandbox/imgui.ini`.
@@ -46,6 +49,8 @@ from sandbox.audio.playback import AudioPlayer
 from sandbox.clock import Clock
 from sandbox.engine import MUSIC_FILE, Engine
 from sandbox.errors import SandboxError
+from sandbox.midi.controls import decode
+from sandbox.midi.ports import MidiInput, open_input
 from sandbox.progress import Progress
 from sandbox.project import Project
 from sandbox.shortcuts import find as find_shortcut
@@ -125,7 +130,8 @@ class IntroWindow(mglw.WindowConfig):
             self.ui = PanelUI(self.wnd, layout_file())
             self.view = ViewTarget(self.ctx)
             self.ui.budget.request(self.engine)
-            self.watcher = ChangeWatcher(self.project.watched_folders())
+            folders = self.project.watched_folders()  # midi/ too, once it is made
+            self.watcher = ChangeWatcher([*folders, *{self.project.midi} - set(folders)])
             self.watcher.start()
             self.wb.events.session.expect_write = self.watcher.expect  # our saves are not news
             self.wb.check_recovery()
@@ -133,6 +139,9 @@ class IntroWindow(mglw.WindowConfig):
                 self.wb.notice = INSTALLED_COPY_WARNING
                 print(f"warning: {INSTALLED_COPY_WARNING}", file=sys.stderr)
             install_recovery_hooks(self.wb)
+        self.midi: MidiInput | None = None
+        if self.panel:
+            self._start_midi()
         self.audio: AudioPlayer | None = None
         stall = os.environ.get("SANDBOX_TEST_STALL")
         self._stall = tuple(float(v) for v in stall.split(":")) if stall else None
@@ -158,6 +167,8 @@ class IntroWindow(mglw.WindowConfig):
                         self.wb.notice = SYNTHESISING_NOTICE
                 if self.ui is not None:
                     self.ui.budget.request(self.engine)
+        if self.midi is not None:
+            self.wb.midi_frame(m for m in (decode(*q) for q in self.midi.drain()) if m)
         self.wb.tick()
         self._follow_audio(self.clock.time)
         if self._waiting is not None:  # play, before its music: a bar, no clock yet
@@ -197,6 +208,8 @@ class IntroWindow(mglw.WindowConfig):
     def on_close(self) -> None:
         if self.watcher is not None:
             self.watcher.stop()
+        if self.midi is not None:
+            self.midi.close()
         if self.audio is not None:
             self.audio.close()
         if self.panel:
@@ -266,6 +279,35 @@ class IntroWindow(mglw.WindowConfig):
         return self.ui is not None and self.wb.panel_visible
 
     # -- helpers ---------------------------------------------------------------------------
+    def _start_midi(self) -> None:
+        """The controllers: every input port and the virtual one, or one line saying there is
+        no MIDI system (and everything else works on)."""
+        if self.watcher is not None:
+            self.wb.midi.expect_write = self.watcher.expect
+        self.wb.midi.load()
+        self.midi, line = open_input()
+        print(line, file=sys.stderr)
+        for error in self.midi.errors if self.midi else []:
+            print(error, file=sys.stderr)
+
+    def _midi_status(self) -> dict[str, Any]:
+        controls = self.wb.midi
+        mapped = [m.param for m in controls.mappings if m.param in self.engine.registry.specs]
+        return {
+            "ports": self.midi.port_names() if self.midi else None,
+            "opened": dict(self.midi.opened) if self.midi else {},  # monotonic times
+            "mappings": [
+                {"target": m.target, "control": m.describe(), "mode": m.mode}
+                for m in controls.mappings
+            ],
+            "learning": controls.learning,
+            "learn_mode": controls.learn_mode,
+            "problem": str(controls.problem) if controls.problem else None,
+            "values": {p: self.engine.registry.get(p) for p in mapped},
+            "positions": {p: controls.position(p) for p in mapped},
+            "engaged": {p: controls.engaged(p) for p in mapped},
+        }
+
     def _follow_audio(self, t: float) -> None:
         rendered = self.music.take()
         if rendered is not None:  # a new render (at start, or the .mid was saved)
@@ -373,6 +415,11 @@ class IntroWindow(mglw.WindowConfig):
             "audio": None if self.audio is None else self.audio.backend.name,
             "music": self.music.state,
             "waiting_for_music": self._waiting is not None,
+            "midi": self._midi_status(),
+            "widgets": {
+                key: [round(v * self.wnd.pixel_ratio) for v in rect]
+                for key, rect in self.wb.drawn.items()
+            },
             "closing": now == float("inf"),
         }
         write_atomic(Path(self._status_path), json.dumps(status, indent=1))

@@ -257,6 +257,12 @@ def cmd_preset(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_midi(args: argparse.Namespace) -> int:
+    from sandbox import midi_cli
+
+    return midi_cli.run(args)
+
+
 def cmd_events(args: argparse.Namespace) -> int:
     from sandbox import events_cli
 
@@ -276,4 +282,5 @@ COMMANDS: dict[str, Callable[[argparse.Namespace], int]] = {
     "new": cmd_new,
     "preset": cmd_preset,
     "events": cmd_events,
+    "midi": cmd_midi,
 }

@@ -122,6 +122,9 @@ class Workbench:
     _last_change: float | None = None  # when the values last changed, not yet in recovery
     _screenshot: Path | None = None
     _shots: int = 0
+    # Where the panel drew the widgets a test may click ("param:ID", "group:NAME", "menu:learn"):
+    # x, y, width, height in points, refilled each frame.
+    drawn: dict[str, tuple[float, float, float, float]] = field(default_factory=dict)
     _live: dict[str, Value] = field(default_factory=dict)  # before-values of controller changes
     events: TimelineEditor = field(init=False)
     midi: MidiControls = field(init=False)
@@ -539,6 +542,9 @@ class Workbench:
         """Files the watcher reported: the timeline editor first (a scene file changed under
         unsaved edits is a conflict), then the engine reloads what reads them."""
         self.events.disk_changed(paths)
+        mappings = self.engine.project.midi_mappings
+        if mappings in paths or mappings.resolve() in paths:
+            self.midi.load()  # a bad file keeps the last good mappings, its notice says where
         reloaded = self.engine.files_changed(paths)
         self.sync_duration()
         return reloaded
@@ -546,6 +552,7 @@ class Workbench:
     def reload(self) -> None:
         """F5: rebuild everything from disk."""
         self.engine.reload_everything()
+        self.midi.load()
         self.sync_duration()
         self.notice = "reloaded every file"
 

@@ -57,18 +57,31 @@ class Incoming:
     value: int
 
 
-def incoming(port: str, message: Any) -> Incoming | None:
-    """A mido message as an `Incoming`; None for what no mapping reads (clock, sysex, ...)."""
-    kind = message.type
-    if kind == "control_change":
-        return Incoming(port, message.channel, "cc", message.control, message.value)
-    if kind == "note_on" and message.velocity > 0:
-        return Incoming(port, message.channel, "note_on", message.note, message.velocity)
-    if kind in ("note_on", "note_off"):  # note-on at velocity 0 is a note-off
-        return Incoming(port, message.channel, "note_off", message.note, 0)
-    if kind == "pitchwheel":
-        return Incoming(port, message.channel, "pitch_bend", 0, message.pitch + 8192)
+def decode(port: str, data: list[int]) -> Incoming | None:
+    """A message's bytes as an `Incoming`; None for what no mapping reads (clock, sysex, ...)."""
+    if len(data) < 3 or data[0] < 0x80:
+        return None
+    kind, channel = data[0] & 0xF0, data[0] & 0x0F
+    if kind == 0xB0:
+        return Incoming(port, channel, "cc", data[1], data[2])
+    if kind == 0x90 and data[2] > 0:
+        return Incoming(port, channel, "note_on", data[1], data[2])
+    if kind in (0x80, 0x90):  # note-on at velocity 0 is a note-off
+        return Incoming(port, channel, "note_off", data[1], 0)
+    if kind == 0xE0:
+        return Incoming(port, channel, "pitch_bend", 0, data[1] | data[2] << 7)
     return None
+
+
+def hears(mapping: Mapping, message: Incoming) -> bool:
+    """Whether `mapping` listens to this message (a 14-bit pair hears both of its CCs)."""
+    if (mapping.port, mapping.channel) != (message.port, message.channel):
+        return False
+    if mapping.control == "cc14":
+        return message.kind == "cc" and message.number in (mapping.number, mapping.number + 32)
+    if mapping.control == "note":
+        return message.kind in ("note_on", "note_off") and message.number == mapping.number
+    return mapping.control == message.kind and mapping.number == message.number
 
 
 def relative_steps(mode: str, value: int) -> int:
@@ -262,19 +275,7 @@ class MidiControls:
             self._apply(mapping, state, message)
 
     def _listening(self, message: Incoming) -> list[Mapping]:
-        out = []
-        for m in self.mappings:
-            if (m.port, m.channel) != (message.port, message.channel):
-                continue
-            if m.control == "cc14" and message.kind == "cc":
-                if message.number in (m.number, m.number + 32):
-                    out.append(m)
-            elif m.control == "note" and message.kind in ("note_on", "note_off"):
-                if message.number == m.number:
-                    out.append(m)
-            elif m.control == message.kind and m.number == message.number:
-                out.append(m)
-        return out
+        return [m for m in self.mappings if hears(m, message)]
 
     def _apply(self, mapping: Mapping, state: _State, message: Incoming) -> None:
         if mapping.mode == "preset":

@@ -1,15 +1,18 @@
-"""MIDI input ports through mido on python-rtmidi: every input port and a virtual one.
+"""MIDI input ports through mido's rtmidi backend: every input port and a virtual one.
 
-Which MIDI system: `MIDO_BACKEND` when set (e.g. `mido.backends.rtmidi/UNIX_JACK`); else on
+Which MIDI system: `MIDO_BACKEND` when set (`mido.backends.rtmidi/UNIX_JACK`, say); else on
 Linux the ALSA sequencer, and without one (no /dev/snd/seq) a running JACK server; elsewhere
-rtmidi's own choice (CoreMIDI, Windows MM). With none, `start` returns one line to print and
-nothing else happens.
+rtmidi's own choice (CoreMIDI, Windows MM). mido resolves the name and its API; with no MIDI
+system, `open_input` returns one line to print and nothing else happens.
 
-Threads: rtmidi calls each port's callback on its own thread; the callback only appends
-(port name, message) to a deque, which the window drains once a frame on the GL thread. A
-scanner thread lists the ports every `rescan_s` and opens those that appeared (and closes those
-that went), so a controller plugged in later is read within a second. Ports are known by name
-(`sandbox.midi_map.port_key`: ALSA's client:port numbers are not part of it).
+Threads: each port is a python-rtmidi `MidiIn` with no Python callback, so rtmidi's own thread
+(JACK's process thread, ALSA's reader) only puts the bytes in rtmidi's C++ queue and never
+waits for the GIL — a Python callback would, for as long as a frame holds it in GL, and under
+JACK a process thread that misses its cycle loses that cycle's events. The window drains the
+queues once a frame on the GL thread (`drain`). rtmidi drops clock and active sensing before
+they are queued. A scanner thread lists the ports every `rescan_s` and opens those that
+appeared (and closes those that went), so a controller plugged in later is read within a
+second. Ports are known by name (`sandbox.midi_map.port_key`: no ALSA client:port numbers).
 """
 
 from __future__ import annotations
@@ -18,18 +21,19 @@ import contextlib
 import os
 import sys
 import threading
-from collections import deque
+import time
 from collections.abc import Iterator
 from typing import Any
 
 import mido
+import rtmidi
 
 from sandbox.midi_map import port_key
 
 VIRTUAL_PORT = "intro-sandbox"
+CLIENT_NAME = "intro-sandbox"
 RESCAN_S = 0.5
-IGNORED = frozenset(("clock", "active_sensing"))  # many a message a second, meaning nothing here
-QUEUE_LIMIT = 100_000  # messages kept when the frames stop draining (oldest dropped)
+QUEUE_LIMIT = 1 << 16  # messages rtmidi keeps per port between two frames (a flood at 1 fps)
 ALSA = "mido.backends.rtmidi/LINUX_ALSA"
 JACK = "mido.backends.rtmidi/UNIX_JACK"
 NO_MIDI = "MIDI: no MIDI system (no ALSA sequencer, no JACK server running): controllers are off"
@@ -52,21 +56,25 @@ def _quiet_stderr() -> Iterator[None]:
         os.close(saved)
 
 
-def _works(backend: mido.Backend) -> bool:
-    """Whether the backend reaches its MIDI system (listing the ports opens a client)."""
-    try:
-        with _quiet_stderr():
-            backend.get_input_names()
-    except Exception:  # rtmidi raises its own SystemError, ImportError without the library...
-        return False
-    return True
+def _rtapi(backend: mido.Backend) -> int:
+    """python-rtmidi's API number for a mido rtmidi backend (`.../UNIX_JACK` → API_UNIX_JACK)."""
+    if backend.api is None:
+        return rtmidi.API_UNSPECIFIED
+    return int(getattr(rtmidi, f"API_{backend.api}"))
+
+
+def _client(api: int, name: str = CLIENT_NAME) -> Any:
+    return rtmidi.MidiIn(api, name, QUEUE_LIMIT)
 
 
 def choose_backend(environ: dict[str, str] | None = None) -> mido.Backend | None:
-    """The MIDI system to read from (see the module's text); None when there is none."""
+    """The MIDI system to read from (see the module's text); None when there is none.
+    A `MIDO_BACKEND` that is not mido's rtmidi backend is refused (ValueError)."""
     env = os.environ if environ is None else environ
     named = env.get("MIDO_BACKEND")
     if named:
+        if not named.startswith("mido.backends.rtmidi"):
+            raise ValueError(f"MIDO_BACKEND={named}: the sandbox reads MIDI through rtmidi only")
         candidates = [named]
     elif sys.platform.startswith("linux"):
         candidates = [ALSA, JACK]
@@ -75,57 +83,53 @@ def choose_backend(environ: dict[str, str] | None = None) -> mido.Backend | None
     for name in candidates:
         try:
             backend = mido.Backend(name, load=True)
-        except Exception:  # an unknown or uncompiled API, no python-rtmidi
+            with _quiet_stderr():  # listing the ports opens a client of the MIDI system
+                probe = _client(_rtapi(backend), f"{CLIENT_NAME}-probe")
+                probe.get_ports()
+                probe.delete()
+        except Exception:  # rtmidi's SystemError (no sequencer, no server), an unknown API
             continue
-        if _works(backend):
-            return backend
+        return backend
     return None
 
 
-def backend_api(backend: mido.Backend) -> str:
-    """`UNIX_JACK`, `LINUX_ALSA`, ... (empty when the name does not say)."""
-    return backend.api or ""
-
-
 class MidiInput:
-    """The open input ports and the queue their messages go into."""
+    """The open input ports; `drain` takes what arrived on each since the last call."""
 
     def __init__(self, backend: mido.Backend, virtual: str | None = VIRTUAL_PORT,
                  rescan_s: float = RESCAN_S):  # fmt: skip
         self.backend = backend
-        self.api = backend_api(backend)
+        self.api = backend.api or ""
+        self._rtapi = _rtapi(backend)
         self.virtual_name = virtual
         self.rescan_s = rescan_s
-        self.queue: deque[tuple[str, Any]] = deque(maxlen=QUEUE_LIMIT)
         self.virtual: Any = None
         self.errors: list[str] = []
-        self._ports: dict[str, Any] = {}  # system name -> open mido port
+        self.opened: dict[str, float] = {}  # mapping name -> monotonic time it was last opened
+        self._ports: dict[str, tuple[str, Any]] = {}  # system name -> (mapping name, MidiIn)
         self._lock = threading.Lock()
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
-        self._lister = _lister(self.api)
+        self._lister: Any = None  # one client kept for listing, not one per scan
 
     def start(self) -> None:
         """Open the virtual port and every port there is now; scan for more from now on."""
         if self.virtual_name and self.api != "WINDOWS_MM":  # Windows has no virtual ports
             try:
-                self.virtual = self.backend.open_input(
-                    self.virtual_name, virtual=True, callback=self._callback(self.virtual_name)
-                )
+                port = self._new()
+                port.open_virtual_port(self.virtual_name)
+                self.virtual = port
             except Exception as exc:
                 self.errors.append(f"MIDI: no virtual port {self.virtual_name}: {exc}")
+        self._lister = _client(self._rtapi, f"{CLIENT_NAME}-scan")  # after: JACK names are unique
         self.rescan()
         self._thread = threading.Thread(target=self._scan, name="midi-ports", daemon=True)
         self._thread.start()
 
-    def _callback(self, name: str) -> Any:
-        queue = self.queue
-
-        def received(message: Any) -> None:  # on rtmidi's thread: queue, nothing more
-            if message.type not in IGNORED:
-                queue.append((name, message))
-
-        return received
+    def _new(self) -> Any:
+        port = _client(self._rtapi)
+        port.ignore_types(sysex=True, timing=True, active_sense=True)
+        return port
 
     def _scan(self) -> None:
         while not self._stop.wait(self.rescan_s):
@@ -134,35 +138,43 @@ class MidiInput:
     def rescan(self) -> None:
         """Open the ports that appeared, close those that went (on the scanner's thread)."""
         try:
-            names = set(self._lister() if self._lister else self.backend.get_input_names())
+            names = self._lister.get_ports()
         except Exception as exc:
             self.errors.append(f"MIDI: cannot list the ports: {exc}")
             return
         with self._lock:
-            gone = [n for n in self._ports if n not in names]
-            for name in gone:
-                self._close_port(self._ports.pop(name))
-            for name in sorted(names - set(self._ports)):
+            for name in [n for n in self._ports if n not in names]:
+                _close(self._ports.pop(name)[1])
+            for index, name in enumerate(names):
+                if name in self._ports:
+                    continue
                 key = port_key(name, self.api)
                 try:
-                    port = self.backend.open_input(name, callback=self._callback(key))
+                    port = self._new()
+                    port.open_port(index, f"{CLIENT_NAME} in")
                 except Exception as exc:
                     self.errors.append(f"MIDI: cannot open {name}: {exc}")
                     continue
-                self._ports[name] = port
+                self._ports[name] = (key, port)
+                self.opened[key] = time.monotonic()
 
     def port_names(self) -> list[str]:
         """The ports open now, by the names mappings use (the virtual one first)."""
         with self._lock:
-            names = sorted(port_key(n, self.api) for n in self._ports)
+            names = sorted(key for key, _ in self._ports.values())
         return [self.virtual_name, *names] if self.virtual is not None else names
 
-    def drain(self) -> list[tuple[str, Any]]:
-        """Every message queued since the last call, oldest first (the GL thread's side)."""
+    def drain(self) -> list[tuple[str, list[int]]]:
+        """(port name, message bytes) of everything queued since the last call, port by port,
+        oldest first in each (the GL thread's side)."""
+        with self._lock:
+            ports = list(self._ports.values())
+        if self.virtual is not None:
+            ports.insert(0, (self.virtual_name, self.virtual))
         out = []
-        queue = self.queue
-        while queue:
-            out.append(queue.popleft())
+        for key, port in ports:
+            while (event := port.get_message()) is not None:
+                out.append((key, event[0]))
         return out
 
     def close(self) -> None:
@@ -170,34 +182,28 @@ class MidiInput:
         if self._thread is not None:
             self._thread.join(timeout=2.0)
         with self._lock:
-            for port in self._ports.values():
-                self._close_port(port)
+            for _, port in self._ports.values():
+                _close(port)
             self._ports.clear()
         if self.virtual is not None:
-            self._close_port(self.virtual)
+            _close(self.virtual)
             self.virtual = None
-
-    @staticmethod
-    def _close_port(port: Any) -> None:
-        with contextlib.suppress(Exception):  # a port whose device went may fail to close
-            port.close()
+        if self._lister is not None:
+            _close(self._lister)
 
 
-def _lister(api: str) -> Any:
-    """One rtmidi client kept for listing ports: mido's `get_input_names` opens (and closes)
-    two clients of the MIDI system on each call, which every scan would repeat."""
-    try:
-        import rtmidi
-
-        client = rtmidi.MidiIn(getattr(rtmidi, f"API_{api}"), name="intro-sandbox-scan")
-    except Exception:  # not rtmidi (MIDO_BACKEND may name another library): mido lists them
-        return None
-    return client.get_ports
+def _close(port: Any) -> None:
+    with contextlib.suppress(Exception):  # a port whose device went may fail to close
+        port.close_port()
+        port.delete()
 
 
 def open_input(environ: dict[str, str] | None = None) -> tuple[MidiInput | None, str]:
     """Start reading MIDI: the input (None without a MIDI system) and a line for the console."""
-    backend = choose_backend(environ)
+    try:
+        backend = choose_backend(environ)
+    except ValueError as exc:
+        return None, f"MIDI: {exc}"
     if backend is None:
         return None, NO_MIDI
     midi = MidiInput(backend)

@@ -13,10 +13,13 @@ from pathlib import Path
 
 from imgui_bundle import imgui
 
+from sandbox.midi_map import DEFAULT_SMOOTHING_S, MODES_OF, Mapping
 from sandbox.params import ParamSpec, Value
 from sandbox.ui.textures_panel import elided_text
 from sandbox.workbench import Workbench
 
+MIDI_TYPES = ("float", "int", "bool")  # what a controller can drive
+CONTROL_MARK = imgui.ImVec4(1.0, 0.55, 0.1, 1.0)
 THRESHOLD_WORDS = ("fraction", "transition", "threshold", "edge", "sharpness", "softness")
 MODIFIED = imgui.ImVec4(1.0, 0.75, 0.2, 1.0)
 RECOVERY_POPUP = "Unsaved changes found"
@@ -30,6 +33,7 @@ class ParamsPanel:
         self.filter = ""
 
     def draw(self, wb: Workbench) -> None:
+        wb.drawn.clear()
         if imgui.begin("Parameters")[0]:
             self._body(wb)
         imgui.end()
@@ -40,13 +44,16 @@ class ParamsPanel:
         self._preset_bar(wb, bool(modified))
         imgui.separator()
         _, self.filter = imgui.input_text("filter", self.filter)
+        wb.drawn["filter"] = _item_rect()
         for group, specs in wb.registry.groups().items():
             shown = [s for s in specs if self.filter.lower() in s.id]
             if not shown:
                 continue
             changed = sum(s.id in modified for s in shown)
             header = f"{group}  ({changed} changed)###{group}" if changed else f"{group}###{group}"
-            if imgui.collapsing_header(header):
+            opened = imgui.collapsing_header(header)
+            wb.drawn[f"group:{group}"] = _item_rect()
+            if opened:
                 for spec in shown:
                     imgui.push_id(spec.id)
                     _param_row(wb, spec, spec.id in modified)
@@ -90,6 +97,15 @@ class ParamsPanel:
                 if imgui.selectable(path.name, path == wb.preset_path)[0]:
                     wb.load(path)
             imgui.end_combo()
+        if imgui.begin_popup_context_item("preset-midi"):  # a pad that recalls a preset
+            for path in presets:
+                target = f"preset:{path.name}"
+                if imgui.menu_item(f"Learn MIDI: a pad recalls {path.name}", "", False)[0]:
+                    wb.midi.arm(target)
+                forget = f"Forget {path.name}'s pad"
+                if wb.midi.mapping_for(target) and imgui.menu_item(forget, "", False)[0]:
+                    wb.midi.forget(target)
+            imgui.end_popup()
         notice_line(wb.notice)
 
 
@@ -114,14 +130,20 @@ def _param_row(wb: Workbench, spec: ParamSpec, modified: bool) -> None:
     if spec.is_seed:
         _seed_widgets(wb, spec, value)
     else:
+        frame = imgui.calc_item_width()  # the slider's own width, without its label
         changed, new = _widget(spec, value)
         # Begin before the first change, commit on release: a drag is one undo step.
         if imgui.is_item_activated():
             wb.begin_edit(spec.id)
+            if wb.midi.learn_mode and spec.type in MIDI_TYPES:
+                wb.midi.arm(spec.id)
         if changed:
             wb.set_param(spec.id, new)
         if imgui.is_item_deactivated():
             wb.end_edit()
+        if spec.type in MIDI_TYPES:
+            wb.drawn[f"param:{spec.id}"] = _item_rect()
+            draw_midi(wb, spec, frame)
     imgui.set_item_tooltip(_tooltip(wb, spec))
     if modified:
         imgui.same_line()
@@ -130,6 +152,53 @@ def _param_row(wb: Workbench, spec: ParamSpec, modified: bool) -> None:
         if imgui.small_button("reset"):
             wb.reset_param(spec.id)
         imgui.set_item_tooltip(f"back to the preset's {_show(wb.baseline(spec.id))}")
+
+
+def _item_rect() -> tuple[float, float, float, float]:
+    low, size = imgui.get_item_rect_min(), imgui.get_item_rect_size()
+    return (low.x, low.y, size.x, size.y)
+
+
+def draw_midi(wb: Workbench, spec: ParamSpec, frame_width: float) -> None:
+    """What a slider shows of its controller: where an untaken control is (a mark on the
+    slider), Learn armed, and its right-click menu (Learn MIDI, the mapping's mode, Forget)."""
+    low = imgui.get_item_rect_min()
+    height = imgui.get_item_rect_size().y
+    position = wb.midi.position(spec.id)
+    if position is not None:  # soft takeover: the control is here, the value elsewhere
+        x = low.x + max(0.0, min(1.0, position)) * frame_width
+        colour = imgui.get_color_u32(CONTROL_MARK)
+        imgui.get_window_draw_list().add_line((x, low.y), (x, low.y + height), colour, 2.0)
+    mapping = wb.midi.mapping_for(spec.id)
+    if imgui.begin_popup_context_item(f"midi-{spec.id}"):
+        if imgui.menu_item("Learn MIDI", "", wb.midi.learning == spec.id)[0]:
+            wb.midi.arm(spec.id)
+        wb.drawn["menu:learn"] = _item_rect()
+        if mapping is not None:
+            _mapping_menu(wb, mapping)
+        imgui.end_popup()
+    if wb.midi.learning == spec.id:
+        imgui.same_line()
+        imgui.text_colored(MODIFIED, "move a control…")
+    elif mapping is not None:
+        imgui.same_line()
+        imgui.text_disabled("MIDI")
+        imgui.set_item_tooltip(f"{mapping.describe()} ({mapping.mode}); right-click to change")
+
+
+def _mapping_menu(wb: Workbench, mapping: Mapping) -> None:
+    imgui.separator()
+    imgui.text_disabled(mapping.describe())
+    for mode in MODES_OF[mapping.control]:
+        if mode != "preset" and imgui.menu_item(mode, "", mapping.mode == mode)[0]:
+            wb.midi.set_mode(mapping.target, mode=mode)
+    if imgui.menu_item("soft takeover", "", mapping.takeover)[0]:
+        wb.midi.set_mode(mapping.target, takeover=not mapping.takeover)
+    smooth = mapping.smoothing > 0.0
+    if imgui.menu_item("smoothing", "", smooth)[0]:
+        wb.midi.set_mode(mapping.target, smoothing=0.0 if smooth else DEFAULT_SMOOTHING_S)
+    if imgui.menu_item("Forget MIDI", "", False)[0]:
+        wb.midi.forget(mapping.target)
 
 
 def _widget(spec: ParamSpec, value: Value) -> tuple[bool, Value]:

@@ -11,6 +11,7 @@ import pytest
 from sandbox.clock import Clock
 from sandbox.midi.controls import (
     Incoming,
+    decode,
     relative_steps,
     smoothing_factor,
 )
@@ -232,3 +233,13 @@ def test_a_bad_mapping_file_keeps_the_last_good_mappings(bench):
     learn(wb, "glow.on", Incoming(PORT, 0, "note_on", 50, 1))
     text = path.read_text()
     assert "# mine" in text and "# the big knob" in text and "note" in text
+
+
+def test_message_bytes_decode_to_what_mappings_read():
+    assert decode(PORT, [0xB3, 7, 100]) == Incoming(PORT, 3, "cc", 7, 100)
+    assert decode(PORT, [0x90, 36, 0]) == Incoming(PORT, 0, "note_off", 36, 0)
+    assert decode(PORT, [0x99, 36, 1]) == Incoming(PORT, 9, "note_on", 36, 1)
+    assert decode(PORT, [0xE0, 0, 64]) == Incoming(PORT, 0, "pitch_bend", 0, 8192)
+    assert decode(PORT, [0xE0, 127, 127]).value == 16383
+    assert decode(PORT, [0xF8]) is None and decode(PORT, [0xFE]) is None  # clock, sensing
+    assert decode(PORT, [0xC0, 5]) is None  # a program change drives nothing
