@@ -239,7 +239,7 @@ class MidiControls:
             mapping = Mapping(target, message.port, message.channel, control, message.number, mode)
         self.learning = None
         if self.save(rebind(self.mappings, mapping)):
-            self.notice = f"{target} ← {mapping.describe()}"
+            self.notice = f"{target} <- {mapping.describe()}"
             is_msb = control == "cc" and message.number < 32 and mapping.mode == ABSOLUTE
             self._pair = (self.mappings[-1], self.now() + PAIR_WINDOW_S) if is_msb else None
 
@@ -257,7 +257,7 @@ class MidiControls:
         self._pair = None
         paired = replace(mapping, control="cc14")
         if self.save([paired if m is mapping else m for m in self.mappings]):
-            self.notice = f"{mapping.target} ← {paired.describe()} (a 14-bit pair)"
+            self.notice = f"{mapping.target} <- {paired.describe()} (a 14-bit pair)"
         return True
 
     # -- messages --------------------------------------------------------------------------

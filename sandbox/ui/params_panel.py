@@ -179,7 +179,7 @@ def draw_midi(wb: Workbench, spec: ParamSpec, frame_width: float) -> None:
         imgui.end_popup()
     if wb.midi.learning == spec.id:
         imgui.same_line()
-        imgui.text_colored(MODIFIED, "move a control…")
+        imgui.text_colored(MODIFIED, "move a control...")
     elif mapping is not None:
         imgui.same_line()
         imgui.text_disabled("MIDI")

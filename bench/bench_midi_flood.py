@@ -1,0 +1,154 @@
+"""MIDI flood benchmark: frame time of the live window while a controller sends 10,000 CCs a
+second to a mapped parameter, against no MIDI traffic, in one run.
+
+The real WindowConfig runs in moderngl-window's `headless` window (EGL) on a copy of the
+bundled intro, paused at --time, with a private JACK server (python-rtmidi's Linux wheel speaks
+JACK). A mapping drives `grade.exposure` from CC 7 (no takeover, so every CC moves it). The
+flood comes from another process through python-rtmidi at a steady 10,000 messages/s into the
+window's virtual port. Quiet and flood blocks alternate so machine noise hits both alike. Each
+frame is timed whole (wall and this process's CPU time, llvmpipe's threads included) and in its
+MIDI part (drain + feed + smoothing). Prints a markdown table and the flood/quiet ratios.
+Run: python bench/bench_midi_flood.py [--frames 60] [--size 640x360] [--time 40] [--rate 10000]
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from benchlib import parse_size, percentile
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # tests/ for the JACK server
+
+from sandbox.app import create_window
+from sandbox.midi.ports import VIRTUAL_PORT
+from sandbox.midi_map import Mapping, mappings_text
+from sandbox.project import new_project
+from tests.e2e.midi_server import jack_server
+
+BLOCKS = 4
+PARAM = "grade.exposure"
+SENDER = """
+import sys, time, rtmidi
+out = rtmidi.MidiOut(rtmidi.API_UNIX_JACK, "flood")
+ports = out.get_ports()
+out.open_port(ports.index(sys.argv[1]))
+rate, sent, start = float(sys.argv[2]), 0, time.perf_counter()
+print("sending", flush=True)
+while True:
+    due = int((time.perf_counter() - start) * rate)
+    while sent < due:
+        out.send_message([0xB0, 7, sent % 128])
+        sent += 1
+    time.sleep(0.0005)
+"""
+
+
+def measure(frames: int, size: tuple[int, int], at: float, rate: int) -> dict[str, dict]:
+    """Per mode ("quiet", "flood"): frame times, CPU times, MIDI parts, messages per second."""
+    folder = Path(tempfile.mkdtemp(prefix="bench-midi-"))
+    project = new_project(folder / "intro")
+    project.midi.mkdir()
+    mapping = Mapping(PARAM, VIRTUAL_PORT, 0, "cc", 7, takeover=False)
+    project.midi_mappings.write_text(mappings_text("", [mapping]))
+    os.environ.update(SANDBOX_AUDIO="0", SANDBOX_TIME=str(at), XDG_CONFIG_HOME=str(folder))
+    with jack_server(folder / "jackd.log") as env:
+        os.environ.update(env)
+        options = argparse.Namespace(preset=None, set=[], size=size)
+        app = create_window(project, options, panel=True, window="headless")
+        app.wb.panel_visible = False  # the picture alone: the MIDI part stands out
+        midi_ms: list[float] = []
+        drained = [0]
+        frame_midi = app.wb.midi_frame
+
+        def timed_midi(messages) -> None:
+            start = time.perf_counter()
+            items = list(messages)  # the drain and decoding happen in this generator
+            drained[0] += len(items)
+            frame_midi(items)
+            midi_ms.append((time.perf_counter() - start) * 1e3)
+
+        app.wb.midi_frame = timed_midi
+        last = 0.0
+        for _ in range(10):  # warm-up: bakes, compiles
+            last = _frame(app, last)
+        results: dict[str, dict[str, list[float]]] = {
+            mode: {"wall": [], "cpu": [], "midi": [], "rate": []} for mode in ("quiet", "flood")
+        }
+        target = f"{VIRTUAL_PORT}:{VIRTUAL_PORT}"
+        for _ in range(BLOCKS):
+            for mode in results:
+                sender = None
+                if mode == "flood":
+                    sender = subprocess.Popen([sys.executable, "-c", SENDER, target, str(rate)],
+                                              stdout=subprocess.PIPE, text=True)  # fmt: skip
+                    assert sender.stdout is not None
+                    sender.stdout.readline()
+                    time.sleep(0.2)
+                last = _frame(app, last)  # the backlog of the wait goes into an untimed frame
+                drained[0], started = 0, time.perf_counter()
+                for _ in range(max(1, frames // BLOCKS)):
+                    midi_ms.clear()
+                    start, cpu = time.perf_counter(), time.process_time()
+                    last = _frame(app, last)
+                    results[mode]["wall"].append((time.perf_counter() - start) * 1e3)
+                    results[mode]["cpu"].append((time.process_time() - cpu) * 1e3)
+                    results[mode]["midi"].append(sum(midi_ms))
+                results[mode]["rate"].append(drained[0] / (time.perf_counter() - started))
+                if sender is not None:
+                    sender.terminate()
+                    sender.wait()
+        value = app.engine.registry.get(PARAM)
+        app.on_close()
+        app.wnd.destroy()
+    assert results["flood"]["rate"][0] > 0, "the flood never reached the window"
+    print(f"({PARAM} ended at {value}: driven by the flood)", file=sys.stderr)
+    return results
+
+
+def _frame(app, last: float) -> float:
+    now = time.perf_counter()
+    app.wnd.use()
+    app.on_render(now, now - last if last else 1 / 60)
+    app.ctx.finish()
+    return now
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Parse arguments, measure, print."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--frames", type=int, default=60, help="timed frames per mode")
+    parser.add_argument("--size", default="640x360", help="window size WxH")
+    parser.add_argument("--time", type=float, default=40.0, help="intro time to hold")
+    parser.add_argument("--rate", type=int, default=10_000, help="CCs per second in the flood")
+    args = parser.parse_args(argv)
+    results = measure(args.frames, parse_size(args.size), args.time, args.rate)
+    print(f"| mode ({args.size}, headless EGL, t={args.time:g} s) | CCs received /s | "
+          "frame median ms | frame p95 ms | CPU median ms | MIDI part median ms | "
+          "MIDI part max ms |")  # fmt: skip
+    print("|---|---:|---:|---:|---:|---:|---:|")
+    rows = {}
+    for mode, r in results.items():
+        rows[mode] = (
+            statistics.median(r["wall"]),
+            percentile(r["wall"], 0.95),
+            statistics.median(r["cpu"]),
+            statistics.median(r["midi"]),
+            max(r["midi"]),
+        )
+        numbers = " | ".join(f"{v:.2f}" for v in rows[mode])
+        print(f"| {mode} | {statistics.median(r['rate']):,.0f} | {numbers} |")
+    quiet, flood = rows["quiet"], rows["flood"]
+    ratios = " | ".join(f"{f / q:.3f}" for q, f in zip(quiet[:3], flood[:3], strict=True))
+    print(f"| flood / quiet | | {ratios} | | |")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
