@@ -1,4 +1,4 @@
-"""The panel's budget meter: CPU seconds of its child process (`python -m sandbox.export.budget`,
+"""The panel's budget meter: CPU seconds of its child process (`python -m sandbox.release.budget`,
 everything it runs included: gcc, strip, the packer) for the first measurement and for each
 one after a save (a tuned value changed), this checkout against another one run in turns.
 
@@ -19,7 +19,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-from sandbox.project import new_project
+from sandbox.core.project import new_project
 
 HERE = Path(__file__).resolve().parents[1]
 
@@ -27,7 +27,7 @@ HERE = Path(__file__).resolve().parents[1]
 def child_cpu(source: Path, project: Path, preset: Path, cache: Path) -> float:
     """User + system seconds of one budget measurement by the checkout at `source`."""
     env = {**os.environ, "PYTHONPATH": str(source), "SANDBOX_CACHE": str(cache)}
-    command = [sys.executable, "-P", "-m", "sandbox.export.budget", str(project)]
+    command = [sys.executable, "-P", "-m", "sandbox.release.budget", str(project)]
     process = subprocess.Popen(
         [*command, "--preset", str(preset)],
         env=env,

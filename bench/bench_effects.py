@@ -22,11 +22,11 @@ from dataclasses import replace
 from bench_fleet import fleet_world
 from benchlib import interleaved, parse_size
 
-from sandbox.engine import Engine
+from sandbox.core.params import Registry
+from sandbox.core.project import open_project
+from sandbox.engine.engine import Engine
 from sandbox.gl.context import headless_context, release_framebuffer, renderer_name
 from sandbox.gl.offscreen import Offscreen
-from sandbox.params import Registry
-from sandbox.project import open_project
 from sandbox.render.particles import KINDS
 from sandbox.render.scene import SceneRenderer
 from sandbox.timeline.state import LaunchState

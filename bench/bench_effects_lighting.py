@@ -20,10 +20,10 @@ from collections.abc import Callable
 
 from benchlib import interleaved, parse_size
 
-from sandbox.engine import Engine
+from sandbox.core.project import open_project
+from sandbox.engine.engine import Engine
 from sandbox.gl.context import headless_context, renderer_name
 from sandbox.gl.offscreen import Offscreen
-from sandbox.project import open_project
 
 MOMENTS = (
     (5.0, "sunrise: flare, ship shadows on Mars"),

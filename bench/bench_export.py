@@ -19,10 +19,10 @@ from pathlib import Path
 
 from benchlib import median_seconds, parse_size
 
-from sandbox.engine import Engine
+from sandbox.core.project import open_project
+from sandbox.engine.engine import Engine
+from sandbox.engine.offline import EngineFrames, render_video, write_png_sequence
 from sandbox.gl.context import headless_context, renderer_name
-from sandbox.offline import EngineFrames, render_video, write_png_sequence
-from sandbox.project import open_project
 from sandbox.release.export import write_export
 from sandbox.release.inputs import load_inputs
 

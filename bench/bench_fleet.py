@@ -17,9 +17,9 @@ import json
 import moderngl
 from benchlib import median_seconds, parse_size
 
+from sandbox.core.params import Registry
+from sandbox.core.project import open_project
 from sandbox.gl.context import headless_context, release_framebuffer, renderer_name
-from sandbox.params import Registry
-from sandbox.project import open_project
 from sandbox.render.fleets import INSTANCE_LAYOUT, group_by_seed
 from sandbox.render.scene import SceneRenderer
 from sandbox.timeline.state import (

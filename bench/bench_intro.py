@@ -20,11 +20,11 @@ import time
 
 from benchlib import parse_size, percentile
 
-from sandbox.engine import Engine
+from sandbox.core.project import open_project
+from sandbox.engine.engine import Engine
+from sandbox.engine.offline import frame_numbers
 from sandbox.gl.context import headless_context, renderer_name
 from sandbox.gl.offscreen import Offscreen
-from sandbox.offline import frame_numbers
-from sandbox.project import open_project
 
 WINDOW_S = 0.5
 

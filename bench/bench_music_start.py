@@ -24,8 +24,8 @@ from pathlib import Path
 
 from benchlib import parse_size
 
-from sandbox.app import create_window
-from sandbox.project import new_project
+from sandbox.core.project import new_project
+from sandbox.live.app import create_window
 
 START_S, END_S, FIRST_NOTE_S = 5.0, 11.0, 8.0
 

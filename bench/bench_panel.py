@@ -22,8 +22,8 @@ import time
 
 from benchlib import parse_size
 
-from sandbox.app import create_window
-from sandbox.project import open_project
+from sandbox.core.project import open_project
+from sandbox.live.app import create_window
 
 BLOCKS = 4  # alternating shown/hidden blocks per mode
 

@@ -41,11 +41,11 @@ TIMES = (12.0, 30.0, 47.0, 65.0)  # one per scene: sunrise, departure, deep spac
 DRIVER = r"""
 #include <stdio.h>
 #include <stdlib.h>
-#include "gl.h"
-#include "gl_offscreen.h"
-#include "platform.h"
-#include "render_scene.h"
-#include "timeline_calendar.h"
+#include "gl/gl.h"
+#include "gl/offscreen.h"
+#include "platform/platform.h"
+#include "render/scene.h"
+#include "timeline/calendar.h"
 static int by_value(const void *a, const void *b) {
     double x = *(const double *)a, y = *(const double *)b;
     return (x > y) - (x < y);
@@ -81,13 +81,13 @@ int main(int argc, char **argv) {  /* W H REPEATS T... : one "T SECONDS" line pe
 
 
 def build_driver(folder: Path, inputs) -> Path:
-    """The frame driver: the player's sources but main.c, the release's data, size flags, the
+    """The frame driver: the player's sources but app/main.c, the release's data, size flags, the
     release's names (its data is made with them)."""
     data_c = write_data(generate_parts(inputs), folder)
     names, salt = player_names(inputs, PLAYER_DIR)
     (folder / "bench_frames.c").write_text(DRIVER)
     code = rewritten_sources([data_c], PLAYER_DIR, folder, names, salt)
-    sources = [p for p in code if p.name != "main.c"]
+    sources = [p for p in code if p.name != "app/main.c"]
     out = folder / "bench_frames"
     includes = player_includes(PLAYER_DIR, folder)
     command = [find_gcc(), *WARNINGS, *SIZE_FLAGS, *includes, *map(str, sources)]

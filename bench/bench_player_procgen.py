@@ -26,8 +26,8 @@ DRIVER = r"""
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
-#include "params.h"
-#include "procgen_ships.h"
+#include "core/params.h"
+#include "procgen/ships.h"
 static char **pairs; static int pair_count; static double value;
 double param(const char *id) {  /* "ID=VALUE" arguments stand in for the release's data */
     size_t n = strlen(id);
@@ -55,8 +55,8 @@ int main(int argc, char **argv) {
     return 0;
 }
 """
-SOURCES = ("procgen_ships.c", "procgen_loft.c", "procgen_bezier.c", "procgen_lcg.c",
-           "procgen_mesh.c")  # fmt: skip
+SOURCES = ("procgen/ships.c", "procgen/loft.c", "procgen/bezier.c", "procgen/lcg.c",
+           "procgen/mesh.c")  # fmt: skip
 
 
 def release_values() -> dict:

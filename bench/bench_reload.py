@@ -29,14 +29,14 @@ from pathlib import Path
 import moderngl
 from benchlib import parse_size, percentile
 
-from sandbox.bake import VERTEX_SHADER
-from sandbox.engine import Engine
+from sandbox.core.project import new_project
+from sandbox.engine.engine import Engine
+from sandbox.files.watch import ChangeWatcher
 from sandbox.gl.context import headless_context, release_framebuffer, renderer_name
 from sandbox.gl.offscreen import Offscreen
 from sandbox.gl.source import expand
 from sandbox.gl.textures import FORMATS, fullscreen_quad
-from sandbox.project import new_project
-from sandbox.watch import ChangeWatcher
+from sandbox.render.bake import VERTEX_SHADER
 
 
 def measure(

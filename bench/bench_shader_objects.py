@@ -24,10 +24,10 @@ from pathlib import Path
 
 from benchlib import interleaved, parse_size
 
-from sandbox.engine import Engine
+from sandbox.core.project import PROJECT_FOLDERS, bundled_project_dir, open_project
+from sandbox.engine.engine import Engine
 from sandbox.gl.context import headless_context, renderer_name
 from sandbox.gl.offscreen import Offscreen
-from sandbox.project import PROJECT_FOLDERS, bundled_project_dir, open_project
 
 MOMENTS = ((24.0, "the belt around Mars"), (47.0, "the nebula"), (14.0, "bloom on the sun"))
 # Configuration → the object ids it turns off (every scene file's).

@@ -15,9 +15,9 @@ import statistics
 import time
 from collections.abc import Callable
 
-from sandbox.bake import BakeCache
+from sandbox.core.project import open_project
 from sandbox.gl.context import headless_context, renderer_name
-from sandbox.project import open_project
+from sandbox.render.bake import BakeCache
 
 
 def timed(ctx, action: Callable[[], object], repeat: int) -> float:

@@ -19,15 +19,11 @@ from pathlib import Path
 from benchlib import median_seconds
 
 from sandbox.audio.midi import load_midi
-from sandbox.scenes import load_scenes
-from sandbox.timeline import (
-    Event,
-    FleetState,
-    ObjectDecl,
-    Scene,
-    Timeline,
-    fleet_instance_matrices,
-)
+from sandbox.files.scenes import load_scenes
+from sandbox.timeline.calendar import Timeline
+from sandbox.timeline.formations import fleet_instance_matrices
+from sandbox.timeline.model import Event, ObjectDecl, Scene
+from sandbox.timeline.state import FleetState
 
 ROOT = Path(__file__).resolve().parents[1]
 

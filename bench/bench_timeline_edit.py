@@ -1,7 +1,8 @@
 """What one step of a drag on the timeline costs: the edit of the scene file's text (tomlkit,
-then re-parsed and validated as `sandbox check` does), the engine's timeline rebuilt from the
-edited text, and the whole step as the window runs it; against reloading the scenes from disk
-(what an outside save of a scene file already costs). A drag applies a step only when its
+then parsed and validated once, as `sandbox check` does), the engine's timeline rebuilt from
+the scene session (the edited file's Scene handed over by the edit, the other files not read
+or parsed again), and the whole step as the window runs it; against reloading the scenes from
+disk (what an outside save of a scene file costs). A drag applies a step only when its
 snapped time changes, not every frame; the lanes' layout is computed every frame.
 
     python bench/bench_timeline_edit.py [--repeat 60]
@@ -19,15 +20,15 @@ from pathlib import Path
 from benchlib import median_seconds
 
 from sandbox.audio.midi import load_midi
-from sandbox.clock import Clock
-from sandbox.engine import MUSIC_FILE
-from sandbox.params import Registry
-from sandbox.presets import Preset
-from sandbox.project import Project, new_project
-from sandbox.scene_edit import At, edit_event
-from sandbox.scenes import load_scenes
-from sandbox.timeline_editor import EventKey
-from sandbox.workbench import Workbench
+from sandbox.core.params import Registry
+from sandbox.core.project import Project, new_project
+from sandbox.files.presets import Preset
+from sandbox.files.scene_edit import At, edit_event
+from sandbox.files.scene_session import SceneSession
+from sandbox.files.scenes import load_scenes
+from sandbox.live.clock import Clock
+from sandbox.live.timeline_editor import EventKey
+from sandbox.live.workbench import Workbench
 
 PX_PER_S = 12.0
 
@@ -38,8 +39,8 @@ class TimelineOnly:
     def __init__(self, project: Project):
         self.project = project
         self.registry, self.preset, self.preset_path = Registry(), Preset(), project.default_preset
-        self.song = load_midi(project.music / MUSIC_FILE)
-        self.scene_texts: dict[Path, str] = {}
+        self.song = load_midi(project.music_file)
+        self.scene_session = SceneSession(project.scenes)
         self.load_scenes()
 
     @property
@@ -48,7 +49,7 @@ class TimelineOnly:
 
     def load_scenes(self) -> bool:
         bar_beat = self.song.tempo_map.bar_beat_to_seconds
-        self.timeline = load_scenes(self.project.scenes, bar_beat, self.scene_texts)
+        self.timeline = self.scene_session.load(bar_beat)
         return True
 
     def world(self, t: float):
@@ -75,13 +76,15 @@ def main(argv: list[str] | None = None) -> int:
         def edit() -> None:
             edit_event(text, path, 3, {"start": At(targets[next(flip) % 2])}, tempo)
 
+        edited = edit_event(text, path, 3, {"start": At(targets[0])}, tempo)
+        bar_beat = tempo.bar_beat_to_seconds
+
         def rebuild() -> None:
-            engine.scene_texts = {path: text}
+            engine.scene_session.set_text(path, edited.text, edited.parsed, bar_beat)
             engine.load_scenes()
 
         def from_disk() -> None:
-            engine.scene_texts = {}
-            engine.load_scenes()
+            load_scenes(project.scenes, bar_beat)
 
         wb.events.begin_drag(key, "move", row.start)
 
@@ -93,7 +96,7 @@ def main(argv: list[str] | None = None) -> int:
 
         times = {
             "edit the text (tomlkit + validation)": median_seconds(edit, args.repeat, True),
-            "rebuild the timeline from the edited text": median_seconds(rebuild, args.repeat, True),
+            "rebuild the timeline (the edit's Scene)": median_seconds(rebuild, args.repeat, True),
             "one drag step in the window (both, and the lanes' rows)": median_seconds(
                 step, args.repeat, True
             ),
@@ -112,9 +115,9 @@ def main(argv: list[str] | None = None) -> int:
         print(f"| {name} | {seconds * 1e3:.2f} ms | {seconds / baseline:.2f} |")
     print(
         "\nA drag applies a step only when its snapped time changes (a beat crossed), not every "
-        "frame. Of the edit, tomlkit's parse of the file is about two thirds; the step also "
-        "re-validates the edited file and rebuilds the whole timeline, as a save in an editor "
-        f"does ({time.perf_counter() - started:.0f} s in all)."
+        "frame. Of the edit, tomlkit's parse of the file is about two thirds; the edited text is "
+        "validated once and its Scene handed to the timeline, the other files are neither read "
+        f"nor parsed again ({time.perf_counter() - started:.0f} s in all)."
     )
     return 0
 

@@ -10,7 +10,7 @@ Linux player on the same frames.
   machine decoding the payload, median of `--repeats` runs (a fresh process each: the model
   starts from zeroed tables); and under Wine, `intro.exe --state 0` against
   `intro-unpacked.exe --state 0` (the difference: unpacking and mapping, plus noise);
-- frames: bench_player_frames.py's frame driver (the player's sources but main.c), built for
+- frames: bench_player_frames.py's frame driver (the player's sources but app/main.c), built for
   Linux and for Windows; the Windows one runs under Wine (WGL on Xvfb, the same Mesa
   llvmpipe through GLX), the two taking turns, one timed draw of each frame per round.
 
@@ -171,9 +171,9 @@ def main() -> None:
         (folder / "linux-driver").mkdir()
         linux_driver = build_driver(folder / "linux-driver", inputs)
         data_c = write_data(generate_parts(inputs), folder)
-        # The player's sources with the frame driver in main.c's place, built as the release.
+        # The player's sources with the frame driver in app/main.c's place, built as the release.
         driver_dir = folder / "windows-driver"
-        shutil.copytree(PLAYER_DIR, driver_dir, ignore=shutil.ignore_patterns("main.c"))
+        shutil.copytree(PLAYER_DIR, driver_dir, ignore=shutil.ignore_patterns("app/main.c"))
         (driver_dir / "bench_frames.c").write_text(DRIVER)
         names, salt = player_names(inputs, PLAYER_DIR)
         windows_driver = compile_windows(

@@ -48,12 +48,12 @@ from pathlib import Path
 import moderngl
 import numpy as np
 
-from sandbox.engine import Engine
-from sandbox.errors import Problem
+from sandbox.core.errors import Problem
+from sandbox.core.project import Project, new_project
+from sandbox.engine.engine import Engine
+from sandbox.files.watch import ChangeWatcher
 from sandbox.gl.context import headless_context, renderer_name
 from sandbox.gl.offscreen import Offscreen
-from sandbox.project import Project, new_project
-from sandbox.watch import ChangeWatcher
 
 EARTH = "shaders/textures/earth.glsl"
 NOISE = "shaders/lib/noise.glsl"

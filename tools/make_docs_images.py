@@ -2,7 +2,7 @@
 
     python tools/make_docs_images.py [--out docs]
 
-Writes `docs/textures.png` (every baked texture, labelled: `sandbox.texture_sheet`) and
+Writes `docs/textures.png` (every baked texture, labelled: `sandbox.render.texture_sheet`) and
 `docs/intro_strip.png` (stills of the intro, three per scene, each labelled with its time and
 scene name). Stills are rendered at 4x the tile size and scaled down, which smooths the
 stars and the ships' edges more than multisampling alone.
@@ -15,11 +15,11 @@ from pathlib import Path
 
 from PIL import Image, ImageDraw
 
-from sandbox.engine import Engine
+from sandbox.core.project import open_project
+from sandbox.engine.engine import Engine
 from sandbox.gl.context import headless_context
 from sandbox.gl.offscreen import Offscreen
-from sandbox.project import open_project
-from sandbox.texture_sheet import contact_sheet
+from sandbox.render.texture_sheet import contact_sheet
 
 TILE = (320, 180)
 SUPERSAMPLE = 4

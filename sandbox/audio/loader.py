@@ -13,7 +13,7 @@ import time
 from pathlib import Path
 
 from sandbox.audio.synth import Rendered, render_cached_in_child
-from sandbox.errors import SandboxError
+from sandbox.core.errors import SandboxError
 
 OFF, NONE, SYNTHESISING, READY, FAILED = "off", "none", "synthesising", "ready", "failed"
 

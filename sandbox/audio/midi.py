@@ -15,7 +15,7 @@ from typing import NamedTuple
 import mido
 import numpy as np
 
-from sandbox.errors import MidiError, SandboxError
+from sandbox.core.errors import MidiError, SandboxError
 
 DEFAULT_TEMPO = 500_000  # microseconds per quarter note: 120 BPM, the MIDI default
 DRUM_CHANNEL = 9  # "channel 10" as musicians count

@@ -9,7 +9,7 @@ MIDI channel (`u_beat`, `u_bar`, `u_channel[16]` of every object program).
   each note-on lifts it to velocity/127 if that is higher than what is left of the last one,
   then it falls as exp(-age / `music.envelope_decay` s). So `u_channel[9]` pulses with the kick.
 
-Everything is float64 in a fixed order of operations; the player's render_music.c computes
+Everything is float64 in a fixed order of operations; the player's render/music.c computes
 the same from the same notes (its MIDI parser gives the same note-on times) and the tempo and
 meter tables the release writes (`TempoMap.tables`).
 """
@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from sandbox.audio.midi import Song
-from sandbox.params import ParamSpec
+from sandbox.core.params import ParamSpec
 
 CHANNELS = 16
 MUSIC_PARAMS = [

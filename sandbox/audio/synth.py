@@ -21,7 +21,7 @@ import numpy as np
 
 from sandbox.audio import voices
 from sandbox.audio.midi import DRUM_CHANNEL, Song, parse_midi
-from sandbox.errors import MidiError
+from sandbox.core.errors import MidiError
 
 DEFAULT_RATE = 44100
 DEFAULT_SEED = 1996

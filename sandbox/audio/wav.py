@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from sandbox.errors import SandboxError
+from sandbox.core.errors import SandboxError
 
 
 def write_wav(path: str | Path, pcm: np.ndarray, rate: int) -> None:

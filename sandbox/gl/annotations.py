@@ -23,9 +23,9 @@ import math
 import re
 from pathlib import Path
 
-from sandbox.errors import ParamError
+from sandbox.core.errors import ParamError
+from sandbox.core.params import ID_PATTERN, ParamKind, ParamSpec
 from sandbox.gl.source import normalize_newlines
-from sandbox.params import ID_PATTERN, ParamKind, ParamSpec
 
 _UNIFORM = re.compile(r"^\s*uniform\s+(?:(?:lowp|mediump|highp)\s+)?(\w+)\s+(\w+)\s*;")
 _MARK = re.compile(r"//\s*@param\b(.*)$")

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import moderngl
 
-from sandbox.errors import SandboxError
+from sandbox.core.errors import SandboxError
 
 GL_VERSION = 330
 

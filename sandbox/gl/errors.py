@@ -22,7 +22,7 @@ import re
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
-from sandbox.errors import Problem
+from sandbox.core.errors import Problem
 from sandbox.gl.source import decode_line, normalize_newlines
 
 Files = Sequence[Path] | Mapping[str, Sequence[Path]]

@@ -15,7 +15,7 @@ from typing import Any
 
 import moderngl
 
-from sandbox.errors import Problem, SandboxError, ShaderCompileError
+from sandbox.core.errors import Problem, SandboxError, ShaderCompileError
 from sandbox.gl.errors import parse_log
 from sandbox.gl.raw import context_loader, gl_function
 from sandbox.gl.source import ExpandedSource, IncludeError, expand

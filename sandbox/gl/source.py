@@ -26,8 +26,8 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
-from sandbox.errors import ShaderSourceError
-from sandbox.project import outside, outside_message
+from sandbox.core.errors import ShaderSourceError
+from sandbox.core.project import outside, outside_message
 
 MAX_SHADER_BYTES = 256 * 1024
 MAX_INCLUDE_DEPTH = 32

@@ -11,7 +11,7 @@ from math import comb
 
 import numpy as np
 
-from sandbox.errors import SandboxError
+from sandbox.core.errors import SandboxError
 
 
 def bernstein(degree: int, t: np.ndarray) -> np.ndarray:

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sandbox.errors import SandboxError
+from sandbox.core.errors import SandboxError
 
 ATTRIBUTE_WIDTHS = {"positions": 3, "normals": 3, "uvs": 2, "part": 1}
 NORMAL_TOLERANCE = 1e-3

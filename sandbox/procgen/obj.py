@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from sandbox.errors import SandboxError
+from sandbox.core.errors import SandboxError
 from sandbox.procgen.mesh import Mesh
 
 PART_GROUPS = ("hull", "engine", "joint", "wing", "dome")

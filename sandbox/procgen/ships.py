@@ -34,8 +34,8 @@ from math import pi, sqrt
 
 import numpy as np
 
-from sandbox.errors import ParamError
-from sandbox.params import ParamSpec
+from sandbox.core.errors import ParamError
+from sandbox.core.params import ParamSpec
 from sandbox.procgen.bezier import bezier
 from sandbox.procgen.lcg import Lcg
 from sandbox.procgen.loft import Section, loft

@@ -1,22 +1,22 @@
 """The player's renderer constants, generated from the Python renderer's own (checked in as
-sandbox/player/render_constants.h, kept current by tests/unit/test_c_generated.py): texture
+sandbox/player/render/constants.h, kept current by tests/unit/test_c_generated.py): texture
 units, instance layouts, the shadow map's reach, the particle kinds, the Shadertoy inputs'
 rates, and the player's capacities that the release checks before it writes any data."""
 
 from __future__ import annotations
 
-from sandbox.errors import SandboxError
+from sandbox.core.errors import SandboxError
 from sandbox.gl import shadertoy
 from sandbox.render import flare, fleets, particles, shader_objects, shadows
 
 # What the player holds at most (the release refuses more, naming the limit).
 PLAYER_LIMITS = {
-    "MAX_PASSES": 32,  # bake passes (bake.c)
-    "MAX_INPUTS": 8,  # @input samplers of one pass (bake.c)
-    "MAX_SEEDS": 64,  # distinct ship seeds drawn (render_fleets.c)
-    "MAX_SCENES": 64,  # scenes (play.c's prewarm)
-    "MAX_SPHERES": 8,  # sphere details (segments) of shader objects (render_objects.c)
-    "MAX_SAMPLERS": 16,  # sampler2D uniforms of one shader object (render_objects.c)
+    "MAX_PASSES": 32,  # bake passes (render/bake.c)
+    "MAX_INPUTS": 8,  # @input samplers of one pass (render/bake.c)
+    "MAX_SEEDS": 64,  # distinct ship seeds drawn (render/fleets.c)
+    "MAX_SCENES": 64,  # scenes (app/play.c's prewarm)
+    "MAX_SPHERES": 8,  # sphere details (segments) of shader objects (render/objects.c)
+    "MAX_SAMPLERS": 16,  # sampler2D uniforms of one shader object (render/objects.c)
 }
 
 

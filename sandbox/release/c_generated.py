@@ -11,12 +11,13 @@ from collections.abc import Callable
 from pathlib import Path
 
 from sandbox.release import c_constants, c_kinds
+from sandbox.release.player_tree import PLAYER_DIR
 
-PLAYER = Path(__file__).resolve().parent.parent / "player"
+PLAYER = PLAYER_DIR
 FILES: dict[Path, Callable[[], str]] = {
-    PLAYER / "timeline_kinds.h": c_kinds.header,
-    PLAYER / "timeline_kinds.c": c_kinds.source,
-    PLAYER / "render_constants.h": c_constants.header,
+    PLAYER / "timeline/kinds.h": c_kinds.header,
+    PLAYER / "timeline/kinds.c": c_kinds.source,
+    PLAYER / "render/constants.h": c_constants.header,
 }
 
 

@@ -14,7 +14,7 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable
 
-from sandbox.errors import SandboxError
+from sandbox.core.errors import SandboxError
 
 _NAMED = {ord("\\"): "\\\\", ord('"'): '\\"', ord("?"): "\\?", 10: "\\n", 13: "\\r", 9: "\\t"}
 

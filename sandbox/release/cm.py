@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from sandbox.errors import SandboxError
+from sandbox.core.errors import SandboxError
 from sandbox.release import elf
 from sandbox.release.compile import find_gcc
 from sandbox.release.toolcache import cached, compiler_identity, content_key

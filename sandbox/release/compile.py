@@ -25,13 +25,13 @@ import tempfile
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
-from sandbox.errors import SandboxError
+from sandbox.core.errors import SandboxError
 from sandbox.release import elf as elffile
 from sandbox.release.gl_functions import write_header
 from sandbox.release.names import ReleaseNames, rewrite_c
+from sandbox.release.player_tree import PLAYER_DIR, player_files
 from sandbox.release.toolcache import cached, compiler_identity, content_key
 
-PLAYER_DIR = Path(__file__).resolve().parent.parent / "player"
 WARNINGS = ("-std=c11", "-Wall", "-Wextra", "-Werror", "-D_GNU_SOURCE")
 # How the code is generated, for Linux and Windows alike (sandbox/release/windows.py): the
 # smallest packed code, not the smallest raw code; none changes what the code computes. Each
@@ -92,18 +92,19 @@ CHECKED_FLAGS = (
     "-fsanitize=address,undefined,float-cast-overflow",
     "-DINTRO_CHECKED",
 )
-# No -lGL: the GL functions come from eglGetProcAddress (gl_loader.c).
+# No -lGL: the GL functions come from eglGetProcAddress (gl/gl.c).
 LIBS = ("-lEGL", "-lX11", "-lasound", "-lpthread", "-lm")
 
 
 # Each target's platform file; the rest of the player is shared by every target.
-PLATFORM_FILES = {"linux": "platform_linux.c", "windows": "platform_win32.c"}
+PLATFORM_FILES = {"linux": "platform/linux.c", "windows": "platform/win32.c"}
 
 
 def player_sources(player_dir: Path = PLAYER_DIR, target: str = "linux") -> list[Path]:
     """The player's C files for `target`, in a fixed order: the shared ones and its platform's."""
     others = {name for key, name in PLATFORM_FILES.items() if key != target}
-    return sorted(p for p in player_dir.glob("*.c") if p.name not in others)
+    sources = player_files(player_dir, "*.c")
+    return [p for p in sources if p.relative_to(player_dir).as_posix() not in others]
 
 
 def find_tool(name: str, package: str) -> str:
@@ -196,7 +197,8 @@ def rewritten_player(
     folder.mkdir(parents=True, exist_ok=True)
     out = []
     for path in player_sources(player_dir, target):
-        copy = folder / path.name
+        copy = folder / path.relative_to(player_dir)
+        copy.parent.mkdir(parents=True, exist_ok=True)
         copy.write_text(rewrite_c(path.read_text(), path, interface, param_salt))
         out.append(copy)
     return out
@@ -222,7 +224,7 @@ def player_code(player_dir: Path, data_objects: Sequence[Path], sources: Sequenc
     `data_objects` (any data with the parts' symbols) complete the program that first link
     needs."""
     gcc = find_gcc()
-    files = [*sorted(player_dir.glob("*.h")), *sources]
+    files = [*player_files(player_dir, "*.h"), *sources]
     flags = (*WARNINGS, *SIZE_FLAGS, *LTO_FLAGS)
     key = content_key([compiler_identity(gcc), " ".join(flags), *files])
 

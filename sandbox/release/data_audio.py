@@ -1,5 +1,5 @@
-"""The audio part of the release's C data (declared in the player's data_audio.h): the project's
-music as the note stream the player's synthesiser reads (audio_midi.c), made here from the song
+"""The audio part of the release's C data (declared in the player's data/audio.h): the project's
+music as the note stream the player's synthesiser reads (audio/midi.c), made here from the song
 `sandbox audio` plays (sandbox/audio/midi.py), so the player carries no MIDI parser.
 
 The stream holds ticks, not seconds: the tempo map (ticks per beat, each change's tick and
@@ -24,7 +24,7 @@ from __future__ import annotations
 import numpy as np
 
 from sandbox.audio.midi import Song, TempoMap, parse_midi
-from sandbox.errors import SandboxError
+from sandbox.core.errors import SandboxError
 from sandbox.release.c_literal import c_bytes
 from sandbox.release.part import DataPart
 

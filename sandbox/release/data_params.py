@@ -1,7 +1,7 @@
 """The parameter part of the release's C data: every parameter's value, found by the hash of its
 id, so the release carries no id strings.
 
-Read by the player's `params.c` (`param("earth.fraction")` hashes the id it is given, with the
+Read by the player's `core/params.c` (`param("earth.fraction")` hashes the id it is given, with the
 same hash as `id_hash` here, and bisects the sorted hashes). The hashes are 16 bits, salted so
 that no two of this build's ids share one (`salt_for`); the checked build (`-DINTRO_CHECKED`,
 the one the tests run) also carries the ids and checks each lookup found the id it was asked
@@ -14,17 +14,17 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-from sandbox.errors import SandboxError
-from sandbox.export import flat_components
+from sandbox.core.errors import SandboxError
 from sandbox.release.c_literal import c_double, c_string
 from sandbox.release.part import DataPart
+from sandbox.release.snapshot import flat_components
 
 FNV_OFFSET, FNV_PRIME = 0x811C9DC5, 0x01000193
 MAX_SALT = 1 << 16
 
 
 def id_hash(parameter_id: str, salt: int) -> int:
-    """The 16-bit hash of `parameter_id` params.c computes: FNV-1a over its bytes from a salted
+    """The 16-bit hash of `parameter_id` core/params.c computes: FNV-1a over its bytes from a salted
     basis, the high and low halves folded."""
     h = (FNV_OFFSET ^ salt) & 0xFFFFFFFF
     for byte in parameter_id.encode():

@@ -1,4 +1,4 @@
-"""The render part of the release's C data (declared in the player's data_render.h).
+"""The render part of the release's C data (declared in the player's data/render.h).
 
 Every program the sandbox compiles — the object programs of the scene renderer and one bake
 pass per texture — as the text the driver gets from the sandbox (`expand` with the slot's
@@ -12,18 +12,17 @@ from __future__ import annotations
 from collections.abc import Iterable
 from pathlib import Path
 
-from sandbox import bake
-from sandbox.export.minify import minify
+from sandbox.core.params import Registry
 from sandbox.gl import offscreen
 from sandbox.gl.programs import Expander
 from sandbox.gl.source import expand
-from sandbox.params import Registry
 from sandbox.release.c_constants import check_limit
 from sandbox.release.c_literal import c_string
 from sandbox.release.compile import PLAYER_DIR
+from sandbox.release.glsl.minify import minify
 from sandbox.release.names import release_names
 from sandbox.release.part import DataPart
-from sandbox.render import frame, planets
+from sandbox.render import bake, frame, planets
 from sandbox.render.shader_objects import GL_SAMPLER_2D
 
 UNIFORM_TYPES = {
@@ -164,7 +163,7 @@ def part(inputs) -> DataPart:
 
 
 def _music_clock(song, out: _Writer) -> str:
-    """The tempo map's tables for render_music.c (empty without a song)."""
+    """The tempo map's tables for render/music.c (empty without a song)."""
     tempo, meter = song.tempo_map.tables() if song is not None else ([], [])
     ticks_per_beat = song.tempo_map.ticks_per_beat if song is not None else 1
     out.size += 8 * (3 * len(tempo) + 4 * len(meter) + 1)
@@ -182,7 +181,7 @@ def _music_clock(song, out: _Writer) -> str:
 
 
 def _check_shader_objects(engine) -> None:
-    """What the player's render_objects.c holds: sphere details and samplers per program."""
+    """What the player's render/objects.c holds: sphere details and samplers per program."""
     shaders = [
         decl
         for scene in (engine.timeline.scenes if engine.timeline else ())

@@ -1,4 +1,4 @@
-"""The timeline part of the release's C data (declared in the player's data_timeline.h).
+"""The timeline part of the release's C data (declared in the player's data/timeline.h).
 
 Written from `inputs.export` (ExportData), the same snapshot `sandbox export` writes: the
 scenes, their objects with every channel's starting value (defaults filled in here, from the
@@ -14,16 +14,16 @@ from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
-from sandbox.errors import SandboxError
-from sandbox.export import ExportData, ExportEvent, c_identifier
-from sandbox.kinds import GLOBAL_TARGETS, KINDS, CField
-from sandbox.kinds.base import COMMON_CHANNELS
-from sandbox.kinds.shader import SCENE_CHANNEL
+from sandbox.core.errors import SandboxError
 from sandbox.release.c_constants import check_limit
 from sandbox.release.c_kinds import enum_constant
 from sandbox.release.c_literal import c_double, c_string
 from sandbox.release.part import DataPart
+from sandbox.release.snapshot import ExportData, ExportEvent, c_identifier
 from sandbox.timeline.actions import ACTIONS
+from sandbox.timeline.kinds import GLOBAL_TARGETS, KINDS, CField
+from sandbox.timeline.kinds.base import COMMON_CHANNELS
+from sandbox.timeline.kinds.shader import SCENE_CHANNEL
 from sandbox.timeline.model import TYPE_CHANNELS, ObjectDecl, channel_default
 from sandbox.timeline.state import FormationState, LiftState
 
@@ -32,7 +32,7 @@ OPTION_ENUMS = {"kind": "FORMATION", "curve": "CURVE"}
 TARGETS = {"camera": "TARGET_CAMERA", "sun": "TARGET_SUN", "music": "TARGET_MUSIC"}
 _NO_FORMATION = FormationState("grid", 0.0)  # the formation columns of kinds without one
 DOUBLE_BYTES, INT_BYTES = 8, 4
-MAX_OBJECTS = 64  # WorldState's capacity (MAX_OBJECTS in the player's timeline_state.h)
+MAX_OBJECTS = 64  # WorldState's capacity (MAX_OBJECTS in the player's timeline/state.h)
 
 
 def enum(prefix: str, name: str) -> str:
@@ -170,7 +170,7 @@ def _object_row(obj: ObjectDecl, ids: dict[str, int], seeds: list[int], names: N
 
 
 def _prop(field: CField, obj: ObjectDecl, seeds: list[int], names: Names) -> str:
-    """One property of a row as a designated initializer (sandbox/kinds/ gives its type)."""
+    """One property of a row as a designated initializer (its kind's record gives its type)."""
     value = obj.props.get(field.key)
     if value is None:
         value = field.default

@@ -4,7 +4,7 @@
 with the release's short names applied as sandbox/release/names.py applies them), so the
 player's C sources compile with it as they do in `sandbox release`: with the same names applied
 to them (sandbox.release.compile.compile_renamed). `DIR/intro_params.json` holds the parameters,
-the calendar and the scenes for other tools (sandbox/export/json_export.py).
+the calendar and the scenes for other tools (sandbox/release/json_export.py).
 """
 
 from __future__ import annotations
@@ -12,12 +12,12 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
-from sandbox.atomic import write_atomic
-from sandbox.export.json_export import export_json
+from sandbox.core.atomic import write_atomic
 from sandbox.release.build import player_names
 from sandbox.release.compile import PLAYER_DIR
 from sandbox.release.data import DATA_FILE, data_source, generate_parts
 from sandbox.release.inputs import ReleaseInputs, load_inputs
+from sandbox.release.json_export import export_json
 from sandbox.release.names import rewrite_c
 
 JSON_FILE = "intro_params.json"

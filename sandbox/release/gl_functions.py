@@ -1,9 +1,10 @@
 """`gl_functions.h`, generated at build time from the player's own sources: every OpenGL
-function they call, as a pointer that the player's gl_loader.c fills once a context is current
+function they call, as a pointer that the player's gl/gl.c fills once a context is current
 (the platform's lookup: eglGetProcAddress on Linux). So the executable imports one loader
 instead of a dynamic symbol, a relocation and a version entry per GL function, and a C file
 that calls a GL function the others did not is covered at its next build, with no list kept by
 hand.
+
 
 The header holds, for the N functions found (sorted):
 
@@ -20,6 +21,8 @@ from __future__ import annotations
 import re
 from collections.abc import Iterable
 from pathlib import Path
+
+from sandbox.release.player_tree import player_files
 
 HEADER = "gl_functions.h"
 _COMMENT = re.compile(r"/\*.*?\*/|//[^\n]*", re.S)
@@ -56,7 +59,7 @@ def header_text(functions: list[str]) -> str:
 def write_header(player_dir: Path, folder: Path) -> Path:
     """gl_functions.h for the player in `player_dir`, written into `folder` (made if needed);
     returns the folder, for `-I`."""
-    sources = sorted(player_dir.glob("*.[ch]"))
+    sources = player_files(player_dir, "*.[ch]")
     folder.mkdir(parents=True, exist_ok=True)
     text = header_text(gl_calls(p for p in sources if p.name != HEADER))
     path = folder / HEADER

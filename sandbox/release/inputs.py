@@ -6,9 +6,9 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-from sandbox.engine import MUSIC_FILE, Engine
-from sandbox.errors import Problem, SandboxError
-from sandbox.export import (
+from sandbox.core.errors import Problem, SandboxError
+from sandbox.engine.engine import Engine
+from sandbox.release.snapshot import (
     ExportData,
     build_export,
     events_from_timeline,
@@ -40,8 +40,8 @@ def load_inputs(
 ) -> ReleaseInputs:
     """Open, load and check the project with its preset and `--set` overrides; raise
     ProjectRefused with every problem `sandbox check` would list."""
+    from sandbox.core.project import open_project
     from sandbox.gl.context import headless_context
-    from sandbox.project import open_project
 
     project = open_project(project_dir)
     preset_path = Path(preset) if preset else None
@@ -61,6 +61,6 @@ def load_inputs(
         seeds_from_timeline(engine.timeline),
         scenes_from_timeline(engine.timeline),
     )
-    midi_path = project.music / MUSIC_FILE
+    midi_path = project.music_file
     midi = midi_path.read_bytes() if midi_path.exists() else b""
     return ReleaseInputs(engine, export, midi)

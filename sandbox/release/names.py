@@ -2,12 +2,12 @@
 name the C player and the shaders share, so neither carries the long spelling:
 
 - the shaders' interface (uniforms, attributes, varyings, outputs), renamed in the minified
-  shaders (sandbox/export/minify.py, `interface`) and, in the player's C sources and the
+  shaders (sandbox/release/glsl/minify.py, `interface`) and, in the player's C sources and the
   generated data alike, wherever a string literal spells one of them exactly (`rewrite_c`:
   `uniform_1f(p, "u_opacity", v)` in any C file, old or new, is covered with no edit). A name
   the player may build at run time (matched by the format of an `snprintf` or `sprintf` in
   its sources, such as `"u_%s"`) keeps its spelling, so nothing it looks up goes missing;
-- the shaders' own identifiers (sandbox/export/glsl_rename.py's shared names);
+- the shaders' own identifiers (sandbox/release/glsl/rename.py's shared names);
 - in the size build, each call of `param("id")` or `param_values("id")` with a literal id
   becomes a call by the id's hash (data_params.py), so that no id string is left.
 
@@ -22,11 +22,13 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from sandbox.errors import SandboxError
-from sandbox.export import glsl_rename, glsl_units
-from sandbox.export.glsl_names import is_reserved
-from sandbox.export.minify import SHADER_SUFFIXES, strip_comments, tokens
+from sandbox.core.errors import SandboxError
 from sandbox.release.data_params import id_hash
+from sandbox.release.glsl import rename as glsl_rename
+from sandbox.release.glsl import units as glsl_units
+from sandbox.release.glsl.minify import SHADER_SUFFIXES, strip_comments, tokens
+from sandbox.release.glsl.names import is_reserved
+from sandbox.release.player_tree import player_files
 
 _STRING = re.compile(r'"((?:\\.|[^"\\\n])*)"')
 _FORMAT = re.compile(r"%[-+ #0]*\d*(?:\.\d+)?[hlLqjzt]*[diouxXeEfgGcsp]")
@@ -47,7 +49,7 @@ def string_formats(player_dir: Path) -> list[str]:
     """The format literal of every `snprintf`/`sprintf` in the player's C sources (comments
     aside): how it builds strings at run time."""
     found: list[str] = []
-    for path in sorted(player_dir.glob("*.[ch]")):
+    for path in player_files(player_dir, "*.[ch]"):
         found += _BUILDS_STRING.findall(_C_COMMENT.sub(" ", path.read_text()))
     return found
 
@@ -108,7 +110,7 @@ def rewrite_c(
 def literal_param_ids(player_dir: Path) -> list[tuple[Path, int, str]]:
     """(file, line, id) of every `param("id")` or `param_values("id")` call with a literal id."""
     found = []
-    for path in sorted(player_dir.glob("*.c")):
+    for path in player_files(player_dir, "*.c"):
         text = path.read_text()
         for match in _PARAM_CALL.finditer(text):
             found.append((path, text.count("\n", 0, match.start()) + 1, match.group(2)))

@@ -1,4 +1,4 @@
-"""Pack the Windows player into one executable: a stub of ours (sandbox/player/stub_win32/)
+"""Pack the Windows player into one executable: a stub of ours (sandbox/release/packer/win32/)
 that decodes the player's PE file in memory, maps it as the Windows loader would and runs it.
 Nothing is written to disk.
 
@@ -20,12 +20,12 @@ import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
-from sandbox.atomic import write_atomic
-from sandbox.errors import SandboxError
+from sandbox.core.atomic import write_atomic
+from sandbox.core.errors import SandboxError
 from sandbox.release import cm
-from sandbox.release.compile import PLAYER_DIR, WARNINGS
+from sandbox.release.compile import WARNINGS
 
-STUB_DIR = PLAYER_DIR / "stub_win32"
+STUB_DIR = cm.PACKER_DIR / "win32"
 PACKER = "context mixing (sandbox/release/packer), x86 filter over .text, PE stub"
 STUB_FLAGS = (
     "-Oz",  # smaller than -Os, as fast here (bench/README.md, "windows_packer")

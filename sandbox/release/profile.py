@@ -24,6 +24,7 @@ from sandbox.release import elf as elffile
 from sandbox.release.cm import Coded
 from sandbox.release.linkmap import InputSection
 from sandbox.release.part import DataPart
+from sandbox.release.player_tree import player_files
 
 CODE = "code"
 ELF = "ELF"
@@ -182,7 +183,8 @@ def definitions(player_dir: Path) -> dict[str, str]:
     """Function and top-level data names → the C file(s) defining them (static names that
     several files define are joined with `|`)."""
     out: dict[str, set[str]] = {}
-    for path in sorted(player_dir.glob("*.c")):
-        for name, file in _definitions_in(path.read_text(), path.name):
+    for path in player_files(player_dir, "*.c"):
+        relative = path.relative_to(player_dir).as_posix()
+        for name, file in _definitions_in(path.read_text(), relative):
             out.setdefault(name, set()).add(file)
     return {name: "|".join(sorted(files)) for name, files in out.items()}

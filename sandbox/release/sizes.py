@@ -25,7 +25,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from sandbox.errors import SandboxError
+from sandbox.core.errors import SandboxError
 from sandbox.release import cm, elf
 from sandbox.release.compile import (
     PLAYER_DIR,
@@ -174,7 +174,7 @@ def part_bytes(part: DataPart, player_dir: Path = PLAYER_DIR) -> bytes:
         return b""
     with tempfile.TemporaryDirectory(prefix="intro-part-") as folder:
         source = Path(folder) / f"data_{part.name}.c"
-        source.write_text(f'#include "data.h"\n{part.source}')
+        source.write_text(f'#include "data/data.h"\n{part.source}')
         obj = source.with_suffix(".o")
         command = [find_gcc(), *WARNINGS, *SIZE_FLAGS, f"-I{player_dir}", "-c", str(source)]
         result = subprocess.run([*command, "-o", str(obj)], capture_output=True, text=True)

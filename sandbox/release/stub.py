@@ -15,7 +15,7 @@ import subprocess
 from dataclasses import dataclass
 from pathlib import Path
 
-from sandbox.errors import SandboxError
+from sandbox.core.errors import SandboxError
 from sandbox.release import elf
 from sandbox.release.cm import PACKER_DIR
 from sandbox.release.compile import find_gcc

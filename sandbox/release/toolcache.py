@@ -18,7 +18,7 @@ import tempfile
 from collections.abc import Callable, Iterable
 from pathlib import Path
 
-from sandbox.errors import SandboxError
+from sandbox.core.errors import SandboxError
 
 
 def cache_dir() -> Path:

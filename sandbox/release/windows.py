@@ -1,9 +1,9 @@
-"""The Windows build of the player: the same C sources with `platform_win32.c`, cross-compiled
+"""The Windows build of the player: the same C sources with `platform/win32.c`, cross-compiled
 with MinGW-w64 (Debian's gcc-mingw-w64-x86-64) into a PE executable that links only to system
 DLLs every Windows 10+ has (kernel32, user32, gdi32, opengl32, winmm, msvcrt).
 
 The C is the Linux build's, rewritten with the same release names (sandbox/release/names.py)
-and calling GL through gl_functions.h's pointers, which platform_win32.c looks up by name
+and calling GL through gl_functions.h's pointers, which platform/win32.c looks up by name
 (opengl32.dll exports only OpenGL 1.1).
 """
 
@@ -13,7 +13,7 @@ import subprocess
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
-from sandbox.errors import SandboxError
+from sandbox.core.errors import SandboxError
 from sandbox.release.compile import (
     CODE_FLAGS,
     PLAYER_DIR,
@@ -33,7 +33,7 @@ MINGW_INCLUDE = Path("/usr/x86_64-w64-mingw32/include")
 # which _GNU_SOURCE would switch on) is tens of KB of code in the executable.
 WINDOWS_DEFINES = ("-D__USE_MINGW_ANSI_STDIO=0",)
 # The size build's flags, as for Linux (sandbox/release/compile.py explains each) where
-# the PE linker has them; no start files: platform_win32.c has its own entry point.
+# the PE linker has them; no start files: platform/win32.c has its own entry point.
 WINDOWS_SIZE_FLAGS = (
     *CODE_FLAGS,  # 64,512 -> 60,928 bytes of intro.exe against -Os alone
     "-ffunction-sections",

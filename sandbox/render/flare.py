@@ -5,7 +5,7 @@ sun is hidden comes from the scene's depth: the depth of the bound framebuffer (
 not) is blitted (GL_NEAREST, one sample per pixel: the blit resolves a multisampled one) into a
 depth texture, which the flare's vertex shader samples at FLARE_SAMPLES points over the sun's
 disc. Planets and ships in front dim the flare; nothing is read back to the CPU, so there is no
-stall, and the frame stays a function of the world alone. The player's render_flare.c does the
+stall, and the frame stays a function of the world alone. The player's render/flare.c does the
 same blit and the same draw.
 """
 
@@ -16,7 +16,7 @@ from collections.abc import Callable
 
 import moderngl
 
-from sandbox.params import ParamSpec, Registry
+from sandbox.core.params import ParamSpec, Registry
 from sandbox.render.frame import SUN_DISTANCE, Frame, Programs, set_uniforms
 from sandbox.render.sky import sun_placement
 from sandbox.timeline.state import SunState

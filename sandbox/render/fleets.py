@@ -18,8 +18,8 @@ from functools import lru_cache
 import moderngl
 import numpy as np
 
-from sandbox.errors import Problem, SandboxError
-from sandbox.params import Registry
+from sandbox.core.errors import Problem, SandboxError
+from sandbox.core.params import Registry
 from sandbox.procgen.ships import SHIP_PARAMS, generate_ship, ship_spec_from_params
 from sandbox.render.camera import numpy_to_glm
 from sandbox.render.frame import Frame, Programs, set_uniforms

@@ -12,10 +12,10 @@ import numpy as np
 from pyglm import glm
 
 from sandbox.audio.music_clock import SILENCE, MusicValues, as_floats
-from sandbox.errors import Problem
+from sandbox.core.errors import Problem
+from sandbox.core.params import Registry
 from sandbox.gl.programs import Expander, ProgramSlot, error_program
 from sandbox.gl.source import expand
-from sandbox.params import Registry
 from sandbox.render.program_params import ProgramParams
 from sandbox.timeline.state import Vec3
 

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import moderngl
 import numpy as np
 
-from sandbox.params import ParamSpec, Registry
+from sandbox.core.params import ParamSpec, Registry
 from sandbox.render.camera import model_matrix
 from sandbox.render.fleets import instance_data
 from sandbox.render.frame import Frame, Programs, TextureSource, set_uniforms

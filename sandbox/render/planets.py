@@ -18,7 +18,7 @@ from __future__ import annotations
 import moderngl
 from pyglm import glm
 
-from sandbox.params import ParamSpec, Registry
+from sandbox.core.params import ParamSpec, Registry
 from sandbox.procgen.sphere import uv_sphere
 from sandbox.render.camera import model_matrix
 from sandbox.render.frame import Frame, Programs, TextureSource, set_uniforms

@@ -8,7 +8,7 @@ scene's depth as `u_depth` (window depth in [0, 1]; u_near and u_far linearise i
 the next frame; the last one writes the target the caller had bound. Post passes draw without
 depth test or blending; a Shadertoy-style pass reads the frame as `iChannelK` where its
 `channels` name "scene". Without post objects nothing of this runs: the scene is drawn where
-it always was. The player's render_post.c does the same.
+it always was. The player's render/post.c does the same.
 """
 
 from __future__ import annotations
@@ -16,10 +16,10 @@ from __future__ import annotations
 import moderngl
 
 from sandbox.gl.offscreen import DEFAULT_SAMPLES
-from sandbox.kinds.shader import SCENE_CHANNEL
 from sandbox.render.flare import DepthCopy
 from sandbox.render.frame import Frame, Programs, set_uniforms
 from sandbox.render.shader_objects import ShaderObjectRenderer
+from sandbox.timeline.kinds.shader import SCENE_CHANNEL
 from sandbox.timeline.state import ShaderState
 
 SCENE_FORMAT = "f2"  # rgba16f: bright sun and glows stay above 1 for the bloom to find

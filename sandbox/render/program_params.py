@@ -24,10 +24,10 @@ from pathlib import Path
 
 import moderngl
 
-from sandbox.errors import ParamError, Problem, SandboxError
+from sandbox.core.errors import ParamError, Problem, SandboxError
+from sandbox.core.params import ParamSpec, Registry
 from sandbox.gl.annotations import parse_annotations
 from sandbox.gl.programs import ProgramSlot
-from sandbox.params import ParamSpec, Registry
 
 # What the renderer gives every object program (docs/shader-objects.md lists them): a
 # `@param` on any of these is refused.

@@ -23,11 +23,11 @@ from pyglm import glm
 
 from sandbox.audio.midi import Song
 from sandbox.audio.music_clock import MUSIC_PARAMS, MusicClock, MusicValues
-from sandbox.errors import Problem
+from sandbox.core.errors import Problem
+from sandbox.core.params import SANDBOX_OWNER, ParamSpec, Registry
+from sandbox.core.project import Project
 from sandbox.gl.timings import FrameTimer
-from sandbox.params import SANDBOX_OWNER, ParamSpec, Registry
 from sandbox.procgen.ships import SHIP_PARAMS
-from sandbox.project import Project
 from sandbox.render.camera import projection_matrix, view_matrix
 from sandbox.render.flare import FLARE_PARAMS, FlareRenderer
 from sandbox.render.fleets import FleetRenderer

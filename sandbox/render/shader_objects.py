@@ -1,4 +1,4 @@
-"""Shader objects in the scene (sandbox/kinds/shader.py): a person's program on a standard mesh.
+"""Shader objects in the scene (timeline/kinds/shader.py): a person's program on a standard mesh.
 
 Each distinct (program, vertex shader) of the timeline's shader objects is a program slot:
 `shaders/<program>.frag`, and `shaders/<program>.vert` when there is one, else the mesh's
@@ -35,16 +35,16 @@ from pathlib import Path
 import moderngl
 import numpy as np
 
-from sandbox.errors import Problem
+from sandbox.core.errors import Problem
 from sandbox.gl.shadertoy import FRAME_RATE, SAMPLE_RATE, expand_stage
 from sandbox.gl.textures import fullscreen_quad
-from sandbox.kinds.shader import SCENE_CHANNEL, slot_name
 from sandbox.procgen.mesh import unit_quad
 from sandbox.procgen.sphere import uv_sphere
 from sandbox.render.camera import model_matrix
 from sandbox.render.fleets import FleetRenderer
 from sandbox.render.frame import Frame, Programs, TextureSource, set_uniforms
 from sandbox.render.meshes import GpuMesh
+from sandbox.timeline.kinds.shader import SCENE_CHANNEL, slot_name
 from sandbox.timeline.model import ObjectDecl
 from sandbox.timeline.state import ShaderState
 

@@ -19,7 +19,7 @@ keeps acne off its ground would lift the ground above a landed ship and lose the
 shadow, the one a viewer looks for.
 
 The matrix is computed in float64 from the frame's float32 matrices (the player's
-render_shadows.c does the same in double), then handed to GL as float32.
+render/shadows.c does the same in double), then handed to GL as float32.
 """
 
 from __future__ import annotations
@@ -32,7 +32,7 @@ import moderngl
 import numpy as np
 from pyglm import glm
 
-from sandbox.params import ParamSpec, Registry
+from sandbox.core.params import ParamSpec, Registry
 from sandbox.render.frame import NEAR, Frame, Programs, set_uniforms
 
 SHADOW_PARAMS = [
@@ -71,7 +71,7 @@ def _unit(a: Vec) -> Vec:
 def shadow_matrix(frame: Frame, resolution: int, distance: float) -> tuple[np.ndarray, float]:
     """(world → shadow clip matrix, float64 4x4 row-major; world units per texel).
 
-    Plain float arithmetic in a fixed order (no numpy reductions), as render_shadows.c does.
+    Plain float arithmetic in a fixed order (no numpy reductions), as render/shadows.c does.
     """
     proj, view = frame.proj, frame.view
     tan_x, tan_y = 1.0 / float(proj[0][0]), 1.0 / float(proj[1][1])

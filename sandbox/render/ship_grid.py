@@ -15,12 +15,12 @@ import numpy as np
 from PIL import Image, ImageDraw, ImageFont
 from pyglm import glm
 
-from sandbox.atomic import write_atomic
-from sandbox.errors import SandboxError
-from sandbox.params import Registry
+from sandbox.core.atomic import write_atomic
+from sandbox.core.errors import SandboxError
+from sandbox.core.params import Registry
+from sandbox.core.project import Project, bundled_project_dir
 from sandbox.procgen.mesh import Mesh
 from sandbox.procgen.ships import PART_NAMES, SHIP_PARAMS, generate_ship, ship_spec_from_params
-from sandbox.project import Project, bundled_project_dir
 from sandbox.render.fleets import INSTANCE_FLOATS, FleetRenderer
 from sandbox.render.frame import Frame, Programs
 from sandbox.timeline.formations import SHIP_BASIS

@@ -13,7 +13,7 @@ from __future__ import annotations
 import moderngl
 from pyglm import glm
 
-from sandbox.params import ParamSpec, Registry
+from sandbox.core.params import ParamSpec, Registry
 from sandbox.procgen.mesh import unit_quad
 from sandbox.procgen.sphere import skydome
 from sandbox.render.camera import model_matrix

@@ -1,7 +1,7 @@
 """The actions events can perform: one registry, name → channel, parameter schema, function.
 
 Adding an action is one decorated function here: `@action(name, channel, ParamSchema(...))`.
-Validation (`sandbox.scenes`) reads the schema and options from the registry, so a new action
+Validation (`sandbox.files.scenes`) reads the schema and options from the registry, so a new action
 is checked and documented with no other change. An action function gets the channel's value at
 the event's start, the event's numbers, the eased progress e ∈ [0, 1] and the event itself, and
 returns the channel's value: a pure function, so the timeline can evaluate any instant directly.

@@ -14,11 +14,11 @@ from dataclasses import dataclass
 from math import sqrt
 from typing import Any
 
-from sandbox.errors import SceneError
-from sandbox.kinds import KINDS
+from sandbox.core.errors import SceneError
 from sandbox.timeline.actions import ACTIONS
 from sandbox.timeline.easing import EASINGS
 from sandbox.timeline.events import Channel, EventSegment, Segment, SetSegment
+from sandbox.timeline.kinds import KINDS
 from sandbox.timeline.model import (
     GLOBAL_TARGETS,
     TYPE_CHANNELS,

@@ -1,8 +1,9 @@
 """The validated content of scene files, as the timeline consumes it.
 
-`sandbox.scenes` builds these from TOML; tests and tools may build them directly. Times here are
-absolute seconds (the loader has already added the scene start and resolved bar:beat). What
-each kind of object has (fields, channels and their defaults) is its record in sandbox/kinds/.
+`sandbox.files.scenes` builds these from TOML; tests and tools may build them directly. Times
+here are absolute seconds (the loader has already added the scene start and resolved bar:beat). What
+each kind of object has (fields, channels and their defaults) is its record in
+sandbox/timeline/kinds/.
 """
 
 from __future__ import annotations
@@ -11,7 +12,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
-from sandbox.kinds import GLOBAL_TARGETS, KINDS
+from sandbox.timeline.kinds import GLOBAL_TARGETS, KINDS
 
 # The animatable channels of every target type. An action writes exactly one channel, so an
 # action applies to a target exactly when the target's type has that channel.

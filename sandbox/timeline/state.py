@@ -128,7 +128,7 @@ class SkydomeState(ObjectState):
 
 @dataclass(frozen=True, kw_only=True)
 class ShaderState(ObjectState):
-    """A shader object (sandbox/kinds/shader.py): its program on a standard mesh."""
+    """A shader object (sandbox/timeline/kinds/shader.py): its program on a standard mesh."""
 
     program: str  # shaders/<program>.frag (+ .vert)
     mesh: str  # fullscreen | quad | sphere | ship | points

@@ -25,8 +25,8 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from sandbox.presets import flatten, preset_text
-from sandbox.project import Project, new_project
+from sandbox.core.project import Project, new_project
+from sandbox.files.presets import flatten, preset_text
 
 TOOLS = ("Xvfb", "xdotool", "import")
 LOW_RESOLUTION = 64  # texels: bakes in milliseconds on llvmpipe

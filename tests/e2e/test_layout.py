@@ -15,8 +15,8 @@ import pytest
 from PIL import Image
 
 from sandbox.audio.midi import load_midi
-from sandbox.engine import MUSIC_FILE
-from sandbox.scenes import load_scenes
+from sandbox.core.project import MUSIC_FILE
+from sandbox.files.scenes import load_scenes
 from tests.e2e.conftest import set_preset_values
 from tests.e2e.test_live_window import paint_sky
 

@@ -14,8 +14,8 @@ import numpy as np
 import pytest
 
 from sandbox.audio.midi import load_midi
-from sandbox.engine import MUSIC_FILE
-from sandbox.scenes import load_scenes
+from sandbox.core.project import MUSIC_FILE
+from sandbox.files.scenes import load_scenes
 
 pytestmark = pytest.mark.e2e
 

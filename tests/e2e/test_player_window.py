@@ -21,8 +21,8 @@ import pytest
 from PIL import Image
 
 from sandbox.audio.wav import read_wav
-from sandbox.presets import flatten, preset_text
-from sandbox.project import new_project
+from sandbox.core.project import new_project
+from sandbox.files.presets import flatten, preset_text
 
 LOW_RESOLUTION = 64  # texels: bakes in milliseconds on llvmpipe
 TIME_SCALE = 0.15  # the bundled intro's 75 s in about 11 s

@@ -14,8 +14,8 @@ import pytest
 from test_layout import drag, move, xdotool
 
 from sandbox.audio.midi import load_midi
-from sandbox.engine import MUSIC_FILE
-from sandbox.ui.timeline_panel import CHANNEL_COLOURS
+from sandbox.core.project import MUSIC_FILE
+from sandbox.live.ui.timeline_panel import CHANNEL_COLOURS
 
 pytestmark = [pytest.mark.e2e, pytest.mark.slow]
 

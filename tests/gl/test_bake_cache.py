@@ -9,9 +9,9 @@ import moderngl
 import numpy as np
 import pytest
 
-from sandbox.bake import BakeCache, parse_pass
-from sandbox.errors import SandboxError
-from sandbox.project import Project, new_project
+from sandbox.core.errors import SandboxError
+from sandbox.core.project import Project, new_project
+from sandbox.render.bake import BakeCache, parse_pass
 
 pytestmark = pytest.mark.gl
 

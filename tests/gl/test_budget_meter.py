@@ -5,9 +5,9 @@ from types import SimpleNamespace
 
 import pytest
 
-from sandbox.params import ParamSpec, Registry
-from sandbox.project import new_project
-from sandbox.ui.budget_meter import BudgetMeter
+from sandbox.core.params import ParamSpec, Registry
+from sandbox.core.project import new_project
+from sandbox.live.ui.budget_meter import BudgetMeter
 
 pytestmark = pytest.mark.gl  # the child process builds the release on its own EGL context
 

@@ -8,7 +8,7 @@ import pytest
 from PIL import Image
 
 from sandbox.cli import main
-from sandbox.project import new_project
+from sandbox.core.project import new_project
 
 pytestmark = pytest.mark.gl
 

@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from sandbox.params import Registry
+from sandbox.core.params import Registry
+from sandbox.core.project import Project, bundled_project_dir
 from sandbox.procgen.ships import generate_ship, ship_spec_from_params
-from sandbox.project import Project, bundled_project_dir
 from sandbox.render.fleets import colour_variation, group_by_seed, instance_data
 from sandbox.render.scene import SceneRenderer
 from sandbox.render.ship_grid import render_ship_grid, write_ship_obj

@@ -15,10 +15,10 @@ import mido
 import pytest
 
 from sandbox.cli import main
-from sandbox.engine import Engine
+from sandbox.core.project import new_project, open_project
+from sandbox.engine.engine import Engine
 from sandbox.gl.context import headless_context
 from sandbox.gl.textures import BakeTarget
-from sandbox.project import new_project, open_project
 
 pytestmark = pytest.mark.gl
 

@@ -13,11 +13,16 @@ import numpy as np
 import pytest
 from imgui_bundle import imgui
 
-from sandbox.bake import BakeCache
+from sandbox.core.project import open_project
 from sandbox.gl.context import release_framebuffer
-from sandbox.project import open_project
-from sandbox.ui.imgui_renderer import ImGuiRenderer
-from sandbox.ui.textures_panel import CHECKER_DARK, CHECKER_LIGHT, TexturesPanel, elided_text
+from sandbox.live.ui.imgui_renderer import ImGuiRenderer
+from sandbox.live.ui.textures_panel import (
+    CHECKER_DARK,
+    CHECKER_LIGHT,
+    TexturesPanel,
+    elided_text,
+)
+from sandbox.render.bake import BakeCache
 
 pytestmark = pytest.mark.gl
 

@@ -7,12 +7,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from sandbox.export.minify import minify, minify_program
+from sandbox.core.params import ParamSpec, Registry
+from sandbox.core.project import bundled_project_dir
 from sandbox.gl.context import release_framebuffer
 from sandbox.gl.shadertoy import expand_stage
 from sandbox.gl.source import expand
-from sandbox.params import ParamSpec, Registry
-from sandbox.project import bundled_project_dir
+from sandbox.release.glsl.minify import minify, minify_program
 
 pytestmark = pytest.mark.gl
 

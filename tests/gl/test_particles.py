@@ -8,10 +8,10 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from sandbox.engine import Engine
+from sandbox.core.params import Registry
+from sandbox.core.project import Project, bundled_project_dir, open_project
+from sandbox.engine.engine import Engine
 from sandbox.gl.offscreen import Offscreen
-from sandbox.params import Registry
-from sandbox.project import Project, bundled_project_dir, open_project
 from sandbox.render.particles import KINDS, PARTICLE_PARAMS, ship_instances
 from sandbox.render.scene import SceneRenderer
 from sandbox.timeline.state import LaunchState, LiftState, PlanetState

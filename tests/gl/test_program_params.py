@@ -9,9 +9,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from sandbox.engine import Engine
+from sandbox.core.project import new_project
+from sandbox.engine.engine import Engine
 from sandbox.gl.offscreen import Offscreen
-from sandbox.project import new_project
 
 pytestmark = pytest.mark.gl
 

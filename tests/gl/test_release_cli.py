@@ -15,11 +15,11 @@ from PIL import Image
 
 from sandbox.audio.wav import read_wav
 from sandbox.cli import main
-from sandbox.engine import Engine
+from sandbox.core.project import new_project, open_project
+from sandbox.engine.engine import Engine
+from sandbox.engine.offline import probe
 from sandbox.gl.context import headless_context
 from sandbox.gl.offscreen import Offscreen
-from sandbox.offline import probe
-from sandbox.project import new_project, open_project
 
 pytestmark = pytest.mark.gl
 
@@ -69,7 +69,7 @@ def test_export_writes_the_players_data_and_json(project, tmp_path, capsys):
     source = (out / "intro_data.c").read_text()
     assert source.startswith(f'#line 1 "{out / "intro_data.c"}"\n')
     for symbol in ("intro_param_hashes[]", "intro_params[]", "intro_param_count"):
-        assert symbol in source  # the parts the player's data.h declares
+        assert symbol in source  # the parts the player's data/data.h declares
     assert '"u_time"' not in source  # the release's short names are applied
 
 
@@ -101,7 +101,7 @@ def test_budget_detail_lists_functions_and_data_items(project, capsys):
     assert main(["budget", str(project), "--detail", "400", *FAST]) == 0
     out = capsys.readouterr().out
     detail = out[out.index("item (defined in)") :]
-    assert "play() (play.c)" in detail  # a C function and its file
+    assert "play() (app/play.c)" in detail  # a C function and its file
     assert "shaders/objects/planet.frag" in detail  # a shader of the render part
     assert "intro_params" in detail and "dynamic linking" in detail
     assert detail.splitlines()[-1].startswith("by part: code ")

@@ -8,9 +8,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from sandbox.params import Registry
+from sandbox.core.params import Registry
+from sandbox.core.project import Project, bundled_project_dir
 from sandbox.procgen.ships import SHIP_PARAMS
-from sandbox.project import Project, bundled_project_dir
 from sandbox.render.scene import SceneRenderer
 from sandbox.timeline.state import (
     CameraState,

@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 
 from sandbox.audio.music_clock import MusicClock
-from sandbox.engine import Engine
+from sandbox.core.project import new_project
+from sandbox.engine.engine import Engine
 from sandbox.gl.offscreen import Offscreen
-from sandbox.project import new_project
 
 pytestmark = pytest.mark.gl
 

@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 from pyglm import glm
 
+from sandbox.core.params import Registry
+from sandbox.core.project import Project, bundled_project_dir
 from sandbox.gl.offscreen import Offscreen
-from sandbox.params import Registry
-from sandbox.project import Project, bundled_project_dir
 from sandbox.render.scene import SceneRenderer
 from sandbox.render.shadows import shadow_matrix
 from sandbox.timeline.state import CameraState, PlanetState, SceneRef, SunState, WorldState

@@ -10,10 +10,10 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from sandbox.bake import BakeCache
+from sandbox.core.project import new_project, open_project
 from sandbox.gl.programs import ProgramSlot
-from sandbox.project import new_project, open_project
-from sandbox.texture_sheet import write_textures
+from sandbox.render.bake import BakeCache
+from sandbox.render.texture_sheet import write_textures
 
 pytestmark = pytest.mark.gl
 

@@ -14,17 +14,18 @@ import pytest
 from imgui_bundle import imgui
 from test_imgui_renderer import Frames
 
-from sandbox.clock import Clock
-from sandbox.engine import Engine
+from sandbox.core.project import bundled_project_dir, new_project
+from sandbox.engine.engine import Engine
+from sandbox.files.scene_session import SceneSession
 from sandbox.gl.offscreen import Offscreen
-from sandbox.project import bundled_project_dir, new_project
+from sandbox.live.clock import Clock
+from sandbox.live.timeline_editor import EventKey
+from sandbox.live.ui.imgui_input import ImGuiInput
+from sandbox.live.ui.params_panel import ParamsPanel
+from sandbox.live.ui.timeline_panel import CHANNEL_COLOURS, EventPanel
+from sandbox.live.ui.transport import TransportPanel
+from sandbox.live.workbench import Workbench
 from sandbox.timeline.actions import ACTIONS
-from sandbox.timeline_editor import EventKey
-from sandbox.ui.imgui_input import ImGuiInput
-from sandbox.ui.params_panel import ParamsPanel
-from sandbox.ui.timeline_panel import CHANNEL_COLOURS, EventPanel
-from sandbox.ui.transport import TransportPanel
-from sandbox.workbench import Workbench
 
 pytestmark = pytest.mark.gl
 
@@ -50,7 +51,7 @@ def wb(engine: Engine, ctx) -> Workbench:
         shutil.copyfile(path, engine.project.scenes / path.name)
     for path in engine.project.scenes.glob("*.conflict.toml"):
         path.unlink()
-    engine.scene_texts = {}
+    engine.scene_session = SceneSession(engine.project.scenes)  # nothing of the last test's
     engine.load_scenes()
     return Workbench(engine, Clock(engine.duration))
 

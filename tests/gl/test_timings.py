@@ -11,10 +11,10 @@ import pytest
 
 import sandbox.gl.timings as timings
 from sandbox.cli import main
-from sandbox.engine import Engine
+from sandbox.core.project import new_project, open_project
+from sandbox.engine.engine import Engine
 from sandbox.gl.offscreen import Offscreen
 from sandbox.gl.timings import LAG, NO_TIMER_QUERIES
-from sandbox.project import new_project, open_project
 
 pytestmark = pytest.mark.gl
 

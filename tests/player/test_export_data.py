@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 from sandbox.cli import main
-from sandbox.project import open_project
+from sandbox.core.project import open_project
 from sandbox.release.compile import PLAYER_DIR, compile_renamed
 from sandbox.release.names import release_names
 from tests.player.conftest import run_player

@@ -23,8 +23,7 @@ import pytest
 
 from sandbox.audio.midi import load_midi
 from sandbox.audio.wav import read_wav
-from sandbox.engine import MUSIC_FILE
-from sandbox.project import bundled_project_dir, new_project
+from sandbox.core.project import MUSIC_FILE, bundled_project_dir, new_project
 from sandbox.release.devbuild import build_unpacked
 from tests.player.conftest import run_player
 
@@ -173,9 +172,9 @@ def test_a_small_song_of_every_voice_matches_sandbox_audio(tmp_path: Path) -> No
 
 
 def test_an_intro_without_music_writes_an_empty_wav(tmp_path: Path) -> None:
-    from sandbox.engine import Engine
+    from sandbox.core.project import open_project
+    from sandbox.engine.engine import Engine
     from sandbox.gl.context import headless_context
-    from sandbox.project import open_project
 
     project = project_with_music(tmp_path / "project", None)
     engine = Engine(headless_context(), open_project(project))

@@ -23,10 +23,10 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from sandbox.engine import Engine
+from sandbox.core.project import PROJECT_FOLDERS, bundled_project_dir, open_project
+from sandbox.engine.engine import Engine
 from sandbox.gl.context import headless_context
 from sandbox.gl.offscreen import Offscreen
-from sandbox.project import PROJECT_FOLDERS, bundled_project_dir, open_project
 from sandbox.release.devbuild import build_unpacked
 from tests.player.conftest import run_player
 

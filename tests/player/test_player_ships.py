@@ -129,7 +129,7 @@ def test_ship_parameters_at_their_bounds(
 
 SPHERE_DRIVER = r"""
 #include <stdio.h>
-#include "procgen_sphere.h"
+#include "procgen/sphere.h"
 static int dump(const Mesh *m, const char *path) {
     FILE *f = fopen(path, "wb");
     if (!f) return 1;
@@ -168,7 +168,7 @@ def test_spheres_match_python(tmp_path: Path):
     """uv_sphere(128, 256) as the planets use it and skydome(16, 32, 1) as the sky does."""
     driver, exe = tmp_path / "sphere_driver.c", tmp_path / "sphere_driver"
     driver.write_text(SPHERE_DRIVER)
-    sources = [PLAYER_DIR / "procgen_sphere.c", PLAYER_DIR / "procgen_mesh.c"]
+    sources = [PLAYER_DIR / "procgen/sphere.c", PLAYER_DIR / "procgen/mesh.c"]
     command = [find_gcc(), *WARNINGS, *CHECKED_FLAGS, f"-I{PLAYER_DIR}", str(driver)]
     subprocess.run([*command, *map(str, sources), "-lm", "-o", str(exe)], check=True)
     result = subprocess.run(

@@ -20,26 +20,20 @@ import pytest
 
 from sandbox.audio.midi import load_midi
 from sandbox.audio.music_clock import MUSIC_PARAMS, MusicClock
-from sandbox.engine import MUSIC_FILE
-from sandbox.errors import SandboxError
-from sandbox.kinds import KINDS, CField
-from sandbox.kinds.shader import slot_name
-from sandbox.project import bundled_project_dir
+from sandbox.core.errors import SandboxError
+from sandbox.core.project import MUSIC_FILE, bundled_project_dir
+from sandbox.files.scenes import load_scenes
 from sandbox.release.compile import PLAYER_DIR
 from sandbox.release.data_timeline import MAX_OBJECTS, OPTION_ENUMS, enum, timeline_part
 from sandbox.release.devbuild import build_unpacked
 from sandbox.render.shader_objects import mesh_vertex
-from sandbox.scenes import load_scenes
-from sandbox.timeline import (
-    ACTIONS,
-    EASINGS,
-    FORMATION_KINDS,
-    FleetState,
-    PlanetState,
-    Timeline,
-    WorldState,
-    fleet_instance_matrices,
-)
+from sandbox.timeline.actions import ACTIONS
+from sandbox.timeline.calendar import Timeline
+from sandbox.timeline.easing import EASINGS
+from sandbox.timeline.formations import FORMATION_KINDS, fleet_instance_matrices
+from sandbox.timeline.kinds import KINDS, CField
+from sandbox.timeline.kinds.shader import slot_name
+from sandbox.timeline.state import FleetState, PlanetState, WorldState
 from tests.player.conftest import run_player
 
 TOLERANCE = 1e-4
@@ -522,7 +516,7 @@ def expected_state(world: WorldState, project: Path | None = None) -> dict[str, 
         state[f"{key}.scale"] = _numbers([obj.scale])
         state[f"{key}.opacity"] = _numbers([obj.opacity])
         state[f"{key}.visible"] = [str(int(obj.visible))]
-        for field in KINDS[obj.type].c_row:  # the kind's static properties (sandbox/kinds/)
+        for field in KINDS[obj.type].c_row:  # the kind's static properties
             state[f"{key}.{field.name}"] = _prop(field, getattr(obj, field.key), obj, shaders)
         if isinstance(obj, PlanetState):
             state[f"{key}.explosion"] = _numbers([obj.explosion])
@@ -629,7 +623,7 @@ def test_scene_set_uses_every_action_option_easing_and_formation(tmp_path):
 def test_every_registry_name_has_its_c_enum_constant():
     """The data names actions, easings, formations and options by these constants: one that
     the player's headers lack would stop the build, so name it here first."""
-    headers = " ".join(p.read_text() for p in PLAYER_DIR.glob("timeline_*.h"))
+    headers = " ".join(p.read_text() for p in (PLAYER_DIR / "timeline").glob("*.h"))
     declared = set(re.findall(r"\b[A-Z][A-Z0-9_]+\b", headers))
     names = [enum("ACTION", a) for a in ACTIONS] + [enum("EASING", e) for e in EASINGS]
     names += [enum("FORMATION", k) for k in FORMATION_KINDS]
@@ -638,13 +632,13 @@ def test_every_registry_name_has_its_c_enum_constant():
         for option_name, option in spec.options.items():
             names += [enum(OPTION_ENUMS[option_name], choice) for choice in option.choices]
     assert [n for n in names if n not in declared] == []
-    state_h = (PLAYER_DIR / "timeline_state.h").read_text()
+    state_h = (PLAYER_DIR / "timeline/state.h").read_text()
     assert re.search(rf"#define MAX_OBJECTS {MAX_OBJECTS}\b", state_h)
 
 
 def test_timeline_data_refuses_what_the_player_cannot_hold():
-    from sandbox.export import ExportScene, build_export
-    from sandbox.params import Registry
+    from sandbox.core.params import Registry
+    from sandbox.release.snapshot import ExportScene, build_export
     from sandbox.timeline.model import ObjectDecl
 
     with pytest.raises(SandboxError, match="no scenes"):

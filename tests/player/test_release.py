@@ -16,8 +16,8 @@ from pathlib import Path
 import pytest
 
 from sandbox.cli import main
-from sandbox.errors import SandboxError
-from sandbox.project import new_project
+from sandbox.core.errors import SandboxError
+from sandbox.core.project import new_project
 from sandbox.release import build
 from sandbox.release.compile import PLAYER_DIR, compile_player
 from sandbox.release.sizes import LIMIT
@@ -192,15 +192,16 @@ def test_missing_compiler_names_the_package(tmp_path, capsys, monkeypatch):
 def test_missing_header_names_the_package(tmp_path):
     player = tmp_path / "player"
     player.mkdir()
-    for header in PLAYER_DIR.glob("*.h"):
-        shutil.copy(header, player)
-    source = (PLAYER_DIR / "platform_linux.c").read_text()
+    for header in PLAYER_DIR.rglob("*.h"):
+        (player / header.relative_to(PLAYER_DIR)).parent.mkdir(exist_ok=True)
+        shutil.copy(header, player / header.relative_to(PLAYER_DIR))
+    source = (PLAYER_DIR / "platform/linux.c").read_text()
     # As on a machine without libasound2-dev: its header is not there.
     missing = source.replace("<alsa/asoundlib.h>", "<alsa/asoundlib_not_installed.h>")
     assert missing != source
-    (player / "platform_linux.c").write_text(missing)
+    (player / "platform/linux.c").write_text(missing)
     data = tmp_path / "intro_data.c"
-    data.write_text('#include "data.h"\n')
+    data.write_text('#include "data/data.h"\n')
     with pytest.raises(SandboxError) as caught:
         compile_player(data, tmp_path / "intro", player_dir=player)
     message = str(caught.value)

@@ -2,7 +2,7 @@
 `-std=c11 -Werror`), a pass shader with `??!` and quotes inside `#if 0`, a shader saved with
 CRLF line endings, and the player holds exactly those bytes. And the checked player (ASan,
 UBSan with float-cast-overflow) fed a song of 279,621 s, which check refuses, says so and exits
-1 instead of overflowing a float-to-int conversion (`audio_synth.c`'s frame count).
+1 instead of overflowing a float-to-int conversion (`audio/synth.c`'s frame count).
 """
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ import mido
 import pytest
 
 from sandbox.audio.midi import Song, parse_midi
-from sandbox.project import new_project
+from sandbox.core.project import new_project
 from sandbox.release.build import build_release
 from sandbox.release.c_literal import c_bytes
 from sandbox.release.compile import compile_player

@@ -23,9 +23,9 @@ from hypothesis import HealthCheck, Phase, given, settings
 from hypothesis import strategies as st
 
 from sandbox.audio.midi import load_midi
-from sandbox.project import new_project
+from sandbox.core.project import new_project
+from sandbox.files.scenes import MAX_SCENE_NAME, load_scenes, unknown_textures, validate_scenes
 from sandbox.release.build import build_release
-from sandbox.scenes import MAX_SCENE_NAME, load_scenes, unknown_textures, validate_scenes
 
 pytestmark = [pytest.mark.gl, pytest.mark.slow]
 

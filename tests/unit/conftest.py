@@ -7,30 +7,29 @@ from pathlib import Path
 import pytest
 
 from sandbox.audio.midi import Song, load_midi
-from sandbox.clock import Clock
-from sandbox.engine import MUSIC_FILE
-from sandbox.errors import Problem, SceneError
-from sandbox.params import Registry
-from sandbox.presets import Preset
-from sandbox.project import Project, new_project
-from sandbox.scenes import load_scenes
+from sandbox.core.errors import Problem, SceneError
+from sandbox.core.params import Registry
+from sandbox.core.project import Project, new_project
+from sandbox.files.presets import Preset
+from sandbox.files.scene_session import SceneSession
+from sandbox.live.clock import Clock
+from sandbox.live.workbench import Workbench
 from sandbox.timeline.calendar import Timeline
 from sandbox.timeline.state import WorldState
-from sandbox.workbench import Workbench
 
 
 class SceneEngine:
-    """What the workbench needs of `sandbox.engine.Engine` for timeline edits, without GL:
-    the same scene loading (unsaved texts first, last good timeline kept on errors)."""
+    """What the workbench needs of `sandbox.engine.engine.Engine` for timeline edits, without GL:
+    the same scene loading (from its scene session, last good timeline kept on errors)."""
 
     def __init__(self, project: Project):
         self.project = project
         self.registry = Registry()
         self.preset = Preset()
         self.preset_path = project.default_preset
-        midi = project.music / MUSIC_FILE
+        midi = project.music_file
         self.song: Song | None = load_midi(midi) if midi.exists() else None
-        self.scene_texts: dict[Path, str] = {}
+        self.scene_session = SceneSession(project.scenes)
         self.timeline: Timeline | None = None
         self.scene_problems: list[Problem] = []
         self.loads = 0
@@ -44,7 +43,7 @@ class SceneEngine:
         self.loads += 1
         bar_beat = self.song.tempo_map.bar_beat_to_seconds if self.song else None
         try:
-            self.timeline = load_scenes(self.project.scenes, bar_beat, self.scene_texts)
+            self.timeline = self.scene_session.load(bar_beat)
         except SceneError as exc:
             self.scene_problems = list(exc.problems)
             return False
@@ -56,6 +55,7 @@ class SceneEngine:
 
     def files_changed(self, paths: set[Path]) -> list[str]:
         if any(p.is_relative_to(self.project.scenes) for p in paths):
+            self.scene_session.files_changed(paths)
             self.load_scenes()
             return ["scenes"]
         return []

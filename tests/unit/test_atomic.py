@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from sandbox.atomic import write_atomic
+from sandbox.core.atomic import write_atomic
 
 
 def mode(path: Path) -> int:

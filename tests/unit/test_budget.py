@@ -19,7 +19,7 @@ STUB = 3_000
 
 def table(payload: int, limit: int = LIMIT) -> SizeTable:
     rows = (SizeRow("code + ELF", 50_000, payload - 3_000), SizeRow("params", 4_000, 3_000))
-    items = (Item("code", "play()", "play.c", 900, 4000.0), Item("params", "x", "", 10, 8.0))
+    items = (Item("code", "play()", "app/play.c", 900, 4000.0), Item("params", "x", "", 10, 8.0))
     return SizeTable(rows, 54_000, payload, STUB, "context mixing", limit, items)
 
 
@@ -44,7 +44,7 @@ def test_table_survives_json():
 def test_detail_lists_the_top_items_with_their_share_and_the_rest():
     text = format_detail(table(30_000), top=1)
     lines = text.splitlines()
-    assert "play() (play.c)" in lines[2] and "500" in lines[2] and "1.7%" in lines[2]
+    assert "play() (app/play.c)" in lines[2] and "500" in lines[2] and "1.7%" in lines[2]
     assert "1 more items" in lines[3]
     assert lines[-1].startswith("by part: code 500, params 1")
 
@@ -158,7 +158,7 @@ def test_stripping_drops_the_section_headers_and_keeps_every_segment(linked):
 
 
 def test_the_panels_profile_rows_name_each_item_with_its_share():
-    from sandbox.ui.budget_meter import profile_rows
+    from sandbox.live.ui.budget_meter import profile_rows
 
     rows = profile_rows(table(30_000), top=1)
-    assert rows == [("500", "code: play() (play.c), 1.7%, 900 B in ELF")]
+    assert rows == [("500", "code: play() (app/play.c), 1.7%, 900 B in ELF")]

@@ -1,9 +1,9 @@
-"""The player's generated files (the kind header and table from sandbox/kinds/, the renderer's
-constants) are what their generators write now: `python -m sandbox.release.c_generated`
+"""The player's generated files (the kind header and table from sandbox/timeline/kinds/, the
+renderer's constants) are what their generators write now: `python -m sandbox.release.c_generated`
 rewrites them after a change."""
 
-from sandbox.kinds import KINDS, LOCAL_KINDS
 from sandbox.release import c_generated, c_kinds
+from sandbox.timeline.kinds import KINDS, LOCAL_KINDS
 
 
 def test_the_checked_in_files_are_what_the_generators_write():

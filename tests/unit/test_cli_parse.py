@@ -5,9 +5,10 @@ import sys
 
 import pytest
 
-from sandbox import cli, shortcuts
-from sandbox.commands import parse_seeds
-from sandbox.errors import SandboxError
+from sandbox import cli
+from sandbox.cli.commands import parse_seeds
+from sandbox.core.errors import SandboxError
+from sandbox.live import shortcuts
 
 
 @pytest.fixture

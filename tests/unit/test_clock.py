@@ -1,6 +1,6 @@
 """The clock: play/pause/seek/speed/loop with a fake time source."""
 
-from sandbox.clock import Clock, LoopRegion
+from sandbox.live.clock import Clock, LoopRegion
 
 
 class FakeTime:

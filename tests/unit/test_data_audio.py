@@ -1,5 +1,5 @@
 """The release's note stream (sandbox/release/data_audio.py) read back here as the player's
-audio_midi.c reads it: the tempo map and every note, times to the bit. (The player's own reading
+audio/midi.c reads it: the tempo map and every note, times to the bit. (The player's own reading
 is compared with `sandbox audio` sample by sample in tests/player/test_player_audio.py.)"""
 
 from __future__ import annotations
@@ -10,7 +10,7 @@ import mido
 import numpy as np
 
 from sandbox.audio.midi import parse_midi
-from sandbox.project import bundled_project_dir
+from sandbox.core.project import bundled_project_dir
 from sandbox.release.data_audio import FIELDS, note_stream, varint, zigzag
 
 

@@ -1,4 +1,4 @@
-"""The release's parameter table without ids: the player's params.c, compiled here with the
+"""The release's parameter table without ids: the player's core/params.c, compiled here with the
 table data_params.py writes for a few parameters, finds each value by its id's hash (the same
 hash in Python and C); a missing id stops it with the id's name; in the checked build an id the
 table lacks but whose 16-bit hash it has is caught, not answered with another's value."""
@@ -11,7 +11,7 @@ from types import SimpleNamespace
 
 import pytest
 
-from sandbox.params import ParamSpec
+from sandbox.core.params import ParamSpec
 from sandbox.release import data_params
 from sandbox.release.compile import PLAYER_DIR, WARNINGS
 
@@ -23,7 +23,7 @@ PARAMS = [
 ]
 DRIVER = r"""
 #include <stdio.h>
-#include "params.h"
+#include "core/params.h"
 int main(int argc, char **argv) {
     for (int i = 1; i < argc; i++) {
         const double *v = param_values(argv[i]);
@@ -41,7 +41,7 @@ def inputs(specs) -> SimpleNamespace:
 
 def build(tmp_path: Path, checked: bool) -> Path:
     (tmp_path / "data_params.c").write_text(
-        '#include "data.h"\n' + data_params.part(inputs(PARAMS)).source
+        '#include "data/data.h"\n' + data_params.part(inputs(PARAMS)).source
     )
     (tmp_path / "driver.c").write_text(DRIVER)
     out = tmp_path / ("checked" if checked else "size")
@@ -52,7 +52,7 @@ def build(tmp_path: Path, checked: bool) -> Path:
         f"-I{PLAYER_DIR}",
         *(["-DINTRO_CHECKED"] if checked else []),
     ]
-    sources = [tmp_path / "driver.c", tmp_path / "data_params.c", PLAYER_DIR / "params.c"]
+    sources = [tmp_path / "driver.c", tmp_path / "data_params.c", PLAYER_DIR / "core/params.c"]
     subprocess.run([*command, *map(str, sources), "-o", str(out)], check=True)
     return out
 

@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 
 from sandbox import cli
-from sandbox.project import Project
+from sandbox.core.project import Project
 
 
 def run(capsys, *words: str) -> tuple[int, str, str]:

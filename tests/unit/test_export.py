@@ -8,10 +8,10 @@ import math
 
 import pytest
 
-from sandbox.errors import SandboxError
-from sandbox.export import ExportEvent, build_export, c_identifier
-from sandbox.export.json_export import export_json
-from sandbox.params import ParamSpec, Registry
+from sandbox.core.errors import SandboxError
+from sandbox.core.params import ParamSpec, Registry
+from sandbox.release.json_export import export_json
+from sandbox.release.snapshot import ExportEvent, build_export, c_identifier
 
 
 def registry() -> Registry:
@@ -95,8 +95,9 @@ def test_json_holds_everything():
 
 
 def test_timeline_adapter():
-    from sandbox.export import events_from_timeline, seeds_from_timeline
-    from sandbox.timeline import Event, ObjectDecl, Scene, Timeline
+    from sandbox.release.snapshot import events_from_timeline, seeds_from_timeline
+    from sandbox.timeline.calendar import Timeline
+    from sandbox.timeline.model import Event, ObjectDecl, Scene
 
     fleet = ObjectDecl("fleet1", "fleet", props={"seeds": [3, 7], "count": 4})
     scenes = [
@@ -113,9 +114,15 @@ def test_timeline_adapter():
 
 
 def test_scenes_and_options_travel_with_the_calendar():
-    from sandbox.export import ExportScene, events_from_timeline, scenes_from_timeline
-    from sandbox.export.json_export import export_dict
-    from sandbox.timeline import Event, FormationState, ObjectDecl, Scene, Timeline
+    from sandbox.release.json_export import export_dict
+    from sandbox.release.snapshot import (
+        ExportScene,
+        events_from_timeline,
+        scenes_from_timeline,
+    )
+    from sandbox.timeline.calendar import Timeline
+    from sandbox.timeline.model import Event, ObjectDecl, Scene
+    from sandbox.timeline.state import FormationState
 
     fleet = ObjectDecl(
         "f", "fleet", {"formation": FormationState("ring", 2.0)}, {"seeds": [3], "count": 4}

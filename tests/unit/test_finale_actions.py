@@ -5,9 +5,9 @@ from __future__ import annotations
 
 import pytest
 
-from sandbox.errors import SceneError
-from sandbox.scenes import load_scene
-from sandbox.timeline import Timeline
+from sandbox.core.errors import SceneError
+from sandbox.files.scenes import load_scene
+from sandbox.timeline.calendar import Timeline
 from sandbox.timeline.state import LaunchState
 from tests.unit.test_scenes import HEADER, MARS, line_of, write
 

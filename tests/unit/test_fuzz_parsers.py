@@ -23,7 +23,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from sandbox.audio.midi import load_midi, parse_midi
-from sandbox.errors import (
+from sandbox.core.errors import (
     MidiError,
     ParamError,
     PresetError,
@@ -32,14 +32,20 @@ from sandbox.errors import (
     SceneError,
     ShaderSourceError,
 )
+from sandbox.core.params import ParamSpec, Registry
+from sandbox.core.tomlfile import KeyLines, read_toml
+from sandbox.files.presets import load_preset, preset_text, preset_values, save_preset
+from sandbox.files.scenes import (
+    OBJECT_FIELDS,
+    load_scene,
+    load_scenes,
+    parse_scene,
+    validate_scenes,
+)
 from sandbox.gl.annotations import GLSL_TYPES, parse_annotations
 from sandbox.gl.source import expand
-from sandbox.params import ParamSpec, Registry
-from sandbox.presets import load_preset, preset_text, preset_values, save_preset
-from sandbox.scenes import OBJECT_FIELDS, load_scene, load_scenes, parse_scene, validate_scenes
 from sandbox.timeline.actions import ACTIONS
 from sandbox.timeline.easing import EASINGS
-from sandbox.tomlfile import KeyLines, read_toml
 
 REPO = Path(__file__).resolve().parents[2]
 SHADER_FILES = sorted(p for p in (REPO / "shaders").rglob("*") if p.is_file())

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from sandbox.errors import Problem
+from sandbox.core.errors import Problem
 from sandbox.gl.errors import parse_log, parse_warnings
 from sandbox.gl.source import ExpandedSource, encode_line, expand
 

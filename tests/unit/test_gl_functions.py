@@ -32,6 +32,6 @@ def test_the_players_header_covers_every_call_and_compiles(tmp_path):
     for name in ("glUseProgram", "glDrawArrays", "glBindFramebuffer", "glGetIntegerv"):
         assert f"#define {name} " in text
     probe = tmp_path / "probe.c"
-    probe.write_text('#include "gl.h"\nint main(void) { return (int)GL_FUNCTION_COUNT; }\n')
+    probe.write_text('#include "gl/gl.h"\nint main(void) { return (int)GL_FUNCTION_COUNT; }\n')
     command = ["gcc", "-std=c11", "-Wall", "-Werror", f"-I{folder}", f"-I{PLAYER_DIR}", "-c"]
     subprocess.run([*command, str(probe), "-o", str(tmp_path / "probe.o")], check=True)

@@ -1,8 +1,9 @@
-"""The package's import graph has no circle: every `import` inside `sandbox/` counts, also the
-ones inside functions (a lazy import still ties two modules together). The command layer
-(cli, commands, release_commands, app, ui/panel_ui) and the release's C data (release/data.py
-and its parts) were circles once; they lean on leaf modules now (shortcuts, headless,
-release/c_literal, release/part)."""
+"""The package's import graph: no circle, and no arrow up the layers (docs/architecture.md).
+
+Every `import` inside `sandbox/` counts, also the ones inside functions (a lazy import still
+ties two modules together). The command layer (cli, live/app, live/ui/panel_ui) and the
+release's C data (release/data.py and its parts) were circles once; they lean on leaf modules
+now (live/shortcuts, cli/headless, release/c_literal, release/part)."""
 
 from __future__ import annotations
 
@@ -86,20 +87,99 @@ def test_the_circle_finder_finds_a_circle():
 
 def test_the_package_has_no_import_circle():
     graph = import_graph()
-    assert "sandbox.commands" in graph["sandbox.cli"]  # the graph is read at all
+    assert "sandbox.cli.commands" in graph["sandbox.cli"]  # the graph is read at all
     assert circles(graph) == []
 
 
 def test_the_command_layer_leans_on_leaves():
     graph = import_graph()
-    for leaf in ("shortcuts", "headless", "release.c_literal", "release.part"):
-        name = f"sandbox.{leaf}"
+    for name in (
+        "sandbox.live.shortcuts",
+        "sandbox.cli.headless",
+        "sandbox.release.c_literal",
+        "sandbox.release.part",
+    ):
         assert name in graph, name
         assert not graph[name] & {
             "sandbox.cli",
-            "sandbox.commands",
-            "sandbox.release_commands",
-            "sandbox.app",
-            "sandbox.ui.panel_ui",
+            "sandbox.cli.commands",
+            "sandbox.cli.release_commands",
+            "sandbox.live.app",
+            "sandbox.live.ui.panel_ui",
             "sandbox.release.data",
         }, name
+
+
+# The package's layers, lowest first: a module imports only from its own layer's package or
+# from lower layers (packages that share a layer do not import each other).
+LAYERS: tuple[tuple[str, ...], ...] = (
+    ("core",),
+    ("procgen",),
+    ("audio", "timeline"),
+    ("files", "gl"),
+    ("render",),
+    ("engine",),
+    ("release",),
+    ("live",),
+    ("cli",),
+)
+RANK = {package: rank for rank, packages in enumerate(LAYERS) for package in packages}
+# Layers a person reads and tests without a GL context or a window.
+NO_GL_LAYERS = ("core", "procgen", "audio", "timeline", "files")
+GL_AND_UI = ("moderngl", "moderngl_window", "imgui_bundle", "pyglet")
+
+
+def package_of(module: str) -> str | None:
+    parts = module.split(".")
+    return parts[1] if len(parts) > 2 or (len(parts) == 2 and parts[1] in RANK) else None
+
+
+def upward_arrows(graph: dict[str, set[str]]) -> list[str]:
+    arrows = []
+    for module, imports in sorted(graph.items()):
+        mine = package_of(module)
+        for other in sorted(imports):
+            theirs = package_of(other)
+            if mine is None or theirs is None or mine == theirs:
+                continue
+            if RANK[theirs] >= RANK[mine]:
+                arrows.append(f"{module} -> {other}")
+    return arrows
+
+
+def test_every_module_lives_in_a_layer():
+    graph = import_graph()
+    loose = [m for m in graph if m not in ("sandbox", "sandbox.__main__") and package_of(m) is None]
+    assert loose == []
+    top = sorted(p.name for p in PACKAGE.glob("*.py"))
+    assert top == ["__init__.py", "__main__.py"]
+
+
+def test_the_layer_checker_sees_an_upward_arrow():
+    assert upward_arrows({"sandbox.files.scenes": {"sandbox.gl.source"}}) == [
+        "sandbox.files.scenes -> sandbox.gl.source"
+    ]
+    assert upward_arrows({"sandbox.render.scene": {"sandbox.gl.source"}}) == []
+
+
+def test_no_module_imports_a_higher_layer():
+    assert upward_arrows(import_graph()) == []
+
+
+def external_imports(path: Path) -> set[str]:
+    names = set()
+    for node in ast.walk(ast.parse(path.read_text(), str(path))):
+        if isinstance(node, ast.Import):
+            names |= {alias.name.split(".")[0] for alias in node.names}
+        elif isinstance(node, ast.ImportFrom) and not node.level and node.module:
+            names.add(node.module.split(".")[0])
+    return names
+
+
+def test_the_lower_layers_never_touch_gl_or_the_window():
+    offenders = {
+        module: sorted(external_imports(path) & set(GL_AND_UI))
+        for module, path in module_files().items()
+        if package_of(module) in NO_GL_LAYERS and external_imports(path) & set(GL_AND_UI)
+    }
+    assert offenders == {}

@@ -8,8 +8,8 @@ from types import SimpleNamespace
 
 import pytest
 
-from sandbox.errors import SandboxError
-from sandbox.ui.layout import (
+from sandbox.core.errors import SandboxError
+from sandbox.live.ui.layout import (
     BOTTOM_SHARE,
     INTRO_ASPECT,
     SIDE_SHARE,
@@ -18,7 +18,7 @@ from sandbox.ui.layout import (
     layout_file,
     letterbox,
 )
-from sandbox.ui.panel_ui import SCALE_VARIABLE, content_scale
+from sandbox.live.ui.panel_ui import SCALE_VARIABLE, content_scale
 
 
 @pytest.mark.parametrize(

@@ -14,7 +14,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from sandbox.audio.midi import TempoMap, TimeSignature, load_midi, parse_midi
-from sandbox.errors import MidiError, SandboxError
+from sandbox.core.errors import MidiError, SandboxError
 
 ROOT = Path(__file__).resolve().parents[2]
 THEME = ROOT / "music" / "theme.mid"

@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 
 from sandbox.audio.midi import load_midi, parse_midi
-from sandbox.errors import MidiError
+from sandbox.core.errors import MidiError
 
 THEME = Path(__file__).resolve().parents[2] / "music" / "theme.mid"
 

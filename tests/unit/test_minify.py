@@ -9,8 +9,11 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from sandbox.export import glsl_conditionals, glsl_rename, glsl_units
-from sandbox.export.minify import (
+from sandbox.core.params import ParamSpec
+from sandbox.release.glsl import conditionals as glsl_conditionals
+from sandbox.release.glsl import rename as glsl_rename
+from sandbox.release.glsl import units as glsl_units
+from sandbox.release.glsl.minify import (
     fold_uniforms,
     glsl_float,
     glsl_literal,
@@ -20,7 +23,6 @@ from sandbox.export.minify import (
     shorten_number,
     tokens,
 )
-from sandbox.params import ParamSpec
 
 LAYOUT_ONLY = {"prune": False, "rename": False}  # comments, spaces and numbers only
 

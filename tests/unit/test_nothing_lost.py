@@ -20,14 +20,14 @@ from pathlib import Path
 
 import pytest
 
-from sandbox.atomic import STALE_TEMP_S, remove_stale_temps, write_atomic
 from sandbox.audio.midi import load_midi
-from sandbox.errors import SceneError, ShaderSourceError
+from sandbox.core.atomic import STALE_TEMP_S, remove_stale_temps, write_atomic
+from sandbox.core.errors import SceneError, ShaderSourceError
+from sandbox.core.params import ParamSpec, Registry
+from sandbox.files.presets import load_preset, save_preset
+from sandbox.files.scenes import load_scenes, validate_scenes
+from sandbox.files.watch import is_temp_file
 from sandbox.gl.source import IncludeError, expand
-from sandbox.params import ParamSpec, Registry
-from sandbox.presets import load_preset, save_preset
-from sandbox.scenes import load_scenes, validate_scenes
-from sandbox.watch import is_temp_file
 
 REPO = Path(__file__).resolve().parents[2]
 # The bundled scenes time events in bar:beat: they load with the bundled music's tempo map.
@@ -51,7 +51,7 @@ CHILD = textwrap.dedent(
     sys.path.insert(0, {tests!r})
     from pathlib import Path
     from test_nothing_lost import registry
-    from sandbox.presets import save_preset
+    from sandbox.files.presets import save_preset
 
     path, hook = Path(sys.argv[1]), sys.argv[2]
     def stall(*args):

@@ -7,8 +7,9 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from sandbox.errors import SandboxError
-from sandbox.offline import (
+from sandbox.core.errors import SandboxError
+from sandbox.core.progress import Progress, format_duration
+from sandbox.engine.offline import (
     audio_segment,
     frame_numbers,
     frame_path,
@@ -17,7 +18,6 @@ from sandbox.offline import (
     render_video,
     write_png_sequence,
 )
-from sandbox.progress import Progress, format_duration
 
 W, H, FPS, RATE = 64, 48, 12, 8000
 

@@ -13,7 +13,8 @@ from pathlib import Path
 
 import pytest
 
-from sandbox import cli, commands, release_commands
+from sandbox import cli
+from sandbox.cli import commands, release_commands
 from sandbox.release import build
 
 

@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from sandbox.errors import SandboxError
+from sandbox.core.errors import SandboxError
 from sandbox.release import cm, stub, toolcache
 from sandbox.release.pack import pack
 

@@ -2,9 +2,9 @@
 
 import pytest
 
-from sandbox.errors import ParamError
+from sandbox.core.errors import ParamError
+from sandbox.core.params import ParamSpec, Registry, parse_assignment
 from sandbox.gl.annotations import parse_annotations
-from sandbox.params import ParamSpec, Registry, parse_assignment
 
 
 def make_registry() -> Registry:

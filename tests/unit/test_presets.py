@@ -4,10 +4,10 @@ import os
 
 import pytest
 
-from sandbox.atomic import write_atomic
-from sandbox.errors import PresetError
-from sandbox.params import ParamSpec, Registry
-from sandbox.presets import apply_preset, diff_values, load_preset, save_preset
+from sandbox.core.atomic import write_atomic
+from sandbox.core.errors import PresetError
+from sandbox.core.params import ParamSpec, Registry
+from sandbox.files.presets import apply_preset, diff_values, load_preset, save_preset
 
 
 def registry() -> Registry:

@@ -7,8 +7,8 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from sandbox.errors import ParamError
-from sandbox.params import Registry
+from sandbox.core.errors import ParamError
+from sandbox.core.params import Registry
 from sandbox.procgen.lcg import Lcg
 from sandbox.procgen.mesh import face_normals, open_edges, signed_volume, triangle_areas
 from sandbox.procgen.obj import read_obj, write_obj

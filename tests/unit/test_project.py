@@ -5,8 +5,8 @@ from pathlib import Path
 import pytest
 
 import sandbox
-from sandbox.errors import SandboxError
-from sandbox.project import Project, bundled_project_dir, new_project, open_project
+from sandbox.core.errors import SandboxError
+from sandbox.core.project import Project, bundled_project_dir, new_project, open_project
 
 
 def test_the_installed_copy_of_the_bundled_intro_is_recognised(tmp_path):

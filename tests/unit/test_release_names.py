@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from sandbox.errors import SandboxError
+from sandbox.core.errors import SandboxError
 from sandbox.release.data_params import id_hash
 from sandbox.release.names import check_param_ids, release_names, rewrite_c, runtime_patterns
 

@@ -14,8 +14,8 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from sandbox.audio.midi import load_midi
-from sandbox.project import bundled_project_dir
-from sandbox.scene_edit import (
+from sandbox.core.project import bundled_project_dir
+from sandbox.files.scene_edit import (
     At,
     EditError,
     NewEvent,
@@ -26,7 +26,7 @@ from sandbox.scene_edit import (
     parse_time,
     remove_event,
 )
-from sandbox.scenes import parse_scene_text
+from sandbox.files.scenes import parse_scene_text
 
 BUNDLED = bundled_project_dir()
 TEMPO = load_midi(BUNDLED / "music" / "theme.mid").tempo_map
@@ -150,7 +150,7 @@ def test_listing_names_every_event_with_both_times():
 )
 def test_each_field_kind_changes_only_its_own_line(index, changes, expect):
     path = Path("small.toml")
-    new = edit_event(SMALL, path, index, changes, TEMPO)
+    new = edit_event(SMALL, path, index, changes, TEMPO).text
     data = tomllib.loads(new)
     event = data["events"][index]
     for key, value in expect.items():
@@ -176,17 +176,26 @@ def test_each_field_kind_changes_only_its_own_line(index, changes, expect):
     assert rows(new)[index].index == index
 
 
+def test_an_edit_returns_the_scene_it_validated():
+    edit = edit_event(SMALL, Path("small.toml"), 1, {"end": 3.0}, TEMPO)
+    scene, problems = parse_scene_text(edit.text, Path("small.toml"), TEMPO.bar_beat_to_seconds)
+    assert problems == [] and edit.scene == scene and edit.index == 1
+    assert edit.parsed.data == tomllib.loads(edit.text)  # what the rows and the check read
+    added = add_event(SMALL, Path("small.toml"), NewEvent("music", "start_music", 3.0), TEMPO)
+    assert added.index == len(added.scene.events) - 1 == len(edit.scene.events)
+
+
 def test_spelling_kept_where_a_value_did_not_change():
-    new = edit_event(SMALL, Path("small.toml"), 0, {"start": 1, "end": 3.5}, TEMPO)
+    new = edit_event(SMALL, Path("small.toml"), 0, {"start": 1, "end": 3.5}, TEMPO).text
     assert new == SMALL  # 1 stays "1   # whole seconds", 3.5 stays "3.50"
-    new = edit_event(SMALL, Path("small.toml"), 0, {"params": (1.0, 2.0, 7.0)}, TEMPO)
+    new = edit_event(SMALL, Path("small.toml"), 0, {"params": (1.0, 2.0, 7.0)}, TEMPO).text
     removed, added = changed_lines(SMALL, new)
     assert removed == ["    3,         # z, a whole number\n"]
     assert added == ["    7,         # z, a whole number\n"]  # whole, as it was
 
 
 def test_inline_comments_stay_on_edited_lines():
-    new = edit_event(SMALL, Path("small.toml"), 0, {"start": 1.5, "end": 4}, TEMPO)
+    new = edit_event(SMALL, Path("small.toml"), 0, {"start": 1.5, "end": 4}, TEMPO).text
     assert "start = 1.5   # whole seconds\n" in new
     assert "end = 4.0  # spelled with two decimals\n" in new  # it was a float: stays one
 
@@ -194,17 +203,17 @@ def test_inline_comments_stay_on_edited_lines():
 def test_bar_beat_stays_bar_beat():
     text = EARTH.read_text()
     moved = TEMPO.bar_beat_to_seconds(23, 1)
-    new = edit_event(text, EARTH, 3, {"start": At(moved)}, TEMPO)
+    new = edit_event(text, EARTH, 3, {"start": At(moved)}, TEMPO).text
     assert 'start = "23:1"\n' in new
     half = TEMPO.bar_beat_to_seconds(23, 2.5)
-    new = edit_event(text, EARTH, 3, {"start": At(half)}, TEMPO)
+    new = edit_event(text, EARTH, 3, {"start": At(half)}, TEMPO).text
     assert 'start = "23:2.5"\n' in new
-    new = edit_event(text, EARTH, 3, {"start": 1.5}, TEMPO)  # asked for seconds
+    new = edit_event(text, EARTH, 3, {"start": 1.5}, TEMPO).text  # asked for seconds
     assert "start = 1.5\n" in new and rows(new, EARTH)[3].start == pytest.approx(56.5)
 
 
 def test_a_new_key_goes_after_the_last_key_not_under_the_next_comment():
-    new = edit_event(SMALL, Path("small.toml"), 1, {"end": 3.0, "easing": "in_sine"}, TEMPO)
+    new = edit_event(SMALL, Path("small.toml"), 1, {"end": 3.0, "easing": "in_sine"}, TEMPO).text
     block = new.split("# The music starts.\n")[1].split("# The ships re-form.")[0]
     assert block == (
         '[[events]]\nstart = 2\ntarget = "music"\naction = "start_music"\nend = 3.0\n'
@@ -213,16 +222,16 @@ def test_a_new_key_goes_after_the_last_key_not_under_the_next_comment():
 
 
 def test_removing_an_event_takes_its_own_comment_and_keeps_the_next_ones():
-    new = remove_event(SMALL, Path("small.toml"), 1, TEMPO)
+    new = remove_event(SMALL, Path("small.toml"), 1, TEMPO).text
     assert "# The music starts." not in new and "start_music" not in new
     assert "# The ships re-form.\n[[events]]" in new and "# The camera swings in." in new
     assert [r.action for r in rows(new)] == ["move_to", "formation"]
-    new = remove_event(SMALL, Path("small.toml"), 2, TEMPO)
+    new = remove_event(SMALL, Path("small.toml"), 2, TEMPO).text
     assert new.endswith(
         'easing = "in_quad"\n\n# The music starts.\n[[events]]\nstart = 2\ntarget = "music"\n'
         'action = "start_music"\n\n# the last comment of the file\n'
     )
-    new = remove_event(SMALL, Path("small.toml"), 0, TEMPO)
+    new = remove_event(SMALL, Path("small.toml"), 0, TEMPO).text
     assert "# The camera swings in." not in new and "# A scene for the tests." in new
     assert 'formation = "grid"\n\n# The music starts.\n[[events]]' in new
 
@@ -230,16 +239,18 @@ def test_removing_an_event_takes_its_own_comment_and_keeps_the_next_ones():
 def test_removing_every_event_leaves_no_empty_array():
     text = SMALL
     for _ in range(3):
-        text = remove_event(text, Path("small.toml"), 0, TEMPO)
+        text = remove_event(text, Path("small.toml"), 0, TEMPO).text
     assert "events" not in tomllib.loads(text) and "[[events]]" not in text
     assert "# the last comment of the file" in text
-    back, index = add_event(text, Path("small.toml"), NewEvent("music", "start_music", 3.0), TEMPO)
+    added = add_event(text, Path("small.toml"), NewEvent("music", "start_music", 3.0), TEMPO)
+    back, index = added.text, added.index
     assert index == 0 and rows(back)[0].action == "start_music"
 
 
 def test_adding_an_event_appends_a_table_and_keeps_the_end_of_the_file():
     event = NewEvent("camera", "look_at", At(20.0), At(21.25), (1.0, 2, 3.5), "smoothstep")
-    new, index = add_event(SMALL, Path("small.toml"), event, TEMPO)
+    added = add_event(SMALL, Path("small.toml"), event, TEMPO)
+    new, index = added.text, added.index
     assert index == 3
     assert new.startswith(SMALL.removesuffix("# the last comment of the file\n"))
     assert new.endswith(
@@ -252,7 +263,7 @@ def test_adding_an_event_appends_a_table_and_keeps_the_end_of_the_file():
 
 def test_windows_line_ends_are_kept():
     text = SMALL.replace("\n", "\r\n")
-    new = edit_event(text, Path("small.toml"), 0, {"start": 2}, TEMPO)
+    new = edit_event(text, Path("small.toml"), 0, {"start": 2}, TEMPO).text
     assert new == text.replace("start = 1   #", "start = 2   #")
 
 
@@ -320,12 +331,12 @@ def test_typed_values():
 def test_every_bundled_event_moves_and_comes_back_byte_for_byte(path: Path):
     text = path.read_text()
     for row in rows(text, path):
-        moved = edit_event(text, path, row.index, {"start": At(row.start + 0.5)}, TEMPO)
+        moved = edit_event(text, path, row.index, {"start": At(row.start + 0.5)}, TEMPO).text
         assert rows(moved, path)[row.index].start == pytest.approx(row.start + 0.5, abs=1e-3)
         removed, added = changed_lines(text, moved)
         assert len(removed) == len(added) == 1 and removed[0].startswith("start = ")
         written = row.start_text if ":" in row.start_text else float(row.start_text)
-        assert edit_event(moved, path, row.index, {"start": written}, TEMPO) == text
+        assert edit_event(moved, path, row.index, {"start": written}, TEMPO).text == text
 
 
 @settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -338,7 +349,7 @@ def test_every_bundled_event_moves_and_comes_back_byte_for_byte(path: Path):
 def test_random_edits_of_the_sunrise_reread_as_written(index, start, length, easing):
     text = SUNRISE.read_text()
     changes = {"start": start, "easing": easing, "end": None if length is None else start + length}
-    new = edit_event(text, SUNRISE, index, changes, TEMPO)
+    new = edit_event(text, SUNRISE, index, changes, TEMPO).text
     row = rows(new, SUNRISE)[index]
     assert row.start == pytest.approx(round(start, 4), abs=1e-9)
     if length is None:

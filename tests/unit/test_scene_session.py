@@ -10,13 +10,14 @@ from pathlib import Path
 
 import pytest
 
-from sandbox import scene_session
 from sandbox.audio.midi import load_midi
-from sandbox.engine import MUSIC_FILE
-from sandbox.project import Project
-from sandbox.scene_session import SceneSession, conflict_path
-from sandbox.scenes import load_scenes
-from sandbox.watch import ChangeWatcher
+from sandbox.core.project import Project
+from sandbox.files import scene_session
+from sandbox.files import scenes as scenes_module
+from sandbox.files.scene_session import SceneSession, conflict_path
+from sandbox.files.scenes import load_scenes
+from sandbox.files.watch import ChangeWatcher
+from sandbox.live.timeline_editor import EventKey
 
 
 def sunrise(intro: Project) -> Path:
@@ -80,7 +81,7 @@ def test_an_outside_save_under_unsaved_edits_is_a_conflict_and_nothing_is_lost(
     assert session.text(path) == path.read_text() and not session.unsaved()
     assert not session.conflicts
     # The kept version beside the scenes is not a scene: the intro still loads.
-    tempo = load_midi(intro.music / MUSIC_FILE).tempo_map
+    tempo = load_midi(intro.music_file).tempo_map
     assert len(load_scenes(intro.scenes, tempo.bar_beat_to_seconds).scenes) == 4
 
 
@@ -145,3 +146,45 @@ def test_the_text_is_read_byte_for_byte(intro: Project):
     before = time.time()
     assert session.save(path)
     assert path.read_bytes().endswith(b"\r\n# one more\r\n") and path.stat().st_mtime >= before - 1
+
+
+def test_the_timeline_comes_from_the_session_s_texts_each_parsed_once(intro: Project, monkeypatch):
+    tempo = load_midi(intro.music_file).tempo_map
+    session = SceneSession(intro.scenes)
+    parsed: list[str] = []
+    check = scenes_module._check_scene
+    monkeypatch.setattr(
+        scenes_module, "_check_scene", lambda path, *a: parsed.append(path.name) or check(path, *a)
+    )
+    first = session.load(tempo.bar_beat_to_seconds)
+    assert len(parsed) == len(first.scenes) == 4
+    again = session.load(tempo.bar_beat_to_seconds)  # nothing changed: nothing parsed
+    assert len(parsed) == 4 and [s.name for s in again.scenes] == [s.name for s in first.scenes]
+    path = sunrise(intro)
+    session.set_text(path, session.text(path).replace('name = "sunrise"', 'name = "dawn"'))
+    assert session.load(tempo.bar_beat_to_seconds).scenes[0].name == "dawn"
+    assert parsed[4:] == ["01_sunrise.toml"]  # only the edited file
+
+
+def test_a_drag_step_validates_its_edit_once_and_reads_no_file(scene_wb, monkeypatch):
+    """The edit hands the Scene it validated to the session: the engine's timeline and the
+    editor's rows take it, and the other scene files are neither read nor parsed again."""
+    wb = scene_wb
+    path = wb.engine.project.scenes / "04_earth.toml"
+    key = EventKey(path, 3)
+    row = wb.events.row(key)
+    wb.events.begin_drag(key, "move", row.start)
+    parsed: list[str] = []
+    reads: list[str] = []
+    check, read = scenes_module._check_scene, scene_session.read_text
+    monkeypatch.setattr(
+        scenes_module, "_check_scene", lambda p, *a: parsed.append(p.name) or check(p, *a)
+    )
+    monkeypatch.setattr(scene_session, "read_text", lambda p: reads.append(p.name) or read(p))
+    loads = wb.engine.loads
+    assert wb.events.drag_to(row.start + 1.0, 12.0, free=True)
+    assert wb.events.row(key).start == pytest.approx(row.start + 1.0)  # the rows see it
+    assert wb.engine.loads == loads + 1  # and the engine's timeline was rebuilt
+    assert wb.engine.timeline.scenes[3].events != ()
+    assert parsed == ["04_earth.toml"] and reads == []
+    wb.events.end_drag()

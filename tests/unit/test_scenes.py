@@ -7,8 +7,8 @@ from pathlib import Path
 import pytest
 
 from sandbox.audio.midi import load_midi
-from sandbox.errors import SceneError
-from sandbox.scenes import load_scene, load_scenes, unknown_textures, validate_scenes
+from sandbox.core.errors import SceneError
+from sandbox.files.scenes import load_scene, load_scenes, unknown_textures, validate_scenes
 
 SCENES = Path(__file__).resolve().parents[2] / "scenes"
 

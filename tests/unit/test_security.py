@@ -14,11 +14,11 @@ from pathlib import Path
 
 import pytest
 
-from sandbox.errors import PresetError, SceneError, ShaderSourceError
+from sandbox.core.errors import PresetError, SceneError, ShaderSourceError
+from sandbox.core.params import ParamSpec, Registry
+from sandbox.files.presets import load_preset
+from sandbox.files.scenes import load_scene, validate_scenes
 from sandbox.gl.source import expand
-from sandbox.params import ParamSpec, Registry
-from sandbox.presets import load_preset
-from sandbox.scenes import load_scene, validate_scenes
 
 SECRET = "TOP-SECRET-OUTSIDE-THE-PROJECT"
 

@@ -1,4 +1,4 @@
-"""One key table (sandbox.shortcuts) feeds the help, the window's key map and the workbench."""
+"""One key table (sandbox.live.shortcuts) feeds the help, the window's key map and the workbench."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ from types import SimpleNamespace
 
 import pytest
 
-from sandbox import shortcuts
+from sandbox.live import shortcuts
 
 
 class Recorder:
@@ -47,7 +47,7 @@ def test_shift_changes_the_seek_step_and_turns_undo_into_redo():
 
 def test_the_window_listens_to_every_key_of_the_table():
     pytest.importorskip("moderngl_window")
-    from sandbox.app import IntroWindow
+    from sandbox.live.app import IntroWindow
 
     pressed = []
     keys = SimpleNamespace(ACTION_PRESS="press", **{n.upper(): n for n in shortcuts.key_names()})

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from sandbox.errors import ShaderSourceError
+from sandbox.core.errors import ShaderSourceError
 from sandbox.gl.source import (
     MAX_INCLUDE_DEPTH,
     MAX_SHADER_BYTES,

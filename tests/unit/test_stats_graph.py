@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from sandbox.ui.stats import DEFAULT_TOP_MS, HISTORY, SETTLING_FRAMES, StatsPanel
+from sandbox.live.ui.stats import DEFAULT_TOP_MS, HISTORY, SETTLING_FRAMES, StatsPanel
 
 
 def record(panel: StatsPanel, milliseconds: list[float]) -> None:

@@ -19,7 +19,7 @@ from sandbox.audio.synth import (
     soft_limit,
 )
 from sandbox.audio.wav import read_wav, write_wav
-from sandbox.errors import MidiError
+from sandbox.core.errors import MidiError
 
 RATE = 22050  # half rate keeps the tests fast; the code path is the same
 

@@ -10,25 +10,18 @@ import numpy as np
 import pytest
 
 from sandbox.audio.midi import load_midi
-from sandbox.scenes import load_scenes
-from sandbox.timeline import (
-    EASINGS,
-    TYPE_CHANNELS,
-    Event,
-    FleetState,
-    FormationState,
-    LiftState,
-    ObjectDecl,
-    PlanetState,
-    Scene,
-    Timeline,
+from sandbox.files.scenes import load_scenes
+from sandbox.timeline import events as events_module
+from sandbox.timeline.calendar import Timeline
+from sandbox.timeline.easing import EASINGS, ease
+from sandbox.timeline.formations import (
     euler_matrix,
     fleet_instance_matrices,
+    formation_slots,
     heading_to_euler,
 )
-from sandbox.timeline import events as events_module
-from sandbox.timeline.easing import ease
-from sandbox.timeline.formations import formation_slots
+from sandbox.timeline.model import TYPE_CHANNELS, Event, ObjectDecl, Scene
+from sandbox.timeline.state import FleetState, FormationState, LiftState, PlanetState
 
 SCENES = Path(__file__).resolve().parents[2] / "scenes"
 

@@ -9,9 +9,9 @@ from pathlib import Path
 
 import pytest
 
-from sandbox.scene_edit import At
-from sandbox.timeline_editor import EventKey, default_params
-from sandbox.workbench import Workbench
+from sandbox.files.scene_edit import At
+from sandbox.live.timeline_editor import EventKey, default_params
+from sandbox.live.workbench import Workbench
 
 PX_PER_S = 12.0  # a 900-pixel bar over the 75 s intro
 
@@ -134,7 +134,7 @@ def test_undo_and_redo_after_the_save(scene_wb: Workbench):
 
 def test_timeline_and_parameter_edits_share_one_history(scene_wb: Workbench):
     wb, path = scene_wb, sunrise(scene_wb)
-    from sandbox.params import ParamSpec
+    from sandbox.core.params import ParamSpec
 
     wb.registry.declare_all([ParamSpec("earth.fraction", "float", 0.45, 0.0, 1.0)])
     wb.set_param("earth.fraction", 0.6)

@@ -2,8 +2,8 @@
 
 import pytest
 
-from sandbox.errors import SceneError
-from sandbox.tomlfile import KeyLines, parse_toml
+from sandbox.core.errors import SceneError
+from sandbox.core.tomlfile import KeyLines, parse_toml
 
 TEXT = """schema = 1
 [earth]

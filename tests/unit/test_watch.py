@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from sandbox.watch import SETTLE_S, ChangeWatcher, is_temp_file
+from sandbox.files.watch import SETTLE_S, ChangeWatcher, is_temp_file
 
 QUIET_S = SETTLE_S + 0.15  # no report within this long after the last one: the save is over
 

@@ -9,14 +9,15 @@ from pathlib import Path
 
 import pytest
 
-from sandbox.clock import Clock
-from sandbox.errors import Problem, SandboxError
-from sandbox.params import ParamSpec, Registry
-from sandbox.presets import Preset, apply_preset, load_preset, save_preset
-from sandbox.project import Project
+from sandbox.core.errors import Problem, SandboxError
+from sandbox.core.params import ParamSpec, Registry
+from sandbox.core.project import Project
+from sandbox.files.presets import Preset, apply_preset, load_preset, save_preset
+from sandbox.files.scene_session import SceneSession
+from sandbox.live.clock import Clock
+from sandbox.live.workbench import Workbench
 from sandbox.timeline.model import Scene
 from sandbox.timeline.state import CameraState
-from sandbox.workbench import Workbench
 
 
 class FakeTimeline:
@@ -34,6 +35,7 @@ class FakeEngine:
 
     def __init__(self, root: Path):
         self.project = Project(root)
+        self.scene_session = SceneSession(self.project.scenes)
         self.registry = Registry()
         self.registry.declare_all(
             [
@@ -364,7 +366,7 @@ def test_offered_recovery_is_not_overwritten_before_an_answer(wb: Workbench, now
 def test_crash_hook_writes_recovery(wb: Workbench, monkeypatch: pytest.MonkeyPatch):
     import sys
 
-    from sandbox import workbench
+    from sandbox.live import workbench
 
     seen = []
     monkeypatch.setattr(sys, "excepthook", lambda *a: seen.append(a[0]))

@@ -1,5 +1,5 @@
 /* The payload the encoder writes (encode.c) and its decoder, shared by both stubs (stub.c
- * here for Linux, sandbox/player/stub_win32/stub.c for Windows) and the encoder's check
+ * here for Linux, sandbox/release/packer/win32/stub.c for Windows) and the encoder's check
  * mode: the arithmetic decoder around model.h, then the x86 filter undone. */
 #ifndef PACKER_DECODE_H
 #define PACKER_DECODE_H

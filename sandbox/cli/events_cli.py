@@ -1,0 +1,270 @@
+"""`sandbox events`: list, change, add and remove scene events from the command line.
+
+The same edit layer as the window's timeline editor (`sandbox.files.scene_edit`): an edit is
+validated like `sandbox check` before the file is written (atomically), problems print as
+`path:line: message` and nothing is written; comments, key order and number style stay.
+No GL is needed, so it runs anywhere.
+"""
+
+from __future__ import annotations
+
+import argparse
+import difflib
+import json
+import sys
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+from sandbox.core.errors import SandboxError
+
+if TYPE_CHECKING:  # the edit layer is imported when the command runs: `sandbox -h` stays quick
+    from collections.abc import Callable
+
+    from sandbox.files.scene_edit import EventRow, NewEvent, SceneEdit
+
+ACTIONS = ("list", "set", "add", "remove")
+DESCRIPTION = """\
+List the events of every scene, or change, add or remove one; the scene file is validated as
+`sandbox check` does before it is written, and keeps its comments and layout.
+
+  sandbox events [list] [PROJECT] [--json]
+  sandbox events set [PROJECT] SCENE:N FIELD=VALUE...
+  sandbox events add [PROJECT] SCENE FIELD=VALUE...      (start=, target=, action= at least)
+  sandbox events remove [PROJECT] SCENE:N
+
+SCENE is a scene's name or its file's name without .toml; N counts the file's [[events]]
+tables from 1 (as `sandbox events` lists them). FIELD is start, end, target, action, params,
+easing or an option of the action (kind, curve). Times: seconds from the scene's start
+(start=3.5) or absolute music time as bar:beat (start=22:3); end= (empty) makes an instant
+event. params=1,2,3. An empty value removes an optional field (easing=: linear).
+"""
+EPILOG = """\
+examples:
+  sandbox events myintro
+  sandbox events set myintro sunrise:4 start=11 end=17 easing=in_out_sine
+  sandbox events set myintro earth:4 start=22:4
+  sandbox events add myintro sunrise start=2 end=4 target=camera action=fov_to params=40
+  sandbox events remove myintro sunrise:6
+"""
+
+
+def add_parser(commands: Any) -> argparse.ArgumentParser:
+    """Register `events` on the CLI's subcommands."""
+    parser = commands.add_parser(
+        "events",
+        help="list, change, add or remove scene events (validated; comments kept)",
+        description=DESCRIPTION,
+        epilog=EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    parser.add_argument("words", nargs="*", metavar="ARG", help="see above")
+    parser.add_argument("--json", action="store_true", help="list as JSON")
+    return parser
+
+
+def run(args: argparse.Namespace) -> int:
+    """Carry out `sandbox events ...`; the exit status."""
+    from sandbox.core.project import open_project
+    from sandbox.files.scene_edit import EditError, add_event, edit_event, remove_event
+
+    words = list(args.words)
+    action = words.pop(0) if words and words[0] in ACTIONS else "list"
+    folder = words.pop(0) if words and Path(words[0]).is_dir() else None
+    project = open_project(folder)
+    tempo = _tempo(project)
+    if action == "list":
+        if words:
+            raise SandboxError(f"events: unexpected {' '.join(words)!r} (see sandbox events -h)")
+        return _list(project, tempo, args.json)
+    if not words:
+        raise SandboxError(f"events {action}: name the event (SCENE:N) or scene (see -h)")
+    if project.is_installed_copy:
+        print(
+            "warning: editing the bundled intro inside the installed package (a reinstall "
+            "replaces it); `sandbox new DIR` makes a project of your own",
+            file=sys.stderr,
+        )
+    target, fields = words[0], words[1:]
+    try:
+        if action == "remove":
+            if fields:
+                raise SandboxError(f"events remove: unexpected {' '.join(fields)!r}")
+            path, index = _event(project, target)
+            return _write(project, path, lambda text: remove_event(text, path, index, tempo))
+        changes = _fields(fields)
+        if action == "set":
+            if not changes:
+                raise SandboxError("events set: give FIELD=VALUE, e.g. start=3.5")
+            path, index = _event(project, target)
+            return _write(project, path, lambda t: edit_event(t, path, index, changes, tempo))
+        path = _scene(project, target)
+        event = _new_event(changes)
+        return _write(project, path, lambda text: add_event(text, path, event, tempo))
+    except EditError as exc:
+        for problem in getattr(exc, "problems", None) or [exc.problem]:
+            print(problem, file=sys.stderr)
+        print("nothing written", file=sys.stderr)
+        return 2
+
+
+def _tempo(project: Any) -> Any:
+    from sandbox.audio.midi import load_midi
+
+    midi = project.music_file
+    return load_midi(midi).tempo_map if midi.exists() else None
+
+
+def _scene_paths(project: Any) -> list[Path]:
+    from sandbox.files.scenes import scene_files
+
+    paths = scene_files(project.scenes) if project.scenes.is_dir() else []
+    if not paths:
+        raise SandboxError("no scene files", project.scenes)
+    return paths
+
+
+def _read(path: Path) -> str:
+    from sandbox.files.scene_session import read_text
+
+    text = read_text(path)
+    if text is None:
+        raise SandboxError("file not found", path)
+    return text
+
+
+def _list(project: Any, tempo: Any, as_json: bool) -> int:
+    from sandbox.files.scene_edit import list_events
+
+    rows: list[EventRow] = []
+    problems = []
+    for path in _scene_paths(project):
+        found, wrong = list_events(_read(path), path, tempo)
+        rows += found
+        problems += wrong
+    for problem in problems:
+        print(problem, file=sys.stderr)
+    if as_json:
+        print(json.dumps([_row_json(project, row) for row in rows], indent=2))
+        return 1 if problems else 0
+    header = ("event", "target", "action", "start", "end", "easing", "file")
+    table = [header] + [
+        (
+            row.ref,
+            row.target,
+            row.action,
+            _time(row.start_text, row.start),
+            "-" if row.end_text is None else _time(row.end_text, row.end),
+            row.easing,
+            f"{project.relative(row.path)}:{row.line}",
+        )
+        for row in rows
+    ]
+    widths = [max(len(line[i]) for line in table) for i in range(len(header))]
+    for line in table:
+        cells = (cell.ljust(width) for cell, width in zip(line, widths, strict=True))
+        print("  ".join(cells).rstrip())
+    return 1 if problems else 0
+
+
+def _time(text: str, seconds: float) -> str:
+    """As written, with the absolute time: `10.0 (10.00 s)`, `22:3 (56.75 s)`."""
+    return f"{text} ({seconds:.2f} s)"
+
+
+def _row_json(project: Any, row: EventRow) -> dict[str, Any]:
+    return {
+        "event": row.ref,
+        "scene": row.scene,
+        "index": row.index + 1,
+        "target": row.target,
+        "action": row.action,
+        "start": row.start,
+        "end": row.end,
+        "start_written": row.start_text,
+        "end_written": row.end_text,
+        "easing": row.easing,
+        "params": list(row.params),
+        "options": dict(row.options),
+        "file": project.relative(row.path),
+        "line": row.line,
+    }
+
+
+def _scene(project: Any, name: str) -> Path:
+    """A scene file by its scene name or file name (without .toml)."""
+    from sandbox.core.tomlfile import parse_toml
+
+    paths = _scene_paths(project)
+    for path in paths:
+        if path.stem == name:
+            return path
+    names = []
+    for path in paths:
+        try:
+            data, _ = parse_toml(_read(path), path)
+        except SandboxError:
+            continue
+        header = data.get("scene")
+        scene_name = header.get("name") if isinstance(header, dict) else None
+        if scene_name == name:
+            return path
+        names.append(str(scene_name or path.stem))
+    raise SandboxError(f"no scene '{name}' (scenes: {', '.join(names)})", project.scenes)
+
+
+def _event(project: Any, ref: str) -> tuple[Path, int]:
+    scene, sep, number = ref.rpartition(":")
+    if not sep or not number.isdigit() or int(number) < 1:
+        raise SandboxError(f"expected SCENE:N like sunrise:2, got {ref!r}")
+    return _scene(project, scene), int(number) - 1
+
+
+def _fields(words: list[str]) -> dict[str, Any]:
+    from sandbox.files.scene_edit import parse_params, parse_time
+
+    changes: dict[str, Any] = {}
+    for word in words:
+        key, sep, value = word.partition("=")
+        key = key.strip()
+        if not sep or not key:
+            raise SandboxError(f"expected FIELD=VALUE, got {word!r}")
+        if key in ("start", "end"):
+            changes[key] = parse_time(value)
+        elif key == "params":
+            changes[key] = parse_params(value)
+        else:
+            changes[key] = value.strip() or None
+    return changes
+
+
+def _new_event(fields: dict[str, Any]) -> NewEvent:
+    from sandbox.files.scene_edit import NewEvent
+
+    missing = [k for k in ("start", "target", "action") if fields.get(k) is None]
+    if missing:
+        raise SandboxError(f"events add: give {', '.join(f'{k}=' for k in missing)}")
+    rest = {k: v for k, v in fields.items() if k not in ("start", "end", "target", "action")}
+    params = rest.pop("params", ())
+    easing = rest.pop("easing", None)
+    options = {k: v for k, v in rest.items() if v is not None}
+    return NewEvent(
+        fields["target"], fields["action"], fields["start"], fields.get("end"), params, easing,
+        options,
+    )  # fmt: skip
+
+
+def _write(project: Any, path: Path, edit: Callable[[str], SceneEdit]) -> int:
+    from sandbox.core.atomic import write_atomic
+
+    before = _read(path)
+    after = edit(before).text
+    name = project.relative(path)
+    if after == before:
+        print(f"{name}: nothing to change")
+        return 0
+    write_atomic(path, after)
+    print(f"wrote {name}")
+    diff = difflib.unified_diff(before.splitlines(), after.splitlines(), lineterm="", n=0)
+    for line in list(diff)[2:]:
+        print(f"  {line}")
+    return 0
