@@ -26,10 +26,10 @@ from benchlib import parse_size, percentile
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # tests/ for the JACK server
 
-from sandbox.app import create_window
-from sandbox.midi.ports import VIRTUAL_PORT
-from sandbox.midi_map import Mapping, mappings_text
-from sandbox.project import new_project
+from sandbox.core.project import new_project
+from sandbox.files.midi_map import Mapping, mappings_text
+from sandbox.live.app import create_window
+from sandbox.live.midi.ports import VIRTUAL_PORT
 from tests.e2e.midi_server import jack_server
 
 BLOCKS = 4

@@ -8,17 +8,12 @@ from pathlib import Path
 
 import pytest
 
-from sandbox.clock import Clock
-from sandbox.midi.controls import (
-    Incoming,
-    decode,
-    relative_steps,
-    smoothing_factor,
-)
-from sandbox.midi_map import load_mappings
-from sandbox.params import ParamSpec
-from sandbox.presets import save_preset
-from sandbox.workbench import Workbench
+from sandbox.core.params import ParamSpec
+from sandbox.files.midi_map import load_mappings
+from sandbox.files.presets import save_preset
+from sandbox.live.clock import Clock
+from sandbox.live.midi.controls import Incoming, decode, relative_steps, smoothing_factor
+from sandbox.live.workbench import Workbench
 from tests.unit.test_workbench import FakeEngine
 
 PORT = "testctl:knobs"

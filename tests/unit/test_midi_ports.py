@@ -13,10 +13,10 @@ from pathlib import Path
 import mido
 import pytest
 
-from sandbox.midi.controls import decode
-from sandbox.midi.ports import NO_MIDI, VIRTUAL_PORT, open_input
-from sandbox.midi_map import Mapping, mappings_text
-from sandbox.project import new_project
+from sandbox.core.project import new_project
+from sandbox.files.midi_map import Mapping, mappings_text
+from sandbox.live.midi.controls import decode
+from sandbox.live.midi.ports import NO_MIDI, VIRTUAL_PORT, open_input
 from tests.e2e.midi_server import JACK_BACKEND, jack_server
 
 
