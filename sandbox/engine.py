@@ -20,12 +20,13 @@ from sandbox.bake import BakeCache
 from sandbox.errors import MidiError, Problem, SandboxError, SceneError
 from sandbox.gl.offscreen import Offscreen
 from sandbox.gl.timings import FrameTimer
-from sandbox.params import SANDBOX_OWNER, Registry, parse_assignment
+from sandbox.params import SANDBOX_OWNER, Registry, Value, parse_assignment
 from sandbox.presets import Preset, apply_preset, load_preset, save_preset
 from sandbox.project import Project, outside, outside_message
 from sandbox.render.scene import SceneRenderer
 from sandbox.scenes import load_scenes, unknown_textures
 from sandbox.timeline import Timeline
+from sandbox.timeline.keys import key_problems, typed_value
 from sandbox.timeline.state import CameraState, WorldState
 
 MUSIC_FILE = "theme.mid"
@@ -71,6 +72,8 @@ class Engine:
         # loading reads these instead of the files.
         self.scene_texts: dict[Path, str] = {}
         self.reference_problems: list[Problem] = []  # scenes naming textures that do not exist
+        self.key_problems: list[Problem] = []  # keys the parameters' declarations refuse
+        self._animated: tuple[str, ...] = ()  # ids whose keys are valid: moved every frame
         self.song: Song | None = None
         self.music_problems: list[Problem] = []
         self.stats = FrameStats()
@@ -156,6 +159,7 @@ class Engine:
         self.timeline = timeline
         self.scene_problems = []
         self.renderer.sync_objects(timeline, self.bakes.names)
+        self.check_keys()
         return True
 
     def check_references(self) -> None:
@@ -163,6 +167,16 @@ class Engine:
         after every change to either."""
         timeline, passes = self.timeline, self.bakes.passes
         self.reference_problems = unknown_textures(timeline, passes) if timeline else []
+        self.check_keys()
+
+    def check_keys(self) -> None:
+        """Which parameters the keys may move, against the declarations now (a shader's
+        @param lines can change under them); the rest are `key_problems`."""
+        tracks = self.timeline.keys if self.timeline else {}
+        specs = self.registry.specs
+        found = {pid: key_problems({pid: track}, specs) for pid, track in tracks.items()}
+        self.key_problems = [p for problems in found.values() for p in problems]
+        self._animated = tuple(pid for pid, problems in found.items() if not problems)
 
     # -- live changes ----------------------------------------------------------------------
     def files_changed(self, paths: set[Path]) -> list[str]:
@@ -209,6 +223,7 @@ class Engine:
             *self.renderer.problems(),
             *self.scene_problems,
             *self.reference_problems,
+            *self.key_problems,
             *self.preset_problems,
             *self.music_problems,
         ]
@@ -229,6 +244,14 @@ class Engine:
     def duration(self) -> float:
         return self.timeline.duration if self.timeline else 0.0
 
+    def animated_values(self, t: float) -> dict[str, Value]:
+        """The value at t of every parameter with valid keys (the keys refused by
+        `key_problems` leave their parameter at its tuned value)."""
+        if self.timeline is None:
+            return {}
+        tracks, specs = self.timeline.keys, self.registry.specs
+        return {pid: typed_value(specs[pid], tracks[pid].value(t)) for pid in self._animated}
+
     def world(self, t: float) -> WorldState | None:
         return self.timeline.evaluate(t) if self.timeline else None
 
@@ -246,6 +269,8 @@ class Engine:
             self.ctx.clear(0.0, 0.0, 0.0, 1.0)
             self.stats.draw_calls = 0
         else:
-            self.renderer.render(world, size, camera)
+            # After the bakes: an animated value never reaches a baked texture.
+            with self.registry.animated(self.animated_values(t)):
+                self.renderer.render(world, size, camera)
             self.stats.draw_calls = self.renderer.draw_calls
         return self.stats

@@ -10,7 +10,8 @@ Python modules that generate geometry (`ParamSpec` lists next to the generator).
 from __future__ import annotations
 
 import re
-from collections.abc import Iterable, Iterator
+from collections.abc import Iterable, Iterator, Mapping
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
@@ -208,6 +209,17 @@ class Registry:
         self.values[param_id] = coerced
         self._bump(param_id)
         return True
+
+    @contextmanager
+    def animated(self, values: Mapping[str, Value]) -> Iterator[None]:
+        """Within the block, `values` (the keys' values at a frame's time) stand in for the
+        ids' tuned values; the tuned values, the revisions and what presets save stay."""
+        saved = {param_id: self.values[param_id] for param_id in values if param_id in self.values}
+        self.values.update({param_id: values[param_id] for param_id in saved})
+        try:
+            yield
+        finally:
+            self.values.update(saved)
 
     def reset(self, param_id: str) -> bool:
         return self.set(param_id, self.spec(param_id).default)

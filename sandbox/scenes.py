@@ -28,6 +28,7 @@ from sandbox.project import outside, outside_message
 from sandbox.timeline.actions import ACTIONS
 from sandbox.timeline.calendar import Timeline
 from sandbox.timeline.easing import EASINGS
+from sandbox.timeline.keys import INTERPOLATIONS, KEY_ACTION, param_of
 from sandbox.timeline.model import TYPE_CHANNELS, Event, ObjectDecl, Scene
 from sandbox.tomlfile import KeyLines, parse_toml, read_toml
 
@@ -374,14 +375,83 @@ def _events(
     types.update(f.broken)
     types.update({d.id: d.type for d in objects.values()})
     events = []
+    last_key: dict[str, float] = {}  # each parameter's latest key time in this file
     for i, table in enumerate(items):
         if not isinstance(table, dict):
             f.report("each [[events]] entry must be a table", "events", i)
             continue
-        event = _event(f, table, i, header, objects, types, bar_beat)
+        target = table.get("target")
+        if isinstance(target, str) and param_of(target) is not None:
+            event = _key_event(f, table, i, header, bar_beat, last_key)
+        else:
+            event = _event(f, table, i, header, objects, types, bar_beat)
         if event is not None:
             events.append(event)
     return events
+
+
+_PARAM_ID = re.compile(r"^[a-z][a-z0-9_]*(\.[a-z][a-z0-9_]*)+$")
+KEY_FIELDS = ("start", "target", "action", "params", "easing")
+
+
+def _key_event(
+    f: _File,
+    table: dict[str, Any],
+    i: int,
+    header: tuple[str, float, float],
+    bar_beat: BarBeat | None,
+    last_key: dict[str, float],
+) -> Event | None:
+    """A key of a parameter (target `param:<id>`, action `key`; docs/keys.md). What the
+    parameter is (its type, uniform or bake) is checked against the shaders' declarations
+    by `key_problems`; here only what the file alone says."""
+    where = ("events", i)
+    _, scene_start, scene_end = header
+    problems = len(f.problems)
+    target = table["target"]
+    param_id = param_of(target) or ""
+    if not _PARAM_ID.match(param_id):
+        f.report(f"key: {_show(target)} names no parameter id like 'param:bloom.intensity'",
+                 *where, "target")  # fmt: skip
+    for key in table:
+        if key not in KEY_FIELDS:
+            hint = " (a key is an instant: no end)" if key == "end" else ""
+            f.report(f"key: unknown field '{key}'{hint} (known: {', '.join(KEY_FIELDS)})",
+                     *where, key)  # fmt: skip
+    for key in ("start", "action", "params"):
+        if key not in table:
+            f.report(f"key: missing field '{key}'", *where)
+    if "action" in table and table["action"] != KEY_ACTION:
+        f.report(f'a param: target takes action = "{KEY_ACTION}", not {_show(table["action"])}',
+                 *where, "action")  # fmt: skip
+    easing = table.get("easing", "linear")
+    if not isinstance(easing, str) or easing not in INTERPOLATIONS:
+        f.report(f"unknown interpolation {_show(easing)} (known: {', '.join(INTERPOLATIONS)})",
+                 *where, "easing")  # fmt: skip
+    params: tuple[float, ...] | None = None
+    raw = table.get("params")
+    if "params" in table:
+        values = tuple(_number(v, "number") for v in raw) if isinstance(raw, list) else ()
+        if not values or len(values) > 4 or any(isinstance(v, str) for v in values):
+            f.report(f"params: a key's value is 1 to 4 finite numbers, got {_show(raw)}",
+                     *where, "params")  # fmt: skip
+        else:
+            params = values
+    start = _time(f, table, "start", header, bar_beat, *where)
+    if start is not None and not 0.0 <= start <= scene_end - scene_start:
+        f.report(f"key at {start:g} s from the scene start, outside the scene "
+                 f"(0..{scene_end - scene_start:g} s)", *where, "start")  # fmt: skip
+    elif start is not None and param_id in last_key and start <= last_key[param_id]:
+        f.report(f"key of {param_id} at {start:g} s is not after the one before it "
+                 f"({last_key[param_id]:g} s): keep a parameter's keys in time order, one per "
+                 "time", *where, "start")  # fmt: skip
+    if start is not None:
+        last_key[param_id] = max(start, last_key.get(param_id, start))
+    if len(f.problems) > problems or params is None or start is None:
+        return None
+    origin = f"{f.path}:{f.line(*where)}"
+    at = scene_start + start
+    return Event(at, at, target, KEY_ACTION, params, easing, {}, origin)
 
 
 def _event(

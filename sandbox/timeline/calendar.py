@@ -19,6 +19,7 @@ from sandbox.kinds import KINDS
 from sandbox.timeline.actions import ACTIONS
 from sandbox.timeline.easing import EASINGS
 from sandbox.timeline.events import Channel, EventSegment, Segment, SetSegment
+from sandbox.timeline.keys import KEY_ACTION, Key, KeyTrack, key_tracks, param_of
 from sandbox.timeline.model import (
     GLOBAL_TARGETS,
     TYPE_CHANNELS,
@@ -56,9 +57,14 @@ class Timeline:
         self._scene_starts = [s.start for s in self.scenes]
         global_segments: dict[tuple[str, str], list[Segment]] = {}
         tracks = []
+        keys: dict[str, list[Key]] = {}
         for index, scene in enumerate(self.scenes):
             by_target: dict[str, list[EventSegment]] = {}
             for event in scene.events:
+                if event.action == KEY_ACTION:
+                    key = Key(event.start, tuple(event.params), event.easing, event.origin)
+                    keys.setdefault(param_of(event.target) or "", []).append(key)
+                    continue
                 by_target.setdefault(event.target, []).append(_segment(event))
             objects = []
             for decl in scene.objects:
@@ -81,6 +87,8 @@ class Timeline:
             ref = SceneRef(index, scene.name, scene.start, scene.end)
             tracks.append(_SceneTracks(ref, tuple(objects)))
         self._tracks = tuple(tracks)
+        # Animated parameters, by id: one track across every scene (docs/keys.md).
+        self.keys: dict[str, KeyTrack] = key_tracks(keys)
         self._globals = {
             (target, name): Channel(
                 channel_default(target, name), global_segments.get((target, name), [])
@@ -105,6 +113,10 @@ class Timeline:
     def events(self) -> tuple[Event, ...]:
         """Every event of every scene, in play order (for the timeline panel)."""
         return tuple(e for s in self.scenes for e in s.events)
+
+    def param_values(self, t: float) -> dict[str, tuple[float, ...]]:
+        """Every animated parameter's value at t, by id (components, as keys write them)."""
+        return {param_id: track.value(t) for param_id, track in self.keys.items()}
 
     def scene_index(self, t: float) -> int:
         """The scene playing at t: the last one started (the first before the intro starts)."""
