@@ -187,20 +187,7 @@ def add_event(
 ) -> tuple[str, int]:
     """The text with `event` appended as the file's last [[events]] table, and its index."""
     doc, data, scene_start = _open(text, path)
-    start = _convert("start", event.start, None, scene_start, tempo, path)
-    values: dict[str, Any] = {"start": start}
-    if event.end is not None:
-        values["end"] = _convert("end", event.end, None, scene_start, tempo, path)
-    values["target"] = event.target
-    values["action"] = event.action
-    values.update(event.options)
-    if event.params:
-        values["params"] = [_param(v) for v in event.params]
-    if event.easing is not None:
-        values["easing"] = event.easing
-    table = tomlkit.table()
-    for key, value in values.items():
-        table[key] = value
+    table, values = new_event_table(event, scene_start, tempo, path)
     events = doc.get("events")
     if isinstance(events, AoT) and len(events):
         last = events[len(events) - 1]
@@ -219,6 +206,27 @@ def add_event(
     index = len(old)
     new_text = _finish(doc, data, path, tempo, events=[*old, values])
     return new_text, index
+
+
+def new_event_table(
+    event: NewEvent, scene_start: float, tempo: TempoMapLike | None, path: Path
+) -> tuple[Table, dict[str, Any]]:
+    """The [[events]] table for `event` as an edit writes it, and its plain values."""
+    start = _convert("start", event.start, None, scene_start, tempo, path)
+    values: dict[str, Any] = {"start": start}
+    if event.end is not None:
+        values["end"] = _convert("end", event.end, None, scene_start, tempo, path)
+    values["target"] = event.target
+    values["action"] = event.action
+    values.update(event.options)
+    if event.params:
+        values["params"] = [_param(v) for v in event.params]
+    if event.easing is not None:
+        values["easing"] = event.easing
+    table = tomlkit.table()
+    for key, value in values.items():
+        table[key] = value
+    return table, values
 
 
 def remove_event(text: str, path: Path, index: int, tempo: TempoMapLike | None) -> str:

@@ -23,6 +23,7 @@ from pathlib import Path
 from typing import Any, Protocol
 
 from sandbox.errors import Problem, SandboxError, SceneError
+from sandbox.key_edit import NewKey, replace_keys
 from sandbox.scene_edit import (
     At,
     EventRow,
@@ -472,6 +473,49 @@ class TimelineEditor:
         return self._apply(
             scene.path, lambda text: add_event(text, scene.path, event, self.tempo)[0], "camera key"
         )
+
+    # -- keys ----------------------------------------------------------------------------
+    def replace_keys(
+        self,
+        param_id: str,
+        keys: Sequence[NewKey],
+        span: tuple[float, float],
+        label: str = "",
+    ) -> bool:
+        """Replace `param_id`'s keys whose time is in `span` (absolute seconds, both ends
+        included) by `keys` (absolute times, all inside `span`), in every scene file the span
+        crosses, as ONE step of Ctrl+Z/Y, written to the files at once (a MIDI recording, a
+        Rocket import, a curve redrawn). A key goes to the scene playing at its time (at a
+        boundary, the scene that starts there); keys of the parameter outside the span and
+        the rest of each file stay byte for byte. An empty `keys` clears the span. Validated
+        as `sandbox check` does: False, with the reason in `wb.notice`, when refused, and then
+        nothing has changed."""
+        low, high = span
+        valid = [s for s in self.scenes() if not s.problems]
+        crossed = [s for s in valid if s.start <= high and s.end >= low]
+        owners: dict[Path, list[NewKey]] = {s.path: [] for s in crossed}
+        for key in sorted(keys, key=lambda k: k.time):
+            playing = [s for s in valid if s.start <= key.time <= s.end]
+            if not playing or playing[-1].path not in owners:
+                self.wb.notice = f"key at {key.time:g} s: no scene of the span plays then"
+                return False
+            owners[playing[-1].path].append(key)
+        self.begin_gesture(label or f"keys of {param_id}")
+        for scene in crossed:
+            part = (max(low, scene.start), min(high, scene.end))
+            mine = owners[scene.path]
+            path = scene.path
+
+            def change(
+                text: str, path: Path = path, mine: list[NewKey] = mine, part: Any = part
+            ) -> str:
+                return replace_keys(text, path, param_id, mine, part, self.tempo)
+
+            if not self._apply(path, change, self._gesture_label):
+                self.cancel_gesture()
+                return False
+        self.end_gesture()
+        return True
 
     def _new_length(self, t: float) -> float:
         _, bars = self._beat_grid()

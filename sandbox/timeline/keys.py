@@ -26,7 +26,11 @@ PARAM_PREFIX = "param:"
 STEP = "step"
 # Rocket's names, then the project's easings: the formulas Rocket documents are smoothstep's
 # and in_quad's, so one function serves both names (and the C player's one switch).
-ROCKET_CURVES: dict[str, Easing] = {"linear": EASINGS["linear"], "smooth": smoothstep, "ramp": in_quad}
+ROCKET_CURVES: dict[str, Easing] = {
+    "linear": EASINGS["linear"],
+    "smooth": smoothstep,
+    "ramp": in_quad,
+}
 INTERPOLATIONS: tuple[str, ...] = (STEP, *ROCKET_CURVES, *(n for n in EASINGS if n != "linear"))
 # Rocket's file format numbers its four interpolations.
 ROCKET_NUMBERS: tuple[str, ...] = (STEP, "linear", "smooth", "ramp")
@@ -123,9 +127,11 @@ def _key_problem(param_id: str, spec: ParamSpec | None, key: Key) -> str | None:
         )
     size = VECTOR_SIZES.get(spec.type, 1)
     if len(key.value) != size:
-        return f"params: {param_id} is a {spec.type}: a key takes {size} numbers, got {len(key.value)}"
+        count = len(key.value)
+        return f"params: {param_id} is a {spec.type}: a key takes {size} numbers, got {count}"
     if spec.type in ("int", "bool") and key.interpolation != STEP:
-        return f'easing: {param_id} is a{"n" if spec.type == "int" else ""} {spec.type}: its keys step (write easing = "step")'
+        article = "an" if spec.type == "int" else "a"
+        return f'easing: {param_id} is {article} {spec.type}: its keys step (write easing = "step")'
     if spec.type == "bool" and key.value[0] not in (0.0, 1.0):
         return f"params: {param_id} is a bool: a key's value is 0 or 1, got {key.value[0]:g}"
     try:

@@ -78,12 +78,12 @@ def test_animated_frames_equal_the_values_set_by_hand(engine, ctx, tmp_path):
 
 def test_refused_keys_are_problems_and_draw_the_tuned_value(engine, tmp_path):
     scene = engine.project.scenes / "01_sunrise.toml"
-    text = scene.read_text().replace('params = [0.2, 0.4, 1.0]', 'params = [0.2]')
+    text = scene.read_text().replace("params = [0.2, 0.4, 1.0]", "params = [0.2]")
     engine.scene_texts = {scene: text}
     assert engine.load_scenes()
     found = [str(p) for p in engine.problems()]
     assert any("bloom.tint is a color: a key takes 3 numbers, got 1" in p for p in found), found
-    line = text.splitlines().index('params = [0.2]') - 3  # its [[events]] line
+    line = text.splitlines().index("params = [0.2]") - 3  # its [[events]] line
     assert any(p.startswith(f"{Path(scene)}:{line}:") for p in found), found
     assert "bloom.tint" not in engine.animated_values(5.0)
     assert "grade.exposure" in engine.animated_values(5.0)

@@ -81,7 +81,7 @@ def test_keys_out_of_time_order_are_refused_at_the_later_table():
     text = HEADER + key(5) + key(2) + key(2, target="param:bloom.intensity") + key(5)
     found = problems_of(text)
     assert len(found) == 2
-    assert found[0].startswith("s.toml:13:") and "not after the one before it (5 s)" in found[0]  # start
+    assert found[0].startswith("s.toml:13:") and "not after the one before it (5 s)" in found[0]
     assert found[1].startswith("s.toml:25:") and "not after" in found[1]  # equal times too
 
 
