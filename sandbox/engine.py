@@ -73,7 +73,7 @@ class Engine:
         self.scene_texts: dict[Path, str] = {}
         self.reference_problems: list[Problem] = []  # scenes naming textures that do not exist
         self.key_problems: list[Problem] = []  # keys the parameters' declarations refuse
-        self._animated: tuple[str, ...] = ()  # ids whose keys are valid: moved every frame
+        self.animated: tuple[str, ...] = ()  # ids whose keys are valid: moved every frame
         self.song: Song | None = None
         self.music_problems: list[Problem] = []
         self.stats = FrameStats()
@@ -176,7 +176,7 @@ class Engine:
         specs = self.registry.specs
         found = {pid: key_problems({pid: track}, specs) for pid, track in tracks.items()}
         self.key_problems = [p for problems in found.values() for p in problems]
-        self._animated = tuple(pid for pid, problems in found.items() if not problems)
+        self.animated = tuple(pid for pid, problems in found.items() if not problems)
 
     # -- live changes ----------------------------------------------------------------------
     def files_changed(self, paths: set[Path]) -> list[str]:
@@ -250,7 +250,7 @@ class Engine:
         if self.timeline is None:
             return {}
         tracks, specs = self.timeline.keys, self.registry.specs
-        return {pid: typed_value(specs[pid], tracks[pid].value(t)) for pid in self._animated}
+        return {pid: typed_value(specs[pid], tracks[pid].value(t)) for pid in self.animated}
 
     def world(self, t: float) -> WorldState | None:
         return self.timeline.evaluate(t) if self.timeline else None

@@ -21,6 +21,7 @@ from typing import Any
 from sandbox.errors import SandboxError
 from sandbox.kinds import GLOBAL_TARGETS
 from sandbox.params import VECTOR_SIZES, ParamSpec, Registry, Value
+from sandbox.timeline.keys import KEY_ACTION
 from sandbox.timeline.model import ObjectDecl
 from sandbox.timeline.state import FormationState, LiftState
 
@@ -41,6 +42,17 @@ class ExportEvent:
     easing: str = "linear"
     options: tuple[tuple[str, str], ...] = ()  # (name, value) sorted by name, e.g. ("kind", "v")
     scene: int = 0  # index into ExportData.scenes: the scene whose objects `target` names
+
+
+@dataclass(frozen=True)
+class ExportKey:
+    """One key of an animated parameter (docs/keys.md): absolute time, the value's
+    components, and the interpolation onwards (step, linear, smooth, ramp or an easing)."""
+
+    param: str
+    time: float
+    value: tuple[float, ...]
+    interpolation: str = "linear"
 
 
 @dataclass(frozen=True)
@@ -80,6 +92,7 @@ class ExportData:
     actions: tuple[str, ...]
     easings: tuple[str, ...]
     scenes: tuple[ExportScene, ...] = ()
+    keys: tuple[ExportKey, ...] = ()  # by parameter id, then time (stable)
 
 
 def c_identifier(name: str) -> str:
@@ -119,6 +132,7 @@ def build_export(
     events: Sequence[ExportEvent],
     seeds: Sequence[int],
     scenes: Sequence[ExportScene] = (),
+    keys: Sequence[ExportKey] = (),
 ) -> ExportData:
     """Snapshot the registry's current values, the calendar, the seeds and the scenes;
     SandboxError if any of them cannot be written faithfully (non-finite numbers, name
@@ -157,8 +171,25 @@ def build_export(
         if not INT32_MIN <= seed <= INT32_MAX:
             raise SandboxError(f"ship seed {seed} does not fit in a 32-bit int")
         seed_list.append(seed)
+    specs = {p.spec.id: p.spec for p in params}
+    for key in keys:
+        what = f"key of {key.param} at {key.time:g} s"
+        _check_finite((key.time, *key.value), what)
+        spec = specs.get(key.param)
+        if spec is None or spec.kind != "uniform":
+            raise SandboxError(f"{what}: no uniform parameter {key.param} to animate")
+        if len(key.value) != len(flat_components(spec, spec.default)):
+            raise SandboxError(f"{what}: {len(key.value)} numbers for a {spec.type}")
+    ordered_keys = tuple(sorted(keys, key=lambda k: (k.param, k.time)))
     return ExportData(
-        tuple(params), ordered, tuple(seed_list), targets, actions, easings, tuple(scenes)
+        tuple(params),
+        ordered,
+        tuple(seed_list),
+        targets,
+        actions,
+        easings,
+        tuple(scenes),
+        ordered_keys,
     )
 
 
@@ -200,6 +231,16 @@ def events_from_timeline(timeline: Any) -> list[ExportEvent]:
         )
         for index, scene in enumerate(timeline.scenes)
         for e in scene.events
+        if e.action != KEY_ACTION  # keys travel as ExportKeys
+    ]
+
+
+def keys_from_timeline(timeline: Any, animated: Iterable[str]) -> list[ExportKey]:
+    """The keys of the parameters in `animated` (those the engine moves: `Engine.animated`)."""
+    return [
+        ExportKey(param_id, k.time, k.value, k.interpolation)
+        for param_id in animated
+        for k in timeline.keys[param_id].keys
     ]
 
 

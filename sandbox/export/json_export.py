@@ -82,6 +82,10 @@ def export_dict(data: ExportData, source: str = "") -> dict[str, Any]:
         "easings": list(data.easings),
         "events": events,
         "scenes": scenes,
+        "keys": [
+            {"param": k.param, "time": k.time, "value": list(k.value), "easing": k.interpolation}
+            for k in data.keys
+        ],
         "ship_seeds": list(data.seeds),
     }
 

@@ -9,7 +9,7 @@ typedef struct {
 
 extern const unsigned intro_param_salt;
 extern const unsigned short intro_param_hashes[]; /* sorted, no two alike */
-extern const ParamValue intro_params[];
+extern ParamValue intro_params[]; /* writable: timeline_keys.c moves the animated ones */
 extern const int intro_param_count;
 #ifdef INTRO_CHECKED
 extern const char *const intro_param_ids[]; /* the checked build: what each entry is */

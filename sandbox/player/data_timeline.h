@@ -51,6 +51,15 @@ typedef struct {
     int first_param, param_count; /* into timeline_params, defaults filled in */
 } TimelineEvent;
 
+/* A key of an animated parameter (sandbox/timeline/keys.py), sorted by parameter, then time:
+ * `param` is its place in intro_params[], its `count` numbers start at timeline_params[first],
+ * `easing` is the curve on to the next key of the parameter, or KEY_STEP (hold). */
+enum { KEY_STEP = -1 };
+typedef struct {
+    double time; /* absolute seconds */
+    int param, easing, first, count;
+} TimelineKey;
+
 extern const TimelineScene timeline_scenes[];
 extern const int timeline_scene_count;
 extern const TimelineObject timeline_objects[];
@@ -61,6 +70,8 @@ extern const TimelineSet timeline_defaults[];
 extern const int timeline_default_count;
 extern const TimelineEvent timeline_events[]; /* in play order (ExportData: by start, stable) */
 extern const int timeline_event_count;
+extern const TimelineKey timeline_keys[];
+extern const int timeline_key_count;
 extern const double timeline_params[];
 extern const int timeline_seeds[];
 #endif

@@ -10,6 +10,7 @@
 #include "timeline_calendar.h"
 #include "timeline_events.h"
 #include "timeline_formations.h"
+#include "timeline_keys.h"
 
 enum { GLOBAL_COUNT = 3 }; /* camera, sun, music: channel owners after the objects */
 
@@ -158,6 +159,7 @@ static ObjectState object_state(int index, const TimelineScene *scene, double t)
 }
 
 void calendar_evaluate(double t, WorldState *world) {
+    keys_apply(t); /* the parameters at t too: everything drawn after this reads them */
     int index = scene_index(t);
     const TimelineScene *scene = &timeline_scenes[index];
     world->time = t;

@@ -7,7 +7,7 @@
 #include "timeline_state.h"
 
 void calendar_init(void);                       /* build channels once; before any evaluate */
-void calendar_evaluate(double t, WorldState *world);
+void calendar_evaluate(double t, WorldState *world); /* and the animated parameters at t */
 double calendar_start(void);
 double calendar_end(void);
 

@@ -15,7 +15,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 from sandbox.errors import SandboxError
-from sandbox.export import flat_components
+from sandbox.export import ExportParam, flat_components
 from sandbox.release.c_literal import c_double, c_string
 from sandbox.release.part import DataPart
 
@@ -40,12 +40,18 @@ def salt_for(ids: Sequence[str]) -> int:
     raise SandboxError(f"no salt gives {len(ids)} parameter ids distinct 16-bit hashes")
 
 
-def part(inputs) -> DataPart:
-    """`intro_param_salt`, `intro_param_hashes[]` (sorted), `intro_params[]` in their order,
-    `intro_param_count`, and under INTRO_CHECKED `intro_param_ids[]`."""
-    params = inputs.export.params
+def param_order(params: Sequence[ExportParam]) -> tuple[int, list[ExportParam]]:
+    """The salt and the parameters in the order of `intro_params[]` (their sorted hashes):
+    the timeline's keys name a parameter by its place there."""
     salt = salt_for([p.spec.id for p in params])
-    rows = sorted(params, key=lambda p: id_hash(p.spec.id, salt))
+    return salt, sorted(params, key=lambda p: id_hash(p.spec.id, salt))
+
+
+def part(inputs) -> DataPart:
+    """`intro_param_salt`, `intro_param_hashes[]` (sorted), `intro_params[]` in their order
+    (writable: the timeline's keys write the animated ones each frame, timeline_keys.c),
+    `intro_param_count`, and under INTRO_CHECKED `intro_param_ids[]`."""
+    salt, rows = param_order(inputs.export.params)
     values, size = [], 0
     for param in rows:
         components = [float(v) for v in flat_components(param.spec, param.value)]
@@ -57,7 +63,7 @@ def part(inputs) -> DataPart:
     source = (
         f"const unsigned intro_param_salt = {salt}u;\n"
         f"const unsigned short intro_param_hashes[] = {{{hashes}}};\n"
-        f"const ParamValue intro_params[] = {{\n  " + ",\n  ".join(values) + "\n};\n"
+        f"ParamValue intro_params[] = {{\n  " + ",\n  ".join(values) + "\n};\n"
         f"const int intro_param_count = {len(rows)};\n"
         f"#ifdef INTRO_CHECKED\nconst char *const intro_param_ids[] = {{{ids}}};\n#endif\n"
     )

@@ -22,8 +22,10 @@ from sandbox.kinds.shader import SCENE_CHANNEL
 from sandbox.release.c_constants import check_limit
 from sandbox.release.c_kinds import enum_constant
 from sandbox.release.c_literal import c_double, c_string
+from sandbox.release.data_params import param_order
 from sandbox.release.part import DataPart
 from sandbox.timeline.actions import ACTIONS
+from sandbox.timeline.keys import curve_of
 from sandbox.timeline.model import TYPE_CHANNELS, ObjectDecl, channel_default
 from sandbox.timeline.state import FormationState, LiftState
 
@@ -80,7 +82,7 @@ class Names:
 
 
 def part(inputs) -> DataPart:
-    """Scenes, objects, camera/sun sets and defaults, events, params and seeds of the calendar."""
+    """Scenes, objects, camera/sun sets and defaults, events, keys, params and seeds."""
     engine = inputs.engine
     renderer = engine.renderer
     names = Names(
@@ -119,12 +121,14 @@ def timeline_part(data: ExportData, names: Names = Names()) -> DataPart:
     ]
     params: list[float] = []
     events = [_event_row(e, object_index, params) for e in data.events]
+    keys = _key_rows(data, params)
     source = (
         array("TimelineScene", "timeline_scenes", scenes)
         + array("TimelineObject", "timeline_objects", objects)
         + array("TimelineSet", "timeline_sets", sets)
         + array("TimelineSet", "timeline_defaults", defaults)
         + array("TimelineEvent", "timeline_events", events)
+        + array("TimelineKey", "timeline_keys", keys)
         + f"const double timeline_params[] = {{{','.join(d(p) for p in params) or '0'}}};\n"
         + f"const int timeline_seeds[] = {{{','.join(str(s) for s in seeds) or '0'}}};\n"
     )
@@ -133,6 +137,7 @@ def timeline_part(data: ExportData, names: Names = Names()) -> DataPart:
         + len(objects) * (19 * DOUBLE_BYTES + 9 * INT_BYTES)
         + (len(sets) + len(defaults)) * (3 * DOUBLE_BYTES + 3 * INT_BYTES)
         + len(events) * (2 * DOUBLE_BYTES + 9 * INT_BYTES)
+        + len(keys) * (DOUBLE_BYTES + 4 * INT_BYTES)
         + len(params) * DOUBLE_BYTES
         + len(seeds) * INT_BYTES
     )
@@ -197,6 +202,22 @@ def _set_row(scene: int, target: str, channel: str, value: Any) -> str:
     values = value if isinstance(value, tuple) else (value,)
     padded = (*values, 0.0, 0.0, 0.0)[:3]
     return f"{{{scene}, {TARGETS[target]}, {enum('CHANNEL', channel)}, {vec(padded)}}}"
+
+
+def _key_rows(data: ExportData, params: list[float]) -> list[str]:
+    """The keys, by parameter (its place in intro_params[]) then time, their values appended
+    to `params`; an interpolation as its easing's constant (Rocket's smooth and ramp are
+    smoothstep and in_quad) or KEY_STEP."""
+    _, order = param_order(data.params)
+    place = {p.spec.id: i for i, p in enumerate(order)}
+    rows = []
+    for key in sorted(data.keys, key=lambda k: (place[k.param], k.time)):
+        curve = curve_of(key.interpolation)
+        easing = "KEY_STEP" if curve is None else enum("EASING", curve.__name__)
+        row = f"{{{d(key.time)}, {place[key.param]}, {easing}, {len(params)}, {len(key.value)}}}"
+        rows.append(row)
+        params.extend(key.value)
+    return rows
 
 
 def _event_row(event: ExportEvent, object_index: list[dict[str, int]], params: list[float]) -> str:

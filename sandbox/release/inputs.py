@@ -12,6 +12,7 @@ from sandbox.export import (
     ExportData,
     build_export,
     events_from_timeline,
+    keys_from_timeline,
     scenes_from_timeline,
     seeds_from_timeline,
 )
@@ -60,6 +61,7 @@ def load_inputs(
         events_from_timeline(engine.timeline),
         seeds_from_timeline(engine.timeline),
         scenes_from_timeline(engine.timeline),
+        keys_from_timeline(engine.timeline, engine.animated),
     )
     midi_path = project.music / MUSIC_FILE
     midi = midi_path.read_bytes() if midi_path.exists() else b""
