@@ -11,7 +11,7 @@ import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
-from sandbox import __version__, commands, events_cli, release_commands, shortcuts
+from sandbox import __version__, commands, events_cli, keys_cli, release_commands, shortcuts
 from sandbox.errors import SandboxError
 
 # Every subcommand's handler: `build_parser` declares its options, this table what it runs.
@@ -154,6 +154,7 @@ def build_parser() -> argparse.ArgumentParser:
     render.add_argument("--to", dest="end", type=float, default=None, metavar="T")
 
     events_cli.add_parser(subparsers)
+    keys_cli.add_parser(subparsers)
 
     new = subparsers.add_parser("new", help="copy the bundled intro into DIR to start your own")
     new.add_argument("dir")

@@ -263,6 +263,12 @@ def cmd_events(args: argparse.Namespace) -> int:
     return events_cli.run(args)
 
 
+def cmd_keys(args: argparse.Namespace) -> int:
+    from sandbox import keys_cli
+
+    return keys_cli.run(args)
+
+
 COMMANDS: dict[str, Callable[[argparse.Namespace], int]] = {
     "live": cmd_window,
     "play": cmd_window,
@@ -276,4 +282,5 @@ COMMANDS: dict[str, Callable[[argparse.Namespace], int]] = {
     "new": cmd_new,
     "preset": cmd_preset,
     "events": cmd_events,
+    "keys": cmd_keys,
 }
