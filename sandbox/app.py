@@ -15,6 +15,8 @@ Environment variables (for tests, benchmarks and scripted runs):
   `path:line: message` strings, reloads, dirty, preset, where the view is in the window (`view`:
   x, y, width, height in pixels), `free_camera`, the sound output (`audio`: its name or null),
   the timeline editor's event bars on screen (`event_bars`: "scene:n" -> x, y, width, height),
+  the parameters panel's key buttons, sliders and group headers (`key_widgets`: "key:ID", "ID",
+  "group:NAME" -> x, y, width, height), the animated parameters (`animated`),
   `selected_event`, the scene files with unsaved edits or a conflict, and the music (`music`:
   off, none, synthesising, ready or failed; `waiting_for_music`: `play` before its clock starts).
 - `SANDBOX_TIME=SECONDS`: start at that time, paused in `live` (a deterministic first picture).
@@ -367,6 +369,11 @@ class IntroWindow(mglw.WindowConfig):
                 ref: [round(v * self.wnd.pixel_ratio) for v in rect]
                 for ref, rect in self.wb.events.drawn.items()
             },
+            "key_widgets": {
+                name: [round(v * self.wnd.pixel_ratio) for v in rect]
+                for name, rect in self.wb.keys.drawn.items()
+            },
+            "animated": list(self.engine.animated),
             "selected_event": self._selected_event(),
             "scenes_unsaved": sorted(p.name for p in self.wb.events.session.unsaved()),
             "scene_conflicts": sorted(p.name for p in self.wb.events.session.conflicts),

@@ -566,6 +566,15 @@ class TimelineEditor:
             self._save([path])
         return True
 
+    def edit_file(
+        self, path: Path, change: Callable[[str], str], label: str, from_gesture_start: bool = False
+    ) -> bool:
+        """One edit of a scene file's text through the editor (shown at once; one undo step,
+        saved, unless a gesture is open); with `from_gesture_start`, of the text the open
+        gesture began with, so the steps of a drag replace each other. False when refused."""
+        base = self._gesture.get(path) if from_gesture_start and self._gesture else None
+        return self._apply(path, change, label, base)
+
     def restore(self, texts: Sequence[tuple[Path, str, str]], label: str) -> bool:
         """Undo/redo: each file from its expected current text to another; refused (False,
         with a notice) when a file no longer holds what the step left in it."""

@@ -31,6 +31,7 @@ from sandbox import shortcuts
 from sandbox.atomic import write_atomic
 from sandbox.clock import Clock, LoopRegion
 from sandbox.errors import Problem, SandboxError
+from sandbox.key_editor import KeyEditor
 from sandbox.params import Registry, Value
 from sandbox.presets import Preset, load_preset, preset_text, preset_values
 from sandbox.project import Project
@@ -122,9 +123,11 @@ class Workbench:
     _screenshot: Path | None = None
     _shots: int = 0
     events: TimelineEditor = field(init=False)
+    keys: KeyEditor = field(init=False)  # the panel's key buttons (docs/keys.md)
 
     def __post_init__(self) -> None:
         self.events = TimelineEditor(self)
+        self.keys = KeyEditor(self)
 
     # -- transport -------------------------------------------------------------------------
     # The timeline editor's keys (sandbox/shortcuts.py): on the editor, through the workbench.

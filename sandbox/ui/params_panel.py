@@ -13,12 +13,16 @@ from pathlib import Path
 
 from imgui_bundle import imgui
 
+from sandbox.key_editor import KeyState, animatable
 from sandbox.params import ParamSpec, Value
 from sandbox.ui.textures_panel import elided_text
 from sandbox.workbench import Workbench
 
 THRESHOLD_WORDS = ("fraction", "transition", "threshold", "edge", "sharpness", "softness")
 MODIFIED = imgui.ImVec4(1.0, 0.75, 0.2, 1.0)
+KEY_HERE = imgui.ImVec4(0.95, 0.6, 0.1, 1.0)  # the key button: a key at the playhead
+KEYED = imgui.ImVec4(0.25, 0.45, 0.8, 1.0)  # animated, no key here
+KEY_MENU = "key menu"
 RECOVERY_POPUP = "Unsaved changes found"
 
 
@@ -40,13 +44,16 @@ class ParamsPanel:
         self._preset_bar(wb, bool(modified))
         imgui.separator()
         _, self.filter = imgui.input_text("filter", self.filter)
+        wb.keys.drawn.clear()
         for group, specs in wb.registry.groups().items():
             shown = [s for s in specs if self.filter.lower() in s.id]
             if not shown:
                 continue
             changed = sum(s.id in modified for s in shown)
             header = f"{group}  ({changed} changed)###{group}" if changed else f"{group}###{group}"
-            if imgui.collapsing_header(header):
+            opened = imgui.collapsing_header(header)
+            wb.keys.drawn[f"group:{group}"] = _item_rect()
+            if opened:
                 for spec in shown:
                     imgui.push_id(spec.id)
                     _param_row(wb, spec, spec.id in modified)
@@ -111,17 +118,30 @@ def _preset_file(wb: Workbench, name: str) -> Path:
 
 def _param_row(wb: Workbench, spec: ParamSpec, modified: bool) -> None:
     value = wb.registry.get(spec.id)
-    if spec.is_seed:
+    keyable = animatable(spec)
+    state = wb.keys.state(spec.id) if keyable else KeyState()
+    if keyable:
+        _key_button(wb, spec, state, value)
+        imgui.same_line()
+    if state.animated:
+        _animated_widget(wb, spec)
+    elif spec.is_seed:
         _seed_widgets(wb, spec, value)
     else:
+        alt = keyable and imgui.get_io().key_alt
         changed, new = _widget(spec, value)
-        # Begin before the first change, commit on release: a drag is one undo step.
-        if imgui.is_item_activated():
-            wb.begin_edit(spec.id)
-        if changed:
-            wb.set_param(spec.id, new)
-        if imgui.is_item_deactivated():
-            wb.end_edit()
+        if keyable:
+            wb.keys.drawn[spec.id] = _item_rect()
+        if alt and imgui.is_item_activated():  # Alt+click: animate, a key at the playhead
+            wb.keys.key_here(spec, value)
+        elif not alt:
+            # Begin before the first change, commit on release: a drag is one undo step.
+            if imgui.is_item_activated():
+                wb.begin_edit(spec.id)
+            if changed:
+                wb.set_param(spec.id, new)
+            if imgui.is_item_deactivated():
+                wb.end_edit()
     imgui.set_item_tooltip(_tooltip(wb, spec))
     if modified:
         imgui.same_line()
@@ -130,6 +150,56 @@ def _param_row(wb: Workbench, spec: ParamSpec, modified: bool) -> None:
         if imgui.small_button("reset"):
             wb.reset_param(spec.id)
         imgui.set_item_tooltip(f"back to the preset's {_show(wb.baseline(spec.id))}")
+
+
+def _item_rect() -> tuple[float, float, float, float]:
+    low, high = imgui.get_item_rect_min(), imgui.get_item_rect_max()
+    return (low.x, low.y, high.x - low.x, high.y - low.y)
+
+
+def _key_button(wb: Workbench, spec: ParamSpec, state: KeyState, value: Value) -> None:
+    """The key button: `+` animates (a key at the playhead); once animated `<#>` shows keys
+    before (<), here (#, else o) and after (>) the playhead; right-click for the menu."""
+    if state.animated:
+        label = f"{'<' if state.before else ' '}{'#' if state.here else 'o'}"
+        label += ">" if state.after else " "
+        colour = KEY_HERE if state.here else KEYED
+        imgui.push_style_color(imgui.Col_.button, colour)
+    else:
+        label = " + "
+    if imgui.small_button(f"{label}##key"):
+        shown = wb.keys.value(spec) if state.animated else value
+        wb.keys.key_here(spec, shown if shown is not None else value)
+    if state.animated:
+        imgui.pop_style_color()
+    wb.keys.drawn[f"key:{spec.id}"] = _item_rect()
+    imgui.set_item_tooltip(
+        "a key at the playhead (right-click: previous/next key, remove animation)"
+        if state.animated
+        else "animate: a key at the playhead (or Alt+click the slider)"
+    )
+    if imgui.begin_popup_context_item(KEY_MENU):
+        if imgui.menu_item("Previous key", "", False, state.before)[0]:
+            wb.keys.jump(spec.id, -1)
+        if imgui.menu_item("Next key", "", False, state.after)[0]:
+            wb.keys.jump(spec.id, +1)
+        if imgui.menu_item("Remove animation", "", False, True)[0]:
+            wb.keys.remove_animation(spec.id)
+        imgui.end_popup()
+
+
+def _animated_widget(wb: Workbench, spec: ParamSpec) -> None:
+    """The slider of an animated parameter: it shows the value at the playhead, and a drag
+    writes (or moves in value) the key at the playhead, one undo step on release."""
+    shown = wb.keys.value(spec)
+    changed, new = _widget(spec, shown if shown is not None else wb.registry.get(spec.id))
+    wb.keys.drawn[spec.id] = _item_rect()
+    if imgui.is_item_activated():
+        wb.keys.begin_drag(spec)
+    if changed:
+        wb.keys.drag_to(spec, new)
+    if imgui.is_item_deactivated():
+        wb.keys.end_drag()
 
 
 def _widget(spec: ParamSpec, value: Value) -> tuple[bool, Value]:
