@@ -49,8 +49,9 @@ class KeyEditor:
     def __init__(self, wb: Any):
         self.wb = wb
         self._dragging: str | None = None
-        # Where the panel drew each key button ("key:ID"), slider ("ID") and group header
-        # ("group:NAME") last frame, in window points, for the status file (tests click them).
+        # Where the panel drew each key button ("key:ID"), slider ("ID"), group header
+        # ("group:NAME") and its filter field ("filter") last frame, in window points, for
+        # the status file (tests click them; 0, 0, 0, 0: scrolled out of sight).
         self.drawn: dict[str, tuple[float, float, float, float]] = {}
 
     # -- what there is ---------------------------------------------------------------------

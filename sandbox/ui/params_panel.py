@@ -43,14 +43,17 @@ class ParamsPanel:
         modified = set(wb.modified_ids())  # once a frame: the comparisons add up over 100+ ids
         self._preset_bar(wb, bool(modified))
         imgui.separator()
-        _, self.filter = imgui.input_text("filter", self.filter)
         wb.keys.drawn.clear()
+        _, self.filter = imgui.input_text("filter", self.filter)
+        wb.keys.drawn["filter"] = _item_rect()
         for group, specs in wb.registry.groups().items():
             shown = [s for s in specs if self.filter.lower() in s.id]
             if not shown:
                 continue
             changed = sum(s.id in modified for s in shown)
             header = f"{group}  ({changed} changed)###{group}" if changed else f"{group}###{group}"
+            if self.filter:  # what a filter finds is shown, not folded away
+                imgui.set_next_item_open(True)
             opened = imgui.collapsing_header(header)
             wb.keys.drawn[f"group:{group}"] = _item_rect()
             if opened:
@@ -153,7 +156,11 @@ def _param_row(wb: Workbench, spec: ParamSpec, modified: bool) -> None:
 
 
 def _item_rect() -> tuple[float, float, float, float]:
+    """The last item's rect, or an empty one when the window's scrolling hides part of it."""
     low, high = imgui.get_item_rect_min(), imgui.get_item_rect_max()
+    top, height = imgui.get_window_pos().y, imgui.get_window_size().y
+    if low.y < top or high.y > top + height:
+        return (0.0, 0.0, 0.0, 0.0)
     return (low.x, low.y, high.x - low.x, high.y - low.y)
 
 
