@@ -82,8 +82,7 @@ def test_key_button_and_animated_slider_in_the_window(launch, small_intro, tmp_p
     assert t == AT
     status = app.wait_for(lambda s: PARAM in s["animated"] and not s["scenes_unsaved"], 20, "key")
     assert not status["problems"], status["problems"]
-    lines = [(a, b) for a, b in zip(original.decode().splitlines(), keyed.decode().splitlines())]
-    assert all(a == b for a, b in lines), "the file grew a key table; the rest is as it was"
+    assert keyed.startswith(original.rstrip(b"\n")), "a key table added; the rest as it was"
 
     # A drag of the animated slider to the right: the key at the playhead gets the new value,
     # written once on release; the picture brightens.
