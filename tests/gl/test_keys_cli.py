@@ -72,3 +72,38 @@ def test_refused_keys_name_the_line_and_write_nothing(project, capsys, words, me
     if "finite" not in message:  # a value the command line refuses before any file
         assert f"{project.scenes}/" in err.splitlines()[0].split(": ")[0]
     assert [p.read_bytes() for p in paths] == before
+
+
+ROCKET = """<?xml version="1.0" encoding="utf-8"?>
+<sync rows="256"><tracks>
+  <track name="grade:exposure">
+    <key row="0" value="0.5" interpolation="2"/>
+    <key row="64" value="1.5" interpolation="1"/>
+    <key row="160" value="1.0" interpolation="0"/>
+  </track>
+  <track name="bloom:tint.x"><key row="32" value="1.0" interpolation="1"/></track>
+  <track name="bloom:tint.y"><key row="32" value="0.5" interpolation="1"/></track>
+  <track name="bloom:tint.z"><key row="32" value="0.25" interpolation="1"/></track>
+  <track name="camera:shake"><key row="4" value="1.0" interpolation="0"/></track>
+</tracks></sync>
+"""
+
+
+def test_rocket_import_export_import_leaves_the_scene_files_unchanged(project, capsys, tmp_path):
+    root = str(project.root)
+    rocket = tmp_path / "sync.rocket"
+    rocket.write_text(ROCKET)
+    status, out, err = keys(capsys, "import", root, str(rocket))
+    assert status == 0, err
+    assert "camera:shake: no parameter of this project; left out" in err
+    assert "imported 2 parameter(s): bloom.tint, grade.exposure" in out
+    listed = json.loads(keys(capsys, "list", root, "--json")[1])
+    tempo_rows = sorted(k["time"] for k in listed if k["param"] == "grade.exposure")
+    assert len(tempo_rows) == 3 and tempo_rows[0] == 0.0
+    assert len({k["scene"] for k in listed}) >= 2  # the keys went to the scenes playing then
+    imported = {p: p.read_bytes() for p in project.scenes.glob("*.toml")}
+    exported = tmp_path / "out.rocket"
+    assert keys(capsys, "export", root, str(exported))[0] == 0
+    status, _, err = keys(capsys, "import", root, str(exported))
+    assert status == 0 and err == "", err
+    assert {p: p.read_bytes() for p in project.scenes.glob("*.toml")} == imported
