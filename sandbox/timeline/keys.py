@@ -8,7 +8,7 @@ int or bool, 2 to 4 for a vector or colour) and how the value goes on to the nex
 is mix(v_k, v_{k+1}, ease(p)); before the first key and after the last it holds. Keys of every
 scene file build one track per parameter, so a value carries across scene changes.
 
-Pure and GL-free; the C player evaluates the same tables the same way (player/timeline_keys.c).
+Pure and GL-free; the C player evaluates the same tables the same way (player/timeline/keys.c).
 """
 
 from __future__ import annotations
@@ -17,8 +17,8 @@ from bisect import bisect_right
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 
-from sandbox.errors import ParamError, Problem
-from sandbox.params import VECTOR_SIZES, ParamSpec, Value
+from sandbox.core.errors import ParamError, Problem
+from sandbox.core.params import VECTOR_SIZES, ParamSpec, Value
 from sandbox.timeline.easing import EASINGS, Easing, ease, in_quad, smoothstep
 
 KEY_ACTION = "key"

@@ -9,7 +9,7 @@ import tomllib
 import pytest
 
 from sandbox.cli import main
-from sandbox.project import new_project
+from sandbox.core.project import new_project
 
 pytestmark = pytest.mark.gl
 

@@ -6,9 +6,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from sandbox.engine import Engine
+from sandbox.core.project import new_project
+from sandbox.engine.engine import Engine
 from sandbox.gl.offscreen import Offscreen
-from sandbox.project import new_project
 
 pytestmark = pytest.mark.gl
 
@@ -79,7 +79,7 @@ def test_animated_frames_equal_the_values_set_by_hand(engine, ctx, tmp_path):
 def test_refused_keys_are_problems_and_draw_the_tuned_value(engine, tmp_path):
     scene = engine.project.scenes / "01_sunrise.toml"
     text = scene.read_text().replace("params = [0.2, 0.4, 1.0]", "params = [0.2]")
-    engine.scene_texts = {scene: text}
+    engine.scene_session.set_text(scene, text)
     assert engine.load_scenes()
     found = [str(p) for p in engine.problems()]
     assert any("bloom.tint is a color: a key takes 3 numbers, got 1" in p for p in found), found

@@ -1,4 +1,4 @@
-"""Keys in the final intro: the player's timeline_keys.c computes the golden vectors that
+"""Keys in the final intro: the player's timeline/keys.c computes the golden vectors that
 tests/unit/test_keys.py checks in Python, and an animated project (keys on a float, a colour
 and an int, in three scenes, across a scene change) gives the checked player (ASan + UBSan)
 exactly the sandbox's frames at key times and between them."""
@@ -29,8 +29,8 @@ VECTORS = json.loads((Path(__file__).parents[1] / "data" / "key_vectors.json").r
 
 HARNESS = """\
 #include <stdio.h>
-#include "data.h"
-#include "timeline_keys.h"
+#include "data/data.h"
+#include "timeline/keys.h"
 %s
 int main(void) {
     for (int i = 0; i < sample_count; ++i) {
@@ -67,7 +67,7 @@ def test_c_keys_compute_the_golden_vectors(track, tmp_path):
     source = tmp_path / "harness.c"
     source.write_text(HARNESS % harness_data(track))
     exe = tmp_path / "harness"
-    sources = [source, PLAYER_DIR / "timeline_keys.c", PLAYER_DIR / "timeline_easing.c"]
+    sources = [source, PLAYER_DIR / "timeline" / "keys.c", PLAYER_DIR / "timeline" / "easing.c"]
     subprocess.run(
         ["gcc", *WARNINGS, "-fsanitize=address,undefined", "-I", str(PLAYER_DIR),
          *map(str, sources), "-lm", "-o", str(exe)],

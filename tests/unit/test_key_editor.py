@@ -8,8 +8,8 @@ import tomllib
 
 import pytest
 
-from sandbox.params import ParamSpec
-from sandbox.workbench import Workbench
+from sandbox.core.params import ParamSpec
+from sandbox.live.workbench import Workbench
 
 EXPOSURE = ParamSpec("grade.exposure", "float", 1.05, 0.25, 4.0)
 TINT = ParamSpec("bloom.tint", "color", (1.0, 0.92, 0.85))

@@ -8,8 +8,8 @@ from pathlib import Path
 
 import pytest
 
-from sandbox.params import ParamSpec
-from sandbox.scenes import load_scenes, parse_scene_text
+from sandbox.core.params import ParamSpec
+from sandbox.files.scenes import load_scenes, parse_scene_text
 from sandbox.timeline.keys import Key, KeyTrack, key_problems, typed_value
 
 VECTORS = json.loads((Path(__file__).parents[1] / "data" / "key_vectors.json").read_text())

@@ -6,9 +6,9 @@ from __future__ import annotations
 
 import pytest
 
-from sandbox.errors import SandboxError
-from sandbox.params import ParamSpec
-from sandbox.rocket import export_tracks, import_tracks, parse_rocket, track_target
+from sandbox.core.errors import SandboxError
+from sandbox.core.params import ParamSpec
+from sandbox.files.rocket import export_tracks, import_tracks, parse_rocket, track_target
 from sandbox.timeline.keys import Key, KeyTrack
 
 SPECS = {
