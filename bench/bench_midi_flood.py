@@ -101,6 +101,7 @@ def measure(frames: int, size: tuple[int, int], at: float, rate: int) -> dict[st
                     results[mode]["cpu"].append((time.process_time() - cpu) * 1e3)
                     results[mode]["midi"].append(sum(midi_ms))
                 results[mode]["rate"].append(drained[0] / (time.perf_counter() - started))
+                print(f"{mode}: {results[mode]['wall'][-1]:.0f} ms last frame", file=sys.stderr)
                 if sender is not None:
                     sender.terminate()
                     sender.wait()

@@ -12,7 +12,7 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 
 from sandbox import __version__
-from sandbox.cli import commands, events_cli, midi_cli, release_commands
+from sandbox.cli import commands, events_cli, keys_cli, midi_cli, release_commands
 from sandbox.core.errors import SandboxError
 from sandbox.live import shortcuts
 
@@ -156,6 +156,7 @@ def build_parser() -> argparse.ArgumentParser:
     render.add_argument("--to", dest="end", type=float, default=None, metavar="T")
 
     events_cli.add_parser(subparsers)
+    keys_cli.add_parser(subparsers)
     midi_cli.add_parser(subparsers)
 
     new = subparsers.add_parser("new", help="copy the bundled intro into DIR to start your own")

@@ -15,6 +15,8 @@ Environment variables (for tests, benchmarks and scripted runs):
   `path:line: message` strings, reloads, dirty, preset, where the view is in the window (`view`:
   x, y, width, height in pixels), `free_camera`, the sound output (`audio`: its name or null),
   the timeline editor's event bars on screen (`event_bars`: "scene:n" -> x, y, width, height),
+  the parameters panel's key buttons, sliders and group headers (`key_widgets`: "key:ID", "ID",
+  "group:NAME" -> x, y, width, height), the animated parameters (`animated`),
   `selected_event`, the scene files with unsaved edits or a conflict, and the music (`music`:
   off, none, synthesising, ready or failed; `waiting_for_music`: `play` before its clock starts).
 - `SANDBOX_TIME=SECONDS`: start at that time, paused in `live` (a deterministic first picture).
@@ -23,8 +25,7 @@ Environment variables (for tests, benchmarks and scripted runs):
   loop, as moderngl does through a slow shader compile (the sound tests check it plays on).
 - `MIDO_BACKEND=mido.backends.rtmidi/UNIX_JACK` (for one): the MIDI system
   (`sandbox.live.midi.ports`); the status file's `midi` says which ports are open, the
-  mappings, learning, the mapped values and where each control is, and `widgets` where the
-  panel drew what tests click (window pixels).
+  mappings, learning, the mapped values and where each control is.
 - `SANDBOX_WINDOW=NAME`: moderngl-window's window class (default `pyglet`; `headless` uses EGL).
 - `SANDBOX_UI_SCALE=1.5`: the panels' scale, where the screen's own content scale is wrong.
 - `XDG_CONFIG_HOME`: the panel layout is kept in `$XDG_CONFIG_HOME/intro-sandbox/imgui.ini`.
@@ -414,6 +415,11 @@ class IntroWindow(mglw.WindowConfig):
                 ref: [round(v * self.wnd.pixel_ratio) for v in rect]
                 for ref, rect in self.wb.events.drawn.items()
             },
+            "key_widgets": {
+                name: [round(v * self.wnd.pixel_ratio) for v in rect]
+                for name, rect in self.wb.keys.drawn.items()
+            },
+            "animated": list(self.engine.animated),
             "selected_event": self._selected_event(),
             "scenes_unsaved": sorted(p.name for p in self.wb.events.session.unsaved()),
             "scene_conflicts": sorted(p.name for p in self.wb.events.session.conflicts),
@@ -421,10 +427,6 @@ class IntroWindow(mglw.WindowConfig):
             "music": self.music.state,
             "waiting_for_music": self._waiting is not None,
             "midi": self._midi_status(),
-            "widgets": {
-                key: [round(v * self.wnd.pixel_ratio) for v in rect]
-                for key, rect in self.wb.drawn.items()
-            },
             "closing": now == float("inf"),
         }
         write_atomic(Path(self._status_path), json.dumps(status, indent=1))

@@ -36,6 +36,7 @@ from sandbox.files.scene_session import SceneSession
 from sandbox.live import shortcuts
 from sandbox.live.clock import Clock, LoopRegion
 from sandbox.live.free_camera import FreeCamera
+from sandbox.live.key_editor import KeyEditor
 from sandbox.live.midi.controls import Incoming, MidiControls
 from sandbox.live.timeline_editor import FileChange, TimelineEditor
 from sandbox.timeline.state import CameraState, WorldState
@@ -123,15 +124,14 @@ class Workbench:
     _last_change: float | None = None  # when the values last changed, not yet in recovery
     _screenshot: Path | None = None
     _shots: int = 0
-    # Where the panel drew the widgets a test may click ("param:ID", "group:NAME", "menu:learn"):
-    # x, y, width, height in points, refilled each frame.
-    drawn: dict[str, tuple[float, float, float, float]] = field(default_factory=dict)
     _live: dict[str, Value] = field(default_factory=dict)  # before-values of controller changes
     events: TimelineEditor = field(init=False)
+    keys: KeyEditor = field(init=False)  # the panel's key buttons (docs/keys.md)
     midi: MidiControls = field(init=False)
 
     def __post_init__(self) -> None:
         self.events = TimelineEditor(self)
+        self.keys = KeyEditor(self)
         self.midi = MidiControls(self.engine.project.midi_mappings, self, self.now)
 
     # -- transport -------------------------------------------------------------------------

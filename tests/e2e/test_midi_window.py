@@ -116,7 +116,8 @@ def wait_value(app, param: str, expected: float, what: str, timeout: float = 20.
 
 def click(app, key: str, button: str = "1") -> None:
     """Click the middle of a widget the status file says the panel drew."""
-    x, y, width, height = app.wait_for(lambda s: key in s["widgets"], 20, key)["widgets"][key]
+    shown = app.wait_for(lambda s: s["key_widgets"].get(key, [0, 0, 0, 0])[2] > 0, 20, key)
+    x, y, width, height = shown["key_widgets"][key]
     move(app, x + width / 2, y + height / 2)
     app.frames_later(2)
     xdotool(app, "click", button)
@@ -124,14 +125,13 @@ def click(app, key: str, button: str = "1") -> None:
 
 
 def show_glow(app) -> None:
-    """Filter the Parameters panel down to the glow group and open it."""
+    """Filter the Parameters panel down to the glow group."""
     click(app, "filter")
     xdotool(app, "type", "glow.")
     app.key("Return")  # the field lets go of the keyboard (and of the mouse's next click)
-    app.wait_for(lambda s: "group:earth" not in s["widgets"], 20, "the filter")
-    app.frames_later(2)
-    click(app, "group:glow")
-    app.wait_for(lambda s: "param:glow.level" in s["widgets"], 20, "the glow group open")
+    app.wait_for(lambda s: "group:earth" not in s["key_widgets"], 20, "the filter")
+    app.wait_for(lambda s: s["key_widgets"].get("glow.level", [0, 0, 0, 0])[2] > 0, 20,
+                 "the glow group open (a filter opens what it finds)")  # fmt: skip
 
 
 def view_pixels(app, path: Path) -> np.ndarray:
@@ -140,7 +140,7 @@ def view_pixels(app, path: Path) -> np.ndarray:
 
 
 def learn_by_menu(app, param: str) -> None:
-    click(app, f"param:{param}", "3")
+    click(app, param, "3")
     click(app, "menu:learn")
     app.wait_for(lambda s: midi(s).get("learning") == param, 10, f"Learn MIDI armed for {param}")
 
@@ -219,7 +219,7 @@ def test_mapping_file_encoders_notes_replug_and_restart(launch, glow_intro, jack
     # The learn key (M), then a click on a slider, then a note: a bool toggles.
     app.key("m")
     app.wait_for(lambda s: midi(s)["learn_mode"], 10, "learn mode")
-    click(app, "param:glow.flip")  # the click toggles it too
+    click(app, "glow.flip")  # the click toggles it too
     app.wait_for(lambda s: midi(s)["learning"] == "glow.flip", 10, "the slider armed")
     controller.note(36)
     app.wait_for(lambda s: "note 36" in str(midi(s)["mappings"]), 10, "the note learnt")

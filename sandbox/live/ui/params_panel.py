@@ -15,6 +15,7 @@ from imgui_bundle import imgui
 
 from sandbox.core.params import ParamSpec, Value
 from sandbox.files.midi_map import DEFAULT_SMOOTHING_S, MODES_OF, Mapping
+from sandbox.live.key_editor import KeyState, animatable
 from sandbox.live.ui.textures_panel import elided_text
 from sandbox.live.workbench import Workbench
 
@@ -22,6 +23,9 @@ MIDI_TYPES = ("float", "int", "bool")  # what a controller can drive
 CONTROL_MARK = imgui.ImVec4(1.0, 0.55, 0.1, 1.0)
 THRESHOLD_WORDS = ("fraction", "transition", "threshold", "edge", "sharpness", "softness")
 MODIFIED = imgui.ImVec4(1.0, 0.75, 0.2, 1.0)
+KEY_HERE = imgui.ImVec4(0.95, 0.6, 0.1, 1.0)  # the key button: a key at the playhead
+KEYED = imgui.ImVec4(0.25, 0.45, 0.8, 1.0)  # animated, no key here
+KEY_MENU = "key menu"
 RECOVERY_POPUP = "Unsaved changes found"
 
 
@@ -33,7 +37,6 @@ class ParamsPanel:
         self.filter = ""
 
     def draw(self, wb: Workbench) -> None:
-        wb.drawn.clear()
         if imgui.begin("Parameters")[0]:
             self._body(wb)
         imgui.end()
@@ -43,16 +46,19 @@ class ParamsPanel:
         modified = set(wb.modified_ids())  # once a frame: the comparisons add up over 100+ ids
         self._preset_bar(wb, bool(modified))
         imgui.separator()
+        wb.keys.drawn.clear()
         _, self.filter = imgui.input_text("filter", self.filter)
-        wb.drawn["filter"] = _item_rect()
+        wb.keys.drawn["filter"] = _item_rect()
         for group, specs in wb.registry.groups().items():
             shown = [s for s in specs if self.filter.lower() in s.id]
             if not shown:
                 continue
             changed = sum(s.id in modified for s in shown)
             header = f"{group}  ({changed} changed)###{group}" if changed else f"{group}###{group}"
+            if self.filter:  # what a filter finds is shown, not folded away
+                imgui.set_next_item_open(True)
             opened = imgui.collapsing_header(header)
-            wb.drawn[f"group:{group}"] = _item_rect()
+            wb.keys.drawn[f"group:{group}"] = _item_rect()
             if opened:
                 for spec in shown:
                     imgui.push_id(spec.id)
@@ -127,22 +133,34 @@ def _preset_file(wb: Workbench, name: str) -> Path:
 
 def _param_row(wb: Workbench, spec: ParamSpec, modified: bool) -> None:
     value = wb.registry.get(spec.id)
-    if spec.is_seed:
+    keyable = animatable(spec)
+    state = wb.keys.state(spec.id) if keyable else KeyState()
+    if keyable:
+        _key_button(wb, spec, state, value)
+        imgui.same_line()
+    if state.animated:
+        _animated_widget(wb, spec)
+    elif spec.is_seed:
         _seed_widgets(wb, spec, value)
     else:
+        alt = keyable and imgui.get_io().key_alt
         frame = imgui.calc_item_width()  # the slider's own width, without its label
         changed, new = _widget(spec, value)
-        # Begin before the first change, commit on release: a drag is one undo step.
-        if imgui.is_item_activated():
-            wb.begin_edit(spec.id)
-            if wb.midi.learn_mode and spec.type in MIDI_TYPES:
-                wb.midi.arm(spec.id)
-        if changed:
-            wb.set_param(spec.id, new)
-        if imgui.is_item_deactivated():
-            wb.end_edit()
+        if keyable:
+            wb.keys.drawn[spec.id] = _item_rect()
+        if alt and imgui.is_item_activated():  # Alt+click: animate, a key at the playhead
+            wb.keys.key_here(spec, value)
+        elif not alt:
+            # Begin before the first change, commit on release: a drag is one undo step.
+            if imgui.is_item_activated():
+                wb.begin_edit(spec.id)
+                if wb.midi.learn_mode and spec.type in MIDI_TYPES:
+                    wb.midi.arm(spec.id)
+            if changed:
+                wb.set_param(spec.id, new)
+            if imgui.is_item_deactivated():
+                wb.end_edit()
         if spec.type in MIDI_TYPES:
-            wb.drawn[f"param:{spec.id}"] = _item_rect()
             draw_midi(wb, spec, frame)
     imgui.set_item_tooltip(_tooltip(wb, spec))
     if modified:
@@ -155,8 +173,57 @@ def _param_row(wb: Workbench, spec: ParamSpec, modified: bool) -> None:
 
 
 def _item_rect() -> tuple[float, float, float, float]:
-    low, size = imgui.get_item_rect_min(), imgui.get_item_rect_size()
-    return (low.x, low.y, size.x, size.y)
+    """The last item's rect, or an empty one when the window's scrolling hides part of it."""
+    low, high = imgui.get_item_rect_min(), imgui.get_item_rect_max()
+    top, height = imgui.get_window_pos().y, imgui.get_window_size().y
+    if low.y < top or high.y > top + height:
+        return (0.0, 0.0, 0.0, 0.0)
+    return (low.x, low.y, high.x - low.x, high.y - low.y)
+
+
+def _key_button(wb: Workbench, spec: ParamSpec, state: KeyState, value: Value) -> None:
+    """The key button: `+` animates (a key at the playhead); once animated `<#>` shows keys
+    before (<), here (#, else o) and after (>) the playhead; right-click for the menu."""
+    if state.animated:
+        label = f"{'<' if state.before else ' '}{'#' if state.here else 'o'}"
+        label += ">" if state.after else " "
+        colour = KEY_HERE if state.here else KEYED
+        imgui.push_style_color(imgui.Col_.button, colour)
+    else:
+        label = " + "
+    if imgui.small_button(f"{label}##key"):
+        shown = wb.keys.value(spec) if state.animated else value
+        wb.keys.key_here(spec, shown if shown is not None else value)
+    if state.animated:
+        imgui.pop_style_color()
+    wb.keys.drawn[f"key:{spec.id}"] = _item_rect()
+    imgui.set_item_tooltip(
+        "a key at the playhead (right-click: previous/next key, remove animation)"
+        if state.animated
+        else "animate: a key at the playhead (or Alt+click the slider)"
+    )
+    if imgui.begin_popup_context_item(KEY_MENU):
+        if imgui.menu_item("Previous key", "", False, state.before)[0]:
+            wb.keys.jump(spec.id, -1)
+        if imgui.menu_item("Next key", "", False, state.after)[0]:
+            wb.keys.jump(spec.id, +1)
+        if imgui.menu_item("Remove animation", "", False, True)[0]:
+            wb.keys.remove_animation(spec.id)
+        imgui.end_popup()
+
+
+def _animated_widget(wb: Workbench, spec: ParamSpec) -> None:
+    """The slider of an animated parameter: it shows the value at the playhead, and a drag
+    writes (or moves in value) the key at the playhead, one undo step on release."""
+    shown = wb.keys.value(spec)
+    changed, new = _widget(spec, shown if shown is not None else wb.registry.get(spec.id))
+    wb.keys.drawn[spec.id] = _item_rect()
+    if imgui.is_item_activated():
+        wb.keys.begin_drag(spec)
+    if changed:
+        wb.keys.drag_to(spec, new)
+    if imgui.is_item_deactivated():
+        wb.keys.end_drag()
 
 
 def draw_midi(wb: Workbench, spec: ParamSpec, frame_width: float) -> None:
@@ -173,7 +240,7 @@ def draw_midi(wb: Workbench, spec: ParamSpec, frame_width: float) -> None:
     if imgui.begin_popup_context_item(f"midi-{spec.id}"):
         if imgui.menu_item("Learn MIDI", "", wb.midi.learning == spec.id)[0]:
             wb.midi.arm(spec.id)
-        wb.drawn["menu:learn"] = _item_rect()
+        wb.keys.drawn["menu:learn"] = _item_rect()  # for the tests, beside the sliders
         if mapping is not None:
             _mapping_menu(wb, mapping)
         imgui.end_popup()
