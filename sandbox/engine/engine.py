@@ -77,6 +77,7 @@ class Engine:
         self.reference_problems: list[Problem] = []  # scenes naming textures that do not exist
         self.key_problems: list[Problem] = []  # keys the parameters' declarations refuse
         self.animated: tuple[str, ...] = ()  # ids whose keys are valid: moved every frame
+        self.held: set[str] = set()  # ids a controller is recording: their live value is drawn
         self.song: Song | None = None
         self.music_problems: list[Problem] = []
         self.stats = FrameStats()
@@ -255,7 +256,11 @@ class Engine:
         if self.timeline is None:
             return {}
         tracks, specs = self.timeline.keys, self.registry.specs
-        return {pid: typed_value(specs[pid], tracks[pid].value(t)) for pid in self.animated}
+        return {
+            pid: typed_value(specs[pid], tracks[pid].value(t))
+            for pid in self.animated
+            if pid not in self.held
+        }
 
     def world(self, t: float) -> WorldState | None:
         return self.timeline.evaluate(t) if self.timeline else None

@@ -175,6 +175,7 @@ class IntroWindow(mglw.WindowConfig):
                     self.ui.budget.request(self.engine)
         if self.midi is not None:
             self.wb.midi_frame(m for m in (decode(*q) for q in self.midi.drain()) if m)
+            self.engine.held = self.wb.recording.held
         self.wb.tick()
         self._follow_audio(self.clock.time)
         if self._waiting is not None:  # play, before its music: a bar, no clock yet
@@ -308,6 +309,7 @@ class IntroWindow(mglw.WindowConfig):
             ],
             "learning": controls.learning,
             "learn_mode": controls.learn_mode,
+            "recording": self.wb.recording.armed,
             "problem": str(controls.problem) if controls.problem else None,
             "values": {p: self.engine.registry.get(p) for p in mapped},
             "positions": {p: controls.position(p) for p in mapped},

@@ -58,6 +58,7 @@ SHORTCUTS: tuple[Shortcut, ...] = (
     Shortcut("f12", "F12", "screenshot", lambda wb, _: wb.request_screenshot(), in_play=True),
     Shortcut("c", "C", "back to the scripted camera", lambda wb, _: wb.scripted_camera()),
     Shortcut("m", "M", "MIDI learn mode (click a slider)", lambda wb, _: wb.toggle_midi_learn()),
+    Shortcut("r", "R", "arm MIDI recording into keys", lambda wb, _: wb.toggle_recording()),
     # The timeline editor's (sandbox/live/timeline_editor.py): the camera key, add and delete.
     Shortcut("k", "K", "camera key at the playhead", lambda wb, _: wb.camera_key()),
     Shortcut(

@@ -38,6 +38,7 @@ from sandbox.live.clock import Clock, LoopRegion
 from sandbox.live.free_camera import FreeCamera
 from sandbox.live.key_editor import KeyEditor
 from sandbox.live.midi.controls import Incoming, MidiControls
+from sandbox.live.midi.recording import Recording
 from sandbox.live.timeline_editor import FileChange, TimelineEditor
 from sandbox.timeline.state import CameraState, WorldState
 
@@ -128,11 +129,14 @@ class Workbench:
     events: TimelineEditor = field(init=False)
     keys: KeyEditor = field(init=False)  # the panel's key buttons (docs/keys.md)
     midi: MidiControls = field(init=False)
+    recording: Recording = field(init=False)  # MIDI recorded into keys
 
     def __post_init__(self) -> None:
         self.events = TimelineEditor(self)
         self.keys = KeyEditor(self)
         self.midi = MidiControls(self.engine.project.midi_mappings, self, self.now)
+        self.recording = Recording(self)
+        self.midi.on_value = self.recording.sample
 
     # -- transport -------------------------------------------------------------------------
     # The timeline editor's keys (sandbox/live/shortcuts.py): on the editor, through the workbench.
@@ -316,12 +320,17 @@ class Workbench:
         return changed
 
     def commit_live(self) -> None:
-        """The controller changes so far as one undo step."""
+        """The controller changes so far as one undo step; what was recorded becomes keys
+        instead (one step each, `Recording.finish`)."""
         live, self._live = self._live, {}
+        recorded = self.recording.held
+        self.recording.finish(live)
         changes = [
             (pid, before, self.registry.get(pid))
             for pid, before in live.items()
-            if pid in self.registry.specs and self.registry.get(pid) != before
+            if pid not in recorded
+            and pid in self.registry.specs
+            and self.registry.get(pid) != before
         ]
         if changes:
             self._push(Step("MIDI " + ", ".join(pid for pid, _, _ in changes), changes))
@@ -329,6 +338,10 @@ class Workbench:
     def recall_preset(self, name: str) -> bool:
         """A pad's preset, by file name in the project's presets/ folder."""
         return self.load(self.engine.project.presets / name)
+
+    def toggle_recording(self) -> None:
+        """R: arm recording (moving a mapped control while playing writes its keys)."""
+        self.recording.toggle()
 
     def toggle_midi_learn(self) -> None:
         """The learn key: clicking a slider then arms it for the next control that moves."""

@@ -69,20 +69,32 @@ def snap(t: float, lines: Sequence[float]) -> float:
     return min(near, key=lambda line: abs(line - t))
 
 
+def changes(samples: Sequence[Sample]) -> list[int]:
+    """Indices of the first sample and of each that differs from the one before (a stepped
+    value, an int or a bool, is kept at every change)."""
+    return [i for i in range(len(samples)) if i == 0 or samples[i][1] != samples[i - 1][1]]
+
+
 def thin(
-    samples: Sequence[Sample], tolerance: float, beats: Sequence[float] = (), division: int = 4
+    samples: Sequence[Sample],
+    tolerance: float,
+    beats: Sequence[float] = (),
+    division: int = 4,
+    stepped: bool = False,
 ) -> list[Sample]:
-    """The keys for a recording: thinned to `tolerance`, on the grid of `beats` / `division`
-    (without beats, at the samples' own times). Sorted by time, one key per time."""
+    """The keys for a recording: thinned to `tolerance` (`stepped`: every change kept, and each
+    key keeps its own value), on the grid of `beats` / `division` (without beats, at the
+    samples' own times). Sorted by time, one key per time."""
     ordered = sorted(samples)
     if not ordered:
         return []
     lines = grid_lines(sorted(beats), max(1, division)) if beats else []
     keys: dict[float, tuple[float, float]] = {}  # snapped time -> (distance moved, value)
-    for i in rdp(ordered, tolerance):
+    for i in changes(ordered) if stepped else rdp(ordered, tolerance):
         t = ordered[i][0]
         at = snap(t, lines)
         moved = abs(at - t)
         if at not in keys or moved < keys[at][0]:  # the key nearest its line stays
-            keys[at] = (moved, value_at(ordered, at) if lines else ordered[i][1])
+            on_curve = lines and not stepped
+            keys[at] = (moved, value_at(ordered, at) if on_curve else ordered[i][1])
     return [(t, keys[t][1]) for t in sorted(keys)]

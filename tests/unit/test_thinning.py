@@ -70,3 +70,13 @@ def test_thinning_keeps_the_ends_and_the_tolerance(samples, tolerance):
     assert all(a[0] < b[0] for a, b in itertools.pairwise(keys))
     for t, v in ordered:
         assert abs(value_at(keys, t) - v) <= tolerance + 1e-6 * (1 + abs(v))
+
+
+def test_a_stepped_value_keeps_every_change_with_its_own_value():
+    samples = [(0.0, 2.0), (0.1, 2.0), (0.26, 3.0), (0.3, 3.0), (0.74, 1.0), (0.9, 1.0)]
+    assert thin(samples, 0.0, stepped=True) == [(0.0, 2.0), (0.26, 3.0), (0.74, 1.0)]
+    assert thin(samples, 0.0, [0.0, 1.0], division=4, stepped=True) == [
+        (0.0, 2.0),
+        (0.25, 3.0),
+        (0.75, 1.0),
+    ]
