@@ -7,7 +7,8 @@ JACK). A mapping drives `grade.exposure` from CC 7 (no takeover, so every CC mov
 flood comes from another process through python-rtmidi at a steady 10,000 messages/s into the
 window's virtual port. Quiet and flood blocks alternate so machine noise hits both alike. Each
 frame is timed whole (wall and this process's CPU time, llvmpipe's threads included) and in its
-MIDI part (drain + feed + smoothing). Prints a markdown table and the flood/quiet ratios.
+MIDI part (drain + decode + feed + smoothing), with the CCs it took (a slow frame takes the
+more). Prints a markdown table and the flood/quiet ratios.
 Run: python bench/bench_midi_flood.py [--frames 60] [--size 640x360] [--time 40] [--rate 10000]
 """
 
@@ -79,7 +80,7 @@ def measure(frames: int, size: tuple[int, int], at: float, rate: int) -> dict[st
         for _ in range(10):  # warm-up: bakes, compiles
             last = _frame(app, last)
         results: dict[str, dict[str, list[float]]] = {
-            mode: {"wall": [], "cpu": [], "midi": [], "rate": []} for mode in ("quiet", "flood")
+            mode: {"wall": [], "cpu": [], "midi": [], "count": []} for mode in ("quiet", "flood")
         }
         target = f"{VIRTUAL_PORT}:{VIRTUAL_PORT}"
         for _ in range(BLOCKS):
@@ -92,15 +93,15 @@ def measure(frames: int, size: tuple[int, int], at: float, rate: int) -> dict[st
                     sender.stdout.readline()
                     time.sleep(0.2)
                 last = _frame(app, last)  # the backlog of the wait goes into an untimed frame
-                drained[0], started = 0, time.perf_counter()
                 for _ in range(max(1, frames // BLOCKS)):
                     midi_ms.clear()
+                    drained[0] = 0
                     start, cpu = time.perf_counter(), time.process_time()
                     last = _frame(app, last)
                     results[mode]["wall"].append((time.perf_counter() - start) * 1e3)
                     results[mode]["cpu"].append((time.process_time() - cpu) * 1e3)
                     results[mode]["midi"].append(sum(midi_ms))
-                results[mode]["rate"].append(drained[0] / (time.perf_counter() - started))
+                    results[mode]["count"].append(drained[0])
                 print(f"{mode}: {results[mode]['wall'][-1]:.0f} ms last frame", file=sys.stderr)
                 if sender is not None:
                     sender.terminate()
@@ -108,7 +109,7 @@ def measure(frames: int, size: tuple[int, int], at: float, rate: int) -> dict[st
         value = app.engine.registry.get(PARAM)
         app.on_close()
         app.wnd.destroy()
-    assert results["flood"]["rate"][0] > 0, "the flood never reached the window"
+    assert max(results["flood"]["count"]) > 0, "the flood never reached the window"
     print(f"({PARAM} ended at {value}: driven by the flood)", file=sys.stderr)
     return results
 
@@ -130,7 +131,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--rate", type=int, default=10_000, help="CCs per second in the flood")
     args = parser.parse_args(argv)
     results = measure(args.frames, parse_size(args.size), args.time, args.rate)
-    print(f"| mode ({args.size}, headless EGL, t={args.time:g} s) | CCs received /s | "
+    print(f"| mode ({args.size}, headless EGL, t={args.time:g} s) | CCs per frame | "
           "frame median ms | frame p95 ms | CPU median ms | MIDI part median ms | "
           "MIDI part max ms |")  # fmt: skip
     print("|---|---:|---:|---:|---:|---:|---:|")
@@ -144,7 +145,7 @@ def main(argv: list[str] | None = None) -> int:
             max(r["midi"]),
         )
         numbers = " | ".join(f"{v:.2f}" for v in rows[mode])
-        print(f"| {mode} | {statistics.median(r['rate']):,.0f} | {numbers} |")
+        print(f"| {mode} | {statistics.median(r['count']):,.0f} | {numbers} |")
     quiet, flood = rows["quiet"], rows["flood"]
     ratios = " | ".join(f"{f / q:.3f}" for q, f in zip(quiet[:3], flood[:3], strict=True))
     print(f"| flood / quiet | | {ratios} | | |")

@@ -22,7 +22,7 @@ from test_layout import move, xdotool
 from test_live_window import magenta_share
 
 from sandbox.audio.midi import load_midi
-from sandbox.engine.engine import MUSIC_FILE
+from sandbox.core.project import MUSIC_FILE
 from sandbox.files.scenes import load_scenes
 
 pytestmark = [pytest.mark.e2e, pytest.mark.slow]

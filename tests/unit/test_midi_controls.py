@@ -238,3 +238,16 @@ def test_message_bytes_decode_to_what_mappings_read():
     assert decode(PORT, [0xE0, 127, 127]).value == 16383
     assert decode(PORT, [0xF8]) is None and decode(PORT, [0xFE]) is None  # clock, sensing
     assert decode(PORT, [0xC0, 5]) is None  # a program change drives nothing
+
+
+def test_a_frame_of_many_messages_keeps_each_faders_last_and_every_step(bench):
+    wb, _ = bench
+    learn(wb, "glow.level", cc(7, 64))
+    wb.midi.set_mode("glow.level", smoothing=0.0)
+    learn(wb, "glow.count", cc(20, 1))
+    wb.midi.set_mode("glow.count", mode="relative-twos")
+    frame = [cc(7, v) for v in range(64, 128)] + [cc(20, 1)] * 2 + [cc(7, 100), cc(9, 3)]
+    wb.midi_frame(frame)
+    assert wb.registry.get("glow.level") == pytest.approx(100 / 127)  # the last position
+    assert wb.registry.get("glow.count") == 4  # both steps
+    assert wb.midi.seen[(PORT, 0, "cc", 9)] == 3

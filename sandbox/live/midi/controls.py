@@ -19,7 +19,7 @@ queue (`sandbox.live.midi.ports`) once a frame and calls `feed` with each messag
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any, Protocol
@@ -261,6 +261,35 @@ class MidiControls:
         return True
 
     # -- messages --------------------------------------------------------------------------
+    def feed_frame(self, messages: Iterable[Incoming]) -> None:
+        """A frame's messages. A fader's or knob's last position in the frame stands for the
+        ones before it (a flood of CCs costs a dict entry each, not a parameter change);
+        encoders' steps, pads' presses and notes all count, and so does everything while
+        learning."""
+        batch = list(messages)
+        if self.learning is not None or self._pair is not None or len(batch) < 2:
+            for message in batch:
+                self.feed(message)
+            return
+        counted = self._counted()
+        last: dict[tuple[str, int, str, int], int] = {}
+        for i, m in enumerate(batch):
+            last[(m.port, m.channel, m.kind, m.number)] = i
+        for i, m in enumerate(batch):
+            key = (m.port, m.channel, m.kind, m.number)
+            if m.kind in ("note_on", "note_off") or key in counted or last[key] == i:
+                self.feed(m)
+            else:
+                self.seen[key] = m.value
+
+    def _counted(self) -> set[tuple[str, int, str, int]]:
+        """The CCs whose every message counts: those of encoders and pads."""
+        return {
+            (m.port, m.channel, "cc", m.number)
+            for m in self.mappings
+            if m.control == "cc" and m.mode != ABSOLUTE
+        }
+
     def feed(self, message: Incoming) -> None:
         """One message, on the GL thread (the window drains the input's queue each frame)."""
         self.seen[(message.port, message.channel, message.kind, message.number)] = message.value
