@@ -87,6 +87,12 @@ class ParamsPanel:
         if imgui.button("Reroll seeds"):
             wb.reroll_all()
         imgui.set_item_tooltip("new random values for every unlocked seed")
+        imgui.same_line()
+        if imgui.checkbox("Record MIDI", wb.recording.armed)[0]:
+            wb.toggle_recording()
+        imgui.set_item_tooltip(
+            "R: while playing, a mapped control's moves become its parameter's keys"
+        )
         imgui.set_next_item_width(160 * imgui.get_style().font_scale_dpi)
         _, self.save_as_name = imgui.input_text("##saveas", self.save_as_name)
         imgui.same_line()
