@@ -4,8 +4,9 @@ second to a mapped parameter, against no MIDI traffic, in one run.
 The real WindowConfig runs in moderngl-window's `headless` window (EGL) on a copy of the
 bundled intro, paused at --time, with a private JACK server (python-rtmidi's Linux wheel speaks
 JACK). A mapping drives `grade.exposure` from CC 7 (no takeover, so every CC moves it). The
-flood comes from another process through python-rtmidi at a steady 10,000 messages/s into the
-window's virtual port. Quiet and flood blocks alternate so machine noise hits both alike. Each
+flood comes from another process through python-rtmidi at a steady 10,000 messages/s: a JACK
+client `flood` whose output port the window opens as it opens any controller (plugged in for
+each flood block). Quiet and flood blocks alternate so machine noise hits both alike. Each
 frame is timed whole (wall and this process's CPU time, llvmpipe's threads included) and in its
 MIDI part (drain + decode + feed + smoothing), with the CCs it took (a slow frame takes the
 more). Prints a markdown table and the flood/quiet ratios.
@@ -30,18 +31,18 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # tests/ for the J
 from sandbox.core.project import new_project
 from sandbox.files.midi_map import Mapping, mappings_text
 from sandbox.live.app import create_window
-from sandbox.live.midi.ports import VIRTUAL_PORT
 from tests.e2e.midi_server import jack_server
 
 BLOCKS = 4
 PARAM = "grade.exposure"
+FLOOD_PORT = "flood:out"  # the controller as the window sees it (JACK client:port)
 SENDER = """
 import sys, time, rtmidi
 out = rtmidi.MidiOut(rtmidi.API_UNIX_JACK, "flood")
-ports = out.get_ports()
-out.open_port(ports.index(sys.argv[1]))
-rate, sent, start = float(sys.argv[2]), 0, time.perf_counter()
-print("sending", flush=True)
+out.open_virtual_port("out")
+print("open", flush=True)
+sys.stdin.readline()  # the window has opened it
+rate, sent, start = float(sys.argv[1]), 0, time.perf_counter()
 while True:
     due = int((time.perf_counter() - start) * rate)
     while sent < due:
@@ -56,7 +57,7 @@ def measure(frames: int, size: tuple[int, int], at: float, rate: int) -> dict[st
     folder = Path(tempfile.mkdtemp(prefix="bench-midi-"))
     project = new_project(folder / "intro")
     project.midi.mkdir()
-    mapping = Mapping(PARAM, VIRTUAL_PORT, 0, "cc", 7, takeover=False)
+    mapping = Mapping(PARAM, FLOOD_PORT, 0, "cc", 7, takeover=False)
     project.midi_mappings.write_text(mappings_text("", [mapping]))
     os.environ.update(SANDBOX_AUDIO="0", SANDBOX_TIME=str(at), XDG_CONFIG_HOME=str(folder))
     with jack_server(folder / "jackd.log") as env:
@@ -82,15 +83,19 @@ def measure(frames: int, size: tuple[int, int], at: float, rate: int) -> dict[st
         results: dict[str, dict[str, list[float]]] = {
             mode: {"wall": [], "cpu": [], "midi": [], "count": []} for mode in ("quiet", "flood")
         }
-        target = f"{VIRTUAL_PORT}:{VIRTUAL_PORT}"
         for _ in range(BLOCKS):
             for mode in results:
                 sender = None
-                if mode == "flood":
-                    sender = subprocess.Popen([sys.executable, "-c", SENDER, target, str(rate)],
-                                              stdout=subprocess.PIPE, text=True)  # fmt: skip
-                    assert sender.stdout is not None
+                if mode == "flood":  # a controller plugged in: the window's rescan opens it
+                    sender = subprocess.Popen([sys.executable, "-c", SENDER, str(rate)],
+                                              stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+                                              text=True)  # fmt: skip
+                    assert sender.stdin is not None and sender.stdout is not None
                     sender.stdout.readline()
+                    while FLOOD_PORT not in app.midi.port_names():
+                        last = _frame(app, last)
+                    sender.stdin.write("go\n")
+                    sender.stdin.flush()
                     time.sleep(0.2)
                 last = _frame(app, last)  # the backlog of the wait goes into an untimed frame
                 for _ in range(max(1, frames // BLOCKS)):

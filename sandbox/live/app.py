@@ -54,7 +54,6 @@ from sandbox.core.project import Project
 from sandbox.engine.engine import Engine
 from sandbox.files.watch import ChangeWatcher
 from sandbox.live.clock import Clock
-from sandbox.live.midi.controls import decode
 from sandbox.live.midi.ports import MidiInput, open_input
 from sandbox.live.shortcuts import find as find_shortcut
 from sandbox.live.shortcuts import key_names
@@ -174,7 +173,7 @@ class IntroWindow(mglw.WindowConfig):
                 if self.ui is not None:
                     self.ui.budget.request(self.engine)
         if self.midi is not None:
-            self.wb.midi_frame(m for m in (decode(*q) for q in self.midi.drain()) if m)
+            self.wb.midi_frame(self.wb.midi.decode_frame(self.midi.drain()))
             self.engine.held = self.wb.recording.held
         self.wb.tick()
         self._follow_audio(self.clock.time)

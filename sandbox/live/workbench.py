@@ -349,7 +349,8 @@ class Workbench:
 
     def midi_frame(self, messages: Iterable[Incoming]) -> None:
         """Once a frame, on the GL thread: the messages that arrived, then smoothing."""
-        self.midi.feed_frame(messages)
+        for message in messages:
+            self.midi.feed(message)
         self.midi.update()
         if self.midi.notice:
             self.notice, self.midi.notice = self.midi.notice, ""

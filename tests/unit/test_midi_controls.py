@@ -241,13 +241,25 @@ def test_message_bytes_decode_to_what_mappings_read():
 
 
 def test_a_frame_of_many_messages_keeps_each_faders_last_and_every_step(bench):
-    wb, _ = bench
+    wb, clock = bench
     learn(wb, "glow.level", cc(7, 64))
     wb.midi.set_mode("glow.level", smoothing=0.0)
     learn(wb, "glow.count", cc(20, 1))
     wb.midi.set_mode("glow.count", mode="relative-twos")
-    frame = [cc(7, v) for v in range(64, 128)] + [cc(20, 1)] * 2 + [cc(7, 100), cc(9, 3)]
+    clock.t += 1.0  # past the window in which a learnt CC may turn out a 14-bit pair
+    raw = [(PORT, [0xB0, 7, v]) for v in range(64, 128)] + [(PORT, [0xB0, 20, 1])] * 2
+    raw += [(PORT, [0xB0, 7, 100]), (PORT, [0xE0, 0, 64]), (PORT, [0xE0, 0, 65])]
+    raw += [(PORT, [0x90, 36, 1]), (PORT, [0x80, 36, 0]), (PORT, [0x90, 36, 1])]
+    frame = wb.midi.decode_frame(raw)
+    assert frame == [
+        cc(7, 64), cc(20, 1), cc(20, 1), cc(7, 100), Incoming(PORT, 0, "pitch_bend", 0, 64 << 7),
+        Incoming(PORT, 0, "pitch_bend", 0, 65 << 7),
+        Incoming(PORT, 0, "note_on", 36, 1), Incoming(PORT, 0, "note_off", 36, 0),
+        Incoming(PORT, 0, "note_on", 36, 1),
+    ]  # fmt: skip
     wb.midi_frame(frame)
-    assert wb.registry.get("glow.level") == pytest.approx(100 / 127)  # the last position
+    # From next to the value (taken over) to where it went.
+    assert wb.registry.get("glow.level") == pytest.approx(100 / 127)
     assert wb.registry.get("glow.count") == 4  # both steps
-    assert wb.midi.seen[(PORT, 0, "cc", 9)] == 3
+    wb.midi.arm("glow.on")  # while learning, every message counts
+    assert len(wb.midi.decode_frame(raw)) == len(raw)

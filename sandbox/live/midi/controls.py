@@ -142,7 +142,6 @@ class MidiControls:
         self.notice = ""
         self.expect_write: Callable[[Path, bytes], None] | None = None  # the watcher's
         self.on_value: Callable[[str, Value], None] | None = None  # each value a control set
-        self.seen: dict[tuple[str, int, str, int], int] = {}  # last value of each control
         self._states: dict[tuple[str, int, str, int], _State] = {}
         self._pair: tuple[Mapping, float] | None = None  # a learnt CC that may turn 14-bit
         self._last_update: float | None = None
@@ -261,38 +260,43 @@ class MidiControls:
         return True
 
     # -- messages --------------------------------------------------------------------------
-    def feed_frame(self, messages: Iterable[Incoming]) -> None:
-        """A frame's messages. A fader's or knob's last position in the frame stands for the
-        ones before it (a flood of CCs costs a dict entry each, not a parameter change);
-        encoders' steps, pads' presses and notes all count, and so does everything while
-        learning."""
-        batch = list(messages)
-        if self.learning is not None or self._pair is not None or len(batch) < 2:
-            for message in batch:
-                self.feed(message)
-            return
-        counted = self._counted()
-        last: dict[tuple[str, int, str, int], int] = {}
-        for i, m in enumerate(batch):
-            last[(m.port, m.channel, m.kind, m.number)] = i
-        for i, m in enumerate(batch):
-            key = (m.port, m.channel, m.kind, m.number)
-            if m.kind in ("note_on", "note_off") or key in counted or last[key] == i:
-                self.feed(m)
-            else:
-                self.seen[key] = m.value
-
-    def _counted(self) -> set[tuple[str, int, str, int]]:
-        """The CCs whose every message counts: those of encoders and pads."""
-        return {
-            (m.port, m.channel, "cc", m.number)
+    def decode_frame(self, raw: Iterable[tuple[str, list[int]]]) -> list[Incoming]:
+        """A frame's message bytes, decoded. A fader's, knob's or pitch bend's first and last
+        positions in the frame stand for the ones between (kept: where it came from, for soft
+        takeover, and where it went), which are not even decoded (a flood of CCs costs a dict
+        entry each); encoders' steps, pads' presses and notes all count, and so does
+        everything while learning."""
+        batch = list(raw)
+        pairing = self._pair is not None and self.now() <= self._pair[1]
+        if self.learning is not None or pairing or len(batch) < 2:
+            return [m for m in (decode(port, data) for port, data in batch) if m is not None]
+        counted = {
+            (m.port, 0xB0 | m.channel, m.number)
             for m in self.mappings
             if m.control == "cc" and m.mode != ABSOLUTE
         }
+        first: dict[tuple[str, int, int], int] = {}
+        last: dict[tuple[str, int, int], int] = {}
+        keys = []
+        for i, (port, data) in enumerate(batch):
+            status = data[0]
+            positional = len(data) == 3 and status & 0xF0 in (0xB0, 0xE0)
+            key = (port, status, data[1] if status & 0xF0 == 0xB0 else 0) if positional else None
+            keys.append(key)
+            if key is not None:
+                first.setdefault(key, i)
+                last[key] = i
+        out = []
+        for i, (port, data) in enumerate(batch):
+            key = keys[i]
+            if key is None or key in counted or i in (first[key], last[key]):
+                message = decode(port, data)
+                if message is not None:
+                    out.append(message)
+        return out
 
     def feed(self, message: Incoming) -> None:
         """One message, on the GL thread (the window drains the input's queue each frame)."""
-        self.seen[(message.port, message.channel, message.kind, message.number)] = message.value
         if self._pair_up(message):
             return
         if self.learning is not None:
