@@ -115,12 +115,15 @@ def wait_value(app, param: str, expected: float, what: str, timeout: float = 20.
 
 
 def click(app, key: str, button: str = "1") -> None:
-    """Click the middle of a widget the status file says the panel drew."""
+    """Click the middle of a widget the status file says the panel drew: press and release a
+    few frames apart, so that ImGui sees the hover, the press and the release in turn."""
     shown = app.wait_for(lambda s: s["key_widgets"].get(key, [0, 0, 0, 0])[2] > 0, 20, key)
     x, y, width, height = shown["key_widgets"][key]
     move(app, x + width / 2, y + height / 2)
     app.frames_later(2)
-    xdotool(app, "click", button)
+    xdotool(app, "mousedown", button)
+    app.frames_later(2)
+    xdotool(app, "mouseup", button)
     app.frames_later(2)
 
 
