@@ -5,8 +5,8 @@ The real WindowConfig runs in moderngl-window's `headless` window (EGL) on a cop
 bundled intro, paused at --time, with a private JACK server (python-rtmidi's Linux wheel speaks
 JACK). A mapping drives `grade.exposure` from CC 7 (no takeover, so every CC moves it). The
 flood comes from another process through python-rtmidi at a steady 10,000 messages/s: a JACK
-client `flood` whose output port the window opens as it opens any controller (plugged in for
-each flood block). Quiet and flood blocks alternate so machine noise hits both alike. Each
+client `flood` whose output port the window opens as it opens any controller. Quiet and flood
+blocks alternate so machine noise hits both alike. Each
 frame is timed whole (wall and this process's CPU time, llvmpipe's threads included) and in its
 MIDI part (drain + decode + feed + smoothing), with the CCs it took (a slow frame takes the
 more). Prints a markdown table and the flood/quiet ratios.
@@ -41,14 +41,18 @@ import sys, time, rtmidi
 out = rtmidi.MidiOut(rtmidi.API_UNIX_JACK, "flood")
 out.open_virtual_port("out")
 print("open", flush=True)
-sys.stdin.readline()  # the window has opened it
-rate, sent, start = float(sys.argv[1]), 0, time.perf_counter()
-while True:
-    due = int((time.perf_counter() - start) * rate)
-    while sent < due:
-        out.send_message([0xB0, 7, sent % 128])
-        sent += 1
-    time.sleep(0.0005)
+rate = float(sys.argv[1])
+while sys.stdin.readline() == "go\\n":  # a flood until the next line, then quiet again
+    sent, start = 0, time.perf_counter()
+    import select
+    while not select.select([sys.stdin], [], [], 0)[0]:
+        due = int((time.perf_counter() - start) * rate)
+        while sent < due:
+            out.send_message([0xB0, 7, sent % 128])
+            sent += 1
+        time.sleep(0.0005)
+    sys.stdin.readline()
+    print("quiet", flush=True)
 """
 
 
@@ -83,17 +87,16 @@ def measure(frames: int, size: tuple[int, int], at: float, rate: int) -> dict[st
         results: dict[str, dict[str, list[float]]] = {
             mode: {"wall": [], "cpu": [], "midi": [], "count": []} for mode in ("quiet", "flood")
         }
+        # The controller, plugged in once: the window's rescan opens its port.
+        sender = subprocess.Popen([sys.executable, "-c", SENDER, str(rate)], stdin=subprocess.PIPE,
+                                  stdout=subprocess.PIPE, text=True)  # fmt: skip
+        assert sender.stdin is not None and sender.stdout is not None
+        sender.stdout.readline()
+        while FLOOD_PORT not in app.midi.port_names():
+            last = _frame(app, last)
         for _ in range(BLOCKS):
             for mode in results:
-                sender = None
-                if mode == "flood":  # a controller plugged in: the window's rescan opens it
-                    sender = subprocess.Popen([sys.executable, "-c", SENDER, str(rate)],
-                                              stdin=subprocess.PIPE, stdout=subprocess.PIPE,
-                                              text=True)  # fmt: skip
-                    assert sender.stdin is not None and sender.stdout is not None
-                    sender.stdout.readline()
-                    while FLOOD_PORT not in app.midi.port_names():
-                        last = _frame(app, last)
+                if mode == "flood":
                     sender.stdin.write("go\n")
                     sender.stdin.flush()
                     time.sleep(0.2)
@@ -107,10 +110,14 @@ def measure(frames: int, size: tuple[int, int], at: float, rate: int) -> dict[st
                     results[mode]["cpu"].append((time.process_time() - cpu) * 1e3)
                     results[mode]["midi"].append(sum(midi_ms))
                     results[mode]["count"].append(drained[0])
+                if mode == "flood":
+                    sender.stdin.write("stop\n")
+                    sender.stdin.flush()
+                    sender.stdout.readline()
+                    last = _frame(app, last)  # what was still queued
                 print(f"{mode}: {results[mode]['wall'][-1]:.0f} ms last frame", file=sys.stderr)
-                if sender is not None:
-                    sender.terminate()
-                    sender.wait()
+        sender.stdin.close()
+        sender.wait(timeout=10)
         value = app.engine.registry.get(PARAM)
         app.on_close()
         app.wnd.destroy()

@@ -132,6 +132,7 @@ def show_glow(app) -> None:
     click(app, "filter")
     xdotool(app, "type", "glow.")
     app.key("Return")  # the field lets go of the keyboard (and of the mouse's next click)
+    app.frames_later(3)  # a key before then would still be typing
     app.wait_for(lambda s: "group:earth" not in s["key_widgets"], 20, "the filter")
     app.wait_for(lambda s: s["key_widgets"].get("glow.level", [0, 0, 0, 0])[2] > 0, 20,
                  "the glow group open (a filter opens what it finds)")  # fmt: skip
@@ -217,11 +218,11 @@ def test_mapping_file_encoders_notes_replug_and_restart(launch, glow_intro, jack
     controller = Controller()
     app = start(launch, root, at, jack, tmp_path)
     app.wait_for(lambda s: PORT in midi(s)["ports"], 10, "the controller's port")
-    show_glow(app)
 
     # The learn key (M), then a click on a slider, then a note: a bool toggles.
     app.key("m")
     app.wait_for(lambda s: midi(s)["learn_mode"], 10, "learn mode")
+    show_glow(app)
     click(app, "glow.flip")  # the click toggles it too
     app.wait_for(lambda s: midi(s)["learning"] == "glow.flip", 10, "the slider armed")
     controller.note(36)
