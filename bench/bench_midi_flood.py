@@ -69,18 +69,26 @@ def measure(frames: int, size: tuple[int, int], at: float, rate: int) -> dict[st
         options = argparse.Namespace(preset=None, set=[], size=size)
         app = create_window(project, options, panel=True, window="headless")
         app.wb.panel_visible = False  # the picture alone: the MIDI part stands out
-        midi_ms: list[float] = []
-        drained = [0]
-        frame_midi = app.wb.midi_frame
+        midi_ms: list[float] = []  # this frame's MIDI work: drain, decode, feed and smoothing
+        drained = [0]  # messages taken off the ports this frame
+        midi_input, controls, workbench = app.midi, app.wb.midi, app.wb
+        drain, decode_frame = midi_input.drain, controls.decode_frame
+        midi_frame = workbench.midi_frame
 
-        def timed_midi(messages) -> None:
-            start = time.perf_counter()
-            items = list(messages)  # the drain and decoding happen in this generator
-            drained[0] += len(items)
-            frame_midi(items)
-            midi_ms.append((time.perf_counter() - start) * 1e3)
+        def timed(call, count: bool = False):
+            def wrapper(*args):
+                start = time.perf_counter()
+                out = call(*args)
+                midi_ms.append((time.perf_counter() - start) * 1e3)
+                if count:
+                    drained[0] += len(out)
+                return out
 
-        app.wb.midi_frame = timed_midi
+            return wrapper
+
+        midi_input.drain = timed(drain, count=True)
+        controls.decode_frame = timed(decode_frame)
+        workbench.midi_frame = timed(midi_frame)
         last = 0.0
         for _ in range(10):  # warm-up: bakes, compiles
             last = _frame(app, last)

@@ -219,15 +219,17 @@ def test_mapping_file_encoders_notes_replug_and_restart(launch, glow_intro, jack
     app = start(launch, root, at, jack, tmp_path)
     app.wait_for(lambda s: PORT in midi(s)["ports"], 10, "the controller's port")
 
-    # The learn key (M), then a click on a slider, then a note: a bool toggles.
+    # The learn key (M) turns learn mode on and off.
     app.key("m")
     app.wait_for(lambda s: midi(s)["learn_mode"], 10, "learn mode")
+    app.key("m")
+    app.wait_for(lambda s: not midi(s)["learn_mode"], 10, "learn mode off")
     show_glow(app)
-    click(app, "glow.flip")  # the click toggles it too
-    app.wait_for(lambda s: midi(s)["learning"] == "glow.flip", 10, "the slider armed")
+
+    # A note learnt on a checkbox: the bool toggles.
+    learn_by_menu(app, "glow.flip")
     controller.note(36)
     app.wait_for(lambda s: "note 36" in str(midi(s)["mappings"]), 10, "the note learnt")
-    app.key("m")
     flip = value(app, "glow.flip")
     controller.note(36)
     wait_value(app, "glow.flip", not flip, "the pad toggling the bool")
