@@ -47,7 +47,7 @@ program = "objects/glow"
 """
 RELATIVE = """
 [[mapping]]   # a relative encoder, written by hand
-param = "glow.steps"
+param = "glow.level"
 port = "testctl:knobs"
 channel = 1
 control = "cc"
@@ -226,19 +226,20 @@ def test_mapping_file_encoders_notes_replug_and_restart(launch, glow_intro, jack
     app.wait_for(lambda s: not midi(s)["learn_mode"], 10, "learn mode off")
     show_glow(app)
 
-    # A note learnt on a checkbox: the bool toggles.
-    learn_by_menu(app, "glow.flip")
+    # A pad's note learnt on an int: each press steps it.
+    learn_by_menu(app, "glow.steps")
     controller.note(36)
     app.wait_for(lambda s: "note 36" in str(midi(s)["mappings"]), 10, "the note learnt")
-    flip = value(app, "glow.flip")
     controller.note(36)
-    wait_value(app, "glow.flip", not flip, "the pad toggling the bool")
+    wait_value(app, "glow.steps", 5, "the pad stepping the int")
+    controller.note(36)
+    wait_value(app, "glow.steps", 6, "the pad stepping the int again")
 
     # A hand-written relative encoder, saved into the file: reloaded by the watcher.
     mappings.write_text(mappings.read_text() + RELATIVE)
     app.wait_for(lambda s: "CC 20" in str(midi(s)["mappings"]), 20, "the file reloaded")
-    controller.cc(20, 1, 1, 1, 127)  # two's complement: +1 +1 +1 -1
-    wait_value(app, "glow.steps", 6, "the encoder's steps")
+    controller.cc(20, 1, 1, 1, 127)  # two's complement: +1 +1 +1 -1, 1/127 of the range each
+    wait_value(app, "glow.level", 0.5 + 2 / 127, "the encoder's steps")
 
     # A broken file: refused at its line, the last good mappings go on working.
     good = mappings.read_text()
@@ -247,7 +248,7 @@ def test_mapping_file_encoders_notes_replug_and_restart(launch, glow_intro, jack
     status = app.wait_for(lambda s: midi(s)["problem"], 20, "the file's problem")
     assert midi(status)["problem"].startswith(f"{mappings}:{line}: mode 'sideways'")
     controller.cc(20, 127)
-    wait_value(app, "glow.steps", 5, "the last good mapping at work")
+    wait_value(app, "glow.level", 0.5 + 1 / 127, "the last good mapping at work")
     mappings.write_text(good)
     app.wait_for(lambda s: midi(s)["problem"] is None, 20, "the fixed file")
 
@@ -257,7 +258,7 @@ def test_mapping_file_encoders_notes_replug_and_restart(launch, glow_intro, jack
     controller = Controller()
     app.wait_for(lambda s: PORT in midi(s)["ports"], 10, "the port to come back")
     controller.cc(20, 127)
-    wait_value(app, "glow.steps", 4, "the encoder after the replug")
+    wait_value(app, "glow.level", 0.5, "the encoder after the replug")
     app.key("Escape")
     assert app.process.wait(timeout=20) == 0
 
@@ -265,9 +266,11 @@ def test_mapping_file_encoders_notes_replug_and_restart(launch, glow_intro, jack
     app = start(launch, root, at, jack, tmp_path)
     app.wait_for(lambda s: PORT in midi(s)["ports"], 10, "the port after a restart")
     targets = sorted(m["target"] for m in midi(app.status())["mappings"])
-    assert targets == ["glow.flip", "glow.steps"]
+    assert targets == ["glow.level", "glow.steps"]
     controller.cc(20, 1, 1)
-    wait_value(app, "glow.steps", 6, "the encoder after a restart")
+    wait_value(app, "glow.level", 0.5 + 2 / 127, "the encoder after a restart")
+    controller.note(36)
+    wait_value(app, "glow.steps", 5, "the pad after a restart (4 again: nothing was saved)")
     app.key("Escape")
     assert app.process.wait(timeout=20) == 0
     controller.close()
