@@ -47,7 +47,7 @@ program = "objects/glow"
 """
 RELATIVE = """
 [[mapping]]   # a relative encoder, written by hand
-param = "glow.level"
+param = "glow.steps"
 port = "testctl:knobs"
 channel = 1
 control = "cc"
@@ -219,27 +219,23 @@ def test_mapping_file_encoders_notes_replug_and_restart(launch, glow_intro, jack
     app = start(launch, root, at, jack, tmp_path)
     app.wait_for(lambda s: PORT in midi(s)["ports"], 10, "the controller's port")
 
-    # The learn key (M) turns learn mode on and off.
-    app.key("m")
-    app.wait_for(lambda s: midi(s)["learn_mode"], 10, "learn mode")
-    app.key("m")
-    app.wait_for(lambda s: not midi(s)["learn_mode"], 10, "learn mode off")
     show_glow(app)
+    view_pixels(app, tmp_path / "start.png")
 
-    # A pad's note learnt on an int: each press steps it.
-    learn_by_menu(app, "glow.steps")
+    # A pad's note learnt on a float: each press toggles it between its ends.
+    learn_by_menu(app, "glow.level")
     controller.note(36)
     app.wait_for(lambda s: "note 36" in str(midi(s)["mappings"]), 10, "the note learnt")
     controller.note(36)
-    wait_value(app, "glow.steps", 5, "the pad stepping the int")
+    wait_value(app, "glow.level", 0.0, "the pad toggling the float down")
     controller.note(36)
-    wait_value(app, "glow.steps", 6, "the pad stepping the int again")
+    wait_value(app, "glow.level", 1.0, "the pad toggling the float up")
 
     # A hand-written relative encoder, saved into the file: reloaded by the watcher.
     mappings.write_text(mappings.read_text() + RELATIVE)
     app.wait_for(lambda s: "CC 20" in str(midi(s)["mappings"]), 20, "the file reloaded")
-    controller.cc(20, 1, 1, 1, 127)  # two's complement: +1 +1 +1 -1, 1/127 of the range each
-    wait_value(app, "glow.level", 0.5 + 2 / 127, "the encoder's steps")
+    controller.cc(20, 1, 1, 1, 127)  # two's complement: +1 +1 +1 -1
+    wait_value(app, "glow.steps", 6, "the encoder's steps")
 
     # A broken file: refused at its line, the last good mappings go on working.
     good = mappings.read_text()
@@ -248,7 +244,7 @@ def test_mapping_file_encoders_notes_replug_and_restart(launch, glow_intro, jack
     status = app.wait_for(lambda s: midi(s)["problem"], 20, "the file's problem")
     assert midi(status)["problem"].startswith(f"{mappings}:{line}: mode 'sideways'")
     controller.cc(20, 127)
-    wait_value(app, "glow.level", 0.5 + 1 / 127, "the last good mapping at work")
+    wait_value(app, "glow.steps", 5, "the last good mapping at work")
     mappings.write_text(good)
     app.wait_for(lambda s: midi(s)["problem"] is None, 20, "the fixed file")
 
@@ -258,7 +254,12 @@ def test_mapping_file_encoders_notes_replug_and_restart(launch, glow_intro, jack
     controller = Controller()
     app.wait_for(lambda s: PORT in midi(s)["ports"], 10, "the port to come back")
     controller.cc(20, 127)
-    wait_value(app, "glow.level", 0.5, "the encoder after the replug")
+    wait_value(app, "glow.steps", 4, "the encoder after the replug")
+    # The learn key (M) turns learn mode on and off.
+    app.key("m")
+    app.wait_for(lambda s: midi(s)["learn_mode"], 10, "learn mode")
+    app.key("m")
+    app.wait_for(lambda s: not midi(s)["learn_mode"], 10, "learn mode off")
     app.key("Escape")
     assert app.process.wait(timeout=20) == 0
 
@@ -268,9 +269,9 @@ def test_mapping_file_encoders_notes_replug_and_restart(launch, glow_intro, jack
     targets = sorted(m["target"] for m in midi(app.status())["mappings"])
     assert targets == ["glow.level", "glow.steps"]
     controller.cc(20, 1, 1)
-    wait_value(app, "glow.level", 0.5 + 2 / 127, "the encoder after a restart")
+    wait_value(app, "glow.steps", 6, "the encoder after a restart (from 4: nothing was saved)")
     controller.note(36)
-    wait_value(app, "glow.steps", 5, "the pad after a restart (4 again: nothing was saved)")
+    wait_value(app, "glow.level", 0.0, "the pad after a restart")
     app.key("Escape")
     assert app.process.wait(timeout=20) == 0
     controller.close()
