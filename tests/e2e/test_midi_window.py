@@ -1,12 +1,13 @@
 """MIDI controllers in the real window under Xvfb, through a real MIDI system: a private JACK
 server (python-rtmidi's Linux wheel speaks JACK; there is no ALSA sequencer here) and a
-controller of the test's own, a JACK client that appears after the window opened.
+controller of the test's own, a JACK client (once plugged in after the window opened).
 
 A right-click on a slider learns a control; the CC moves the slider (the status file) and the
 picture (a shader object whose brightness is the learnt parameter, in screenshots); soft
-takeover, a 14-bit pair, a relative encoder and a note; the mapping file reloaded on save and a
-broken one refused at path:line; the controller unplugged and plugged in again; a restart with
-the saved mappings.
+takeover and its mark; learnt again from a 14-bit pair. Mappings written by hand into a
+`midi/` folder made while the window runs: a relative encoder steps an int, a pad toggles a
+float; a broken file refused at path:line while the last good mappings work; the controller
+unplugged and plugged in again; the learn key; a restart with the saved mappings.
 """
 
 from __future__ import annotations
@@ -44,6 +45,15 @@ BACKGROUND = """
 id = "glow"
 type = "shader"
 program = "objects/glow"
+"""
+PAD = """
+[[mapping]]
+param = "glow.level"
+port = "testctl:knobs"
+channel = 1
+control = "note"
+number = 36
+mode = "toggle"
 """
 RELATIVE = """
 [[mapping]]   # a relative encoder, written by hand
@@ -219,23 +229,16 @@ def test_mapping_file_encoders_notes_replug_and_restart(launch, glow_intro, jack
     app = start(launch, root, at, jack, tmp_path)
     app.wait_for(lambda s: PORT in midi(s)["ports"], 10, "the controller's port")
 
-    show_glow(app)
-    view_pixels(app, tmp_path / "start.png")
-
-    # A pad's note learnt on a float: each press toggles it between its ends.
-    learn_by_menu(app, "glow.level")
-    controller.note(36)
-    app.wait_for(lambda s: "note 36" in str(midi(s)["mappings"]), 10, "the note learnt")
-    controller.note(36)
-    wait_value(app, "glow.level", 0.0, "the pad toggling the float down")
-    controller.note(36)
-    wait_value(app, "glow.level", 1.0, "the pad toggling the float up")
-
-    # A hand-written relative encoder, saved into the file: reloaded by the watcher.
-    mappings.write_text(mappings.read_text() + RELATIVE)
+    # A hand-written relative encoder and pad, saved into the file: reloaded by the watcher.
+    mappings.parent.mkdir()
+    mappings.write_text("schema = 1\n" + RELATIVE + PAD)
     app.wait_for(lambda s: "CC 20" in str(midi(s)["mappings"]), 20, "the file reloaded")
     controller.cc(20, 1, 1, 1, 127)  # two's complement: +1 +1 +1 -1
     wait_value(app, "glow.steps", 6, "the encoder's steps")
+    controller.note(36)  # a pad on a float: each press toggles it between its ends
+    wait_value(app, "glow.level", 0.0, "the pad toggling the float down")
+    controller.note(36)
+    wait_value(app, "glow.level", 1.0, "the pad toggling the float up")
 
     # A broken file: refused at its line, the last good mappings go on working.
     good = mappings.read_text()
