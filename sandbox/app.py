@@ -54,7 +54,7 @@ from sandbox.ui.layout import layout_file
 from sandbox.ui.panel_ui import PanelUI
 from sandbox.ui.view import ViewTarget
 from sandbox.watch import ChangeWatcher
-from sandbox.workbench import Workbench, install_recovery_hooks
+from sandbox.workbench import Workbench, install_recovery_hooks, preview_size
 
 TITLE = "Intro sandbox"
 STATUS_PERIOD_S = 0.25
@@ -120,6 +120,7 @@ class IntroWindow(mglw.WindowConfig):
         self.view: ViewTarget | None = None
         self._orbiting = False  # a left drag that began on the view
         self._direct = False  # the intro drew straight into the window this frame
+        self._render_size = (0, 0)  # what the intro rendered at last frame
         self._mouse = (0.0, 0.0)
         if self.panel:
             self.ui = PanelUI(self.wnd, layout_file())
@@ -170,15 +171,20 @@ class IntroWindow(mglw.WindowConfig):
         self.ctx.enable_only(moderngl.NOTHING)
         if self.ui is None or self.view is None:  # play: the intro fills the window
             self.wnd.use()
+            self._render_size = tuple(self.wnd.buffer_size)
             stats = self.engine.render(t, self.wnd.buffer_size, self.wb.camera_override())
         else:  # live: the panels say where the view goes; the intro renders at that size
             rect = self.ui.begin(self.wb, self.engine, max(frame_time, 1e-4), self._panel_shown())
-            size = (int(rect.width), int(rect.height))
-            # The view is the whole window (F1, a window of the intro's shape): draw straight in.
-            self._direct = (rect.x, rect.y) == (0, 0) and size == tuple(self.wnd.buffer_size)
+            shown = (int(rect.width), int(rect.height))
+            size = preview_size(shown, self.wb.preview_scale)
+            # The view is the whole window at full scale (F1, a window of the intro's shape):
+            # draw straight in.
+            whole = (rect.x, rect.y) == (0, 0) and shown == tuple(self.wnd.buffer_size)
+            self._direct = whole and size == shown
             if not self._direct:
-                self.view.resize(size)
+                self.view.resize(size, stretched=size != shown)
             (self.wnd if self._direct else self.view).use()
+            self._render_size = size
             stats = self.engine.render(t, size, self.wb.camera_override())
         shot = self.wb.take_screenshot_request()
         if shot is not None:
@@ -317,7 +323,8 @@ class IntroWindow(mglw.WindowConfig):
         sys.setswitchinterval(interval)
 
     def _save_screenshot(self, path: Path) -> None:
-        """The intro as rendered (the view's size in the live window), without the panels."""
+        """The intro as rendered (the view's size in the live window, less at a preview scale
+        below 1), without the panels."""
         if self.view is not None and not self._direct:
             image = self.view.image()
         else:
@@ -360,6 +367,9 @@ class IntroWindow(mglw.WindowConfig):
             "preset": str(self.engine.preset_path),
             "panel": self._panel_shown(),
             "view": self._view_pixels(),
+            # The live view's render size (the view's, or less at a preview scale below 1).
+            "render_size": list(self._render_size),
+            "preview_scale": self.wb.preview_scale,
             "free_camera": self.wb.camera.active,
             "notice": self.wb.notice,
             # The event bars drawn (window pixels) and the scene files not saved yet.

@@ -50,6 +50,12 @@ SHORTCUTS: tuple[Shortcut, ...] = (
     Shortcut("home", "Home", "start", lambda wb, _: wb.seek_start(), in_play=True),
     Shortcut("end", "End", "end", lambda wb, _: wb.seek_end(), in_play=True),
     Shortcut("l", "L", "loop the current scene", lambda wb, _: wb.toggle_loop_current_scene()),
+    Shortcut(
+        "r",
+        "R",
+        "preview scale: all, 3/4, 1/2, 1/4 of the view (shift: back)",
+        lambda wb, shift: wb.cycle_preview_scale(shift),
+    ),
     Shortcut("f1", "F1", "hide / show the panel", lambda wb, _: wb.toggle_panel()),
     Shortcut("f5", "F5", "force reload of every file", lambda wb, _: wb.reload()),
     Shortcut("s", "Ctrl+S", "save preset", lambda wb, _: wb.save(), ctrl=True),

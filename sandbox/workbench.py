@@ -100,6 +100,20 @@ class _OpenEdit:
     before: Value
 
 
+# The live view's render scales, largest first (the transport's choice and the R key's cycle).
+PREVIEW_SCALES = (1.0, 0.75, 0.5, 0.25)
+
+
+def preview_label(scale: float) -> str:
+    """How the panel names a preview scale: `all`, `3/4`, `1/2`, `1/4`."""
+    return {1.0: "all", 0.75: "3/4", 0.5: "1/2", 0.25: "1/4"}[scale]
+
+
+def preview_size(size: tuple[int, int], scale: float) -> tuple[int, int]:
+    """The render size of a view of `size` pixels at preview `scale` (at least 1x1)."""
+    return max(1, round(size[0] * scale)), max(1, round(size[1] * scale))
+
+
 @dataclass
 class Workbench:
     """Commands over an engine and a clock; holds the live window's UI state that is not ImGui's."""
@@ -121,6 +135,7 @@ class Workbench:
     _last_change: float | None = None  # when the values last changed, not yet in recovery
     _screenshot: Path | None = None
     _shots: int = 0
+    preview_scale: float = 1.0  # of the view's size the live intro renders at (PREVIEW_SCALES)
     events: TimelineEditor = field(init=False)
 
     def __post_init__(self) -> None:
@@ -160,6 +175,19 @@ class Workbench:
 
     def set_speed(self, speed: float) -> None:
         self.clock.set_speed(speed)
+
+    def set_preview_scale(self, scale: float) -> None:
+        """Render the live view at `scale` of its size (one of PREVIEW_SCALES), shown stretched
+        to the whole view: fewer pixels for a heavy shader on a laptop or software GL."""
+        if scale not in PREVIEW_SCALES:
+            raise ValueError(f"preview scale {scale} is not one of {PREVIEW_SCALES}")
+        self.preview_scale = scale
+        self.notice = f"preview at {preview_label(scale)} of the view"
+
+    def cycle_preview_scale(self, back: bool = False) -> None:
+        """The next smaller preview scale, after the smallest all of it again (`back`: larger)."""
+        index = PREVIEW_SCALES.index(self.preview_scale) + (-1 if back else 1)
+        self.set_preview_scale(PREVIEW_SCALES[index % len(PREVIEW_SCALES)])
 
     def begin_scrub(self) -> None:
         """Mouse-down on the scrub bar: hold the clock still while the mouse moves."""

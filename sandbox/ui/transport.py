@@ -12,7 +12,7 @@ from imgui_bundle import imgui
 
 from sandbox.clock import SPEED_RANGE
 from sandbox.ui.timeline_panel import TimelineLanes
-from sandbox.workbench import Workbench
+from sandbox.workbench import PREVIEW_SCALES, Workbench, preview_label
 
 FRAME_RATE = 60  # the frame numbering of `sandbox render`'s default
 BAR_HEIGHT = 46.0
@@ -61,6 +61,8 @@ class TransportPanel:
         if imgui.button("1x"):
             wb.set_speed(1.0)
         imgui.same_line()
+        self._preview_scale(wb)
+        imgui.same_line()
         if clock.loop is not None:
             imgui.text(f"loop {clock.loop.start:.2f}-{clock.loop.end:.2f} s")
             imgui.same_line()
@@ -82,6 +84,17 @@ class TransportPanel:
             imgui.same_line()
         imgui.new_line()
         self.lanes.draw(wb, x0, width, clock.duration)
+
+    @staticmethod
+    def _preview_scale(wb: Workbench) -> None:
+        """The view's render scale: all, 3/4, 1/2 or 1/4 of its size (R cycles it)."""
+        imgui.set_next_item_width(64 * imgui.get_style().font_scale_dpi)
+        if imgui.begin_combo("view", preview_label(wb.preview_scale)):
+            for scale in PREVIEW_SCALES:
+                if imgui.selectable(preview_label(scale), scale == wb.preview_scale)[0]:
+                    wb.set_preview_scale(scale)
+            imgui.end_combo()
+        imgui.set_item_tooltip("render the view at this share of its size, shown stretched (R)")
 
     def _scrub_bar(self, wb: Workbench, song: object | None, gutter: float) -> tuple[float, float]:
         """The bar, right of a `gutter` (where the lanes below have their names); returns its

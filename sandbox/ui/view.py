@@ -3,7 +3,8 @@
 The intro renders into it every frame; the panel draws its colour texture into the free area of
 the dock space (or the whole window with the panels hidden). It follows that area's size in
 framebuffer pixels, so the picture is drawn 1:1 (sharp at any content scale), and F12 saves
-exactly what was rendered.
+exactly what was rendered. At a preview scale below 1 (the transport's choice, R) the target is
+that share of the area and is drawn stretched over it, filtered.
 """
 
 from __future__ import annotations
@@ -30,14 +31,16 @@ class ViewTarget:
         assert self.framebuffer is not None, "resize the view before using it"
         return self.framebuffer.color_attachments[0]  # type: ignore[return-value]
 
-    def resize(self, size: tuple[int, int]) -> None:
-        """Make the target `size` (a new one only when the size changed)."""
-        if size == self.size:
-            return
-        self.release()
-        colour = self.ctx.texture(size, 4)
-        colour.filter = (moderngl.NEAREST, moderngl.NEAREST)  # shown 1:1
-        self.framebuffer = self.ctx.framebuffer([colour], self.ctx.depth_renderbuffer(size))
+    def resize(self, size: tuple[int, int], stretched: bool = False) -> None:
+        """Make the target `size` (a new one only when the size changed); `stretched`: it is
+        shown larger than it is (a preview scale), so it is filtered, not drawn in blocks."""
+        if size != self.size:
+            self.release()
+            colour = self.ctx.texture(size, 4)
+            depth = self.ctx.depth_renderbuffer(size)
+            self.framebuffer = self.ctx.framebuffer([colour], depth)
+        smooth = moderngl.LINEAR if stretched else moderngl.NEAREST  # 1:1 is sharp unfiltered
+        self.texture.filter = (smooth, smooth)
 
     def use(self) -> None:
         assert self.framebuffer is not None, "resize the view before using it"

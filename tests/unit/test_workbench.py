@@ -16,7 +16,7 @@ from sandbox.presets import Preset, apply_preset, load_preset, save_preset
 from sandbox.project import Project
 from sandbox.timeline.model import Scene
 from sandbox.timeline.state import CameraState
-from sandbox.workbench import Workbench
+from sandbox.workbench import PREVIEW_SCALES, Workbench, preview_size
 
 
 class FakeTimeline:
@@ -113,6 +113,24 @@ def test_seek_keys_clamp_to_the_intro(wb: Workbench):
     wb.handle_key("home")
     assert wb.clock.time == 0.0
     assert not wb.handle_key("q")
+
+
+def test_r_cycles_the_preview_scale_and_shift_goes_back(wb: Workbench):
+    seen = []
+    for _ in range(len(PREVIEW_SCALES)):
+        wb.handle_key("r")
+        seen.append(wb.preview_scale)
+    assert seen == [0.75, 0.5, 0.25, 1.0]  # smaller each time, then all of it again
+    wb.handle_key("r", shift=True)
+    assert wb.preview_scale == 0.25 and "1/4" in wb.notice
+    with pytest.raises(ValueError):
+        wb.set_preview_scale(0.3)
+
+
+def test_preview_size_is_that_share_of_the_view_and_never_empty():
+    assert preview_size((1280, 720), 0.25) == (320, 180)
+    assert preview_size((641, 361), 0.5) == (320, 180)
+    assert preview_size((3, 2), 0.25) == (1, 1)
 
 
 def test_space_plays_and_time_follows_the_source(wb: Workbench, now: FakeTime):
