@@ -59,6 +59,7 @@ def render_song(
     frames = render_length(song, settings)
     mix = np.zeros((frames, 2))
     every = max(1, len(song.notes) // 100)
+    tones = _ToneCache(song)
     for index, note in enumerate(song.notes):
         if progress is not None and index % every == 0:
             progress(NOTES_SHARE * index / len(song.notes))
@@ -73,9 +74,7 @@ def render_song(
             left = hit * np.cos(pan * np.pi / 2)
             right = hit * np.sin(pan * np.pi / 2)
         else:
-            voice = voices.voice_for_program(int(note["program"]))
-            gate = max(float(note["end_s"] - note["start_s"]), 0.02)
-            left, right = voices.tone(int(note["pitch"]), gate, voice, rate)
+            left, right = tones.take(index, rate)
             pan = note["pan"] / 127.0
             # Equal-power pan scaled so the centre keeps unity gain on each side.
             left = left * np.cos(pan * np.pi / 2) * np.sqrt(2)
@@ -95,6 +94,43 @@ def render_song(
     if progress is not None:
         progress(1.0)
     return pcm
+
+
+ToneKey = tuple[int, float, voices.Voice]  # (pitch, gate in seconds, voice): a tone's inputs
+
+
+def tone_key(note: np.void) -> ToneKey:
+    """What `voices.tone` makes of a (non-drum) note: equal keys give identical samples."""
+    gate = max(float(note["end_s"] - note["start_s"]), 0.02)
+    return int(note["pitch"]), gate, voices.voice_for_program(int(note["program"]))
+
+
+class _ToneCache:
+    """Each distinct tone of a song synthesised once (a song repeats its notes: the bundled
+    theme has 189 distinct tones in 477) and dropped after the last note that plays it, so the
+    render holds only the tones still to come. The samples are the very same arrays, so the mix
+    is byte-identical to synthesising every note."""
+
+    def __init__(self, song: Song):
+        self._keys: dict[int, ToneKey] = {}
+        self._last: dict[ToneKey, int] = {}
+        for index, note in enumerate(song.notes):
+            if note["channel"] != DRUM_CHANNEL:
+                key = self._keys[index] = tone_key(note)
+                self._last[key] = index
+        self._tones: dict[ToneKey, tuple[np.ndarray, np.ndarray]] = {}
+
+    def take(self, index: int, rate: int) -> tuple[np.ndarray, np.ndarray]:
+        """(left, right) of note `index`'s tone (read-only: the next notes share it)."""
+        key = self._keys[index]
+        tone = self._tones.get(key)
+        if tone is None:
+            tone = voices.tone(*key, rate)
+        if self._last[key] == index:
+            self._tones.pop(key, None)
+        else:
+            self._tones[key] = tone
+        return tone
 
 
 def noise_seed(seed: int, stream: int) -> int:

@@ -13,10 +13,12 @@ from sandbox.audio import voices
 from sandbox.audio.midi import load_midi
 from sandbox.audio.synth import (
     SynthSettings,
+    _ToneCache,
     render_cached,
     render_length,
     render_song,
     soft_limit,
+    tone_key,
 )
 from sandbox.audio.wav import read_wav, write_wav
 from sandbox.errors import MidiError
@@ -77,6 +79,32 @@ def test_render_is_finite_bounded_and_silent_before_the_first_note(small_song):
     assert first == RATE // 2
     assert not pcm[:first].any()
     assert np.abs(pcm[first : first + RATE // 10]).max() > 0.01
+
+
+def test_each_distinct_tone_is_synthesised_once_and_the_render_is_byte_identical(
+    tmp_path, monkeypatch
+):
+    """The render reuses a tone for every note that plays it; against synthesising each note
+    afresh (the render before the cache) every byte is the same."""
+    riff = [(i * 0.5, 0.4, 0, 33, (38, 45, 38, 50)[i % 4]) for i in range(16)]  # repeats
+    chords = [(i * 2, 2, 1, 89, p) for i in range(4) for p in (57, 62, 65)]
+    lead = [(1 + i, 0.5 + 0.25 * (i % 2), 2, 80, 69) for i in range(6)]  # two lengths
+    drums = [(i * 0.5, 0.1, 9, 0, (36, 42)[i % 2]) for i in range(16)]
+    song = load_midi(write_song(tmp_path / "repeats.mid", riff + chords + lead + drums))
+    settings = SynthSettings(rate=RATE)
+    calls: list[tuple] = []
+    tone = voices.tone
+    monkeypatch.setattr(voices, "tone", lambda *args: calls.append(args) or tone(*args))
+    cached = render_song(song, settings)
+    distinct, tonal = len(calls), len(riff + chords + lead)
+    # Once each; equal gates are equal floats (a tick grid's seconds differ in the last bits).
+    assert len(set(calls)) == distinct and distinct <= tonal - 9  # the chords repeat 3 x 3
+
+    def afresh(self, index: int, rate: int) -> tuple[np.ndarray, np.ndarray]:
+        return tone(*tone_key(song.notes[index]), rate)
+
+    monkeypatch.setattr(_ToneCache, "take", afresh)
+    assert render_song(song, settings).tobytes() == cached.tobytes()
 
 
 def test_dense_loud_song_stays_inside_the_limit(tmp_path):
