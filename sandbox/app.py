@@ -3,7 +3,8 @@
 `sandbox live` (panel=True) and `sandbox play` (panel=False: the finished intro, no panel, exits
 at the end) share it. The music is synthesised in the background from the start
 (`sandbox.audio.loader`): `play` shows a progress bar (and a line on the terminal) until it is
-ready and starts its clock with it; `live` starts at once and says when the music is ready.
+ready, holding its clock before the first note (it plays the silent lead-in at once); `live`
+starts at once and says when the music is ready.
 Each frame: file changes → engine, recovery tick, clock → audio; in `play`
 the intro renders into the window; in `live` the docked panels leave a free area, the intro
 renders into a target of that area's size (`sandbox.ui.view`) drawn there, the panels around it
@@ -59,6 +60,10 @@ from sandbox.workbench import Workbench, install_recovery_hooks, preview_size
 TITLE = "Intro sandbox"
 STATUS_PERIOD_S = 0.25
 LETTERBOX_COLOUR = (0.05, 0.05, 0.05)  # around the view, where its aspect leaves bars
+# `play` holds its clock this long before the first note until the music is ready: opening the
+# sound output, starting its stream and the first frames after the wait (slow on a busy machine)
+# fit in it, so the first note is heard in step.
+MUSIC_LEAD_S = 2.0
 SYNTHESISING_NOTICE = "synthesising the music: silent until it is ready"
 WAITING_TRACK, WAITING_BAR = (0.2, 0.2, 0.2), (0.85, 0.45, 0.2)  # `play` before its music
 
@@ -94,10 +99,10 @@ class IntroWindow(mglw.WindowConfig):
             enabled=os.environ.get("SANDBOX_AUDIO", "1") != "0",
         )
         self.music.start()
-        # `play` starts its clock with the music (a clock running ahead of a song still being
-        # synthesised skips its start); `live` at once, saying when the music is ready.
-        waiting = not self.panel and self.music.pending
-        self._waiting = Progress(100, "synthesising the music", "%") if waiting else None
+        # `play` starts its clock at once, over the song's silent lead-in, and holds it (a
+        # progress bar) only where the music is due before it is ready (a clock running ahead
+        # of a song still being synthesised would skip its start); `live` never holds it.
+        self._waiting: Progress | None = None
         preset = getattr(self.options, "preset", None)
         self.engine = Engine(
             self.ctx,
@@ -121,6 +126,7 @@ class IntroWindow(mglw.WindowConfig):
         self._orbiting = False  # a left drag that began on the view
         self._direct = False  # the intro drew straight into the window this frame
         self._render_size = (0, 0)  # what the intro rendered at last frame
+        self._drawn_at = float("inf")  # the clock time of the last frame drawn (none yet)
         self._mouse = (0.0, 0.0)
         if self.panel:
             self.ui = PanelUI(self.wnd, layout_file())
@@ -140,6 +146,7 @@ class IntroWindow(mglw.WindowConfig):
         start = os.environ.get("SANDBOX_TIME")
         if start is not None:
             self.wb.seek(float(start))
+        self._hold_for_music()
         if self._waiting is None and (start is None or not self.panel):
             self.clock.play()
         if self.panel and self.music.pending and not self.wb.notice:
@@ -161,12 +168,13 @@ class IntroWindow(mglw.WindowConfig):
                     self.ui.budget.request(self.engine)
         self.wb.tick()
         self._follow_audio(self.clock.time)
-        if self._waiting is not None:  # play, before its music: a bar, no clock yet
+        self._hold_for_music()
+        if self._waiting is not None:  # play, its music due but not ready: a bar, the clock held
             self._draw_waiting()
             self._frames += 1
             self._write_status(now)
             return
-        t = self.clock.time
+        t = self._drawn_at = self.clock.time
         self._stall_for_test(t)
         self.ctx.enable_only(moderngl.NOTHING)
         if self.ui is None or self.view is None:  # play: the intro fills the window
@@ -294,6 +302,20 @@ class IntroWindow(mglw.WindowConfig):
             message = self.audio.update(t, self.clock.playing, self.clock.speed, region)
             if message:
                 self.wb.notice = message
+
+    def _hold_for_music(self) -> None:
+        """`play`: stop the clock MUSIC_LEAD_S before the music's first sound while it is still
+        being synthesised (the samples before it are silence, whatever the render gives), so
+        the sound output has started when the first note is due."""
+        if self.panel or self._waiting is not None or not self.music.pending:
+            return
+        hold = max(0.0, self.music.silent_until_s - MUSIC_LEAD_S)
+        if self.clock.time < hold:
+            return
+        self.clock.pause()
+        if self._drawn_at < hold < self.clock.time:  # a long frame (a busy machine) ran past it
+            self.clock.seek(hold)
+        self._waiting = Progress(100, "synthesising the music", "%")
 
     def _draw_waiting(self) -> None:
         """The music's progress as a bar across the window (and a line on the terminal)."""

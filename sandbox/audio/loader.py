@@ -2,8 +2,9 @@
 child process (`render_cached_in_child`) on a thread, its progress and outcome readable from the
 frame loop at any time.
 
-`sandbox play` waits for it and starts its clock with the music; `sandbox live` starts at once
-and says when the music is ready.
+`sandbox play` runs its clock over the song's silent lead-in at once and waits for the music
+only where it is due (`silent_until_s`); `sandbox live` starts at once and says when the music
+is ready.
 """
 
 from __future__ import annotations
@@ -12,6 +13,7 @@ import threading
 import time
 from pathlib import Path
 
+from sandbox.audio.midi import load_midi
 from sandbox.audio.synth import Rendered, render_cached_in_child
 from sandbox.errors import SandboxError
 
@@ -30,6 +32,9 @@ class MusicLoader:
         self.progress = 0.0
         self.message = ""
         self.seconds = 0.0  # how long the last synthesis took (0 from the cache, about)
+        # Until when the song is silence (its first note): every render is zeros before it, so
+        # a player may run its clock there before the render is ready.
+        self.silent_until_s = 0.0
         self._rendered: Rendered | None = None
         self._runs = 0  # a newer start makes an older thread's result stale
 
@@ -42,6 +47,10 @@ class MusicLoader:
             return
         self._runs += 1
         self.state, self.progress, self.message = SYNTHESISING, 0.0, ""
+        try:  # parsing takes milliseconds; the child reports a broken file
+            self.silent_until_s = load_midi(self.midi).first_note_s
+        except SandboxError:
+            self.silent_until_s = 0.0
         threading.Thread(target=self._run, args=(self._runs,), daemon=True).start()
 
     @property

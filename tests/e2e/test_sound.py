@@ -23,6 +23,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import pytest
 
+from sandbox.app import MUSIC_LEAD_S
 from sandbox.audio.midi import load_midi
 from sandbox.audio.synth import render_cached
 from sandbox.audio.wav import read_wav
@@ -409,8 +410,9 @@ def test_play_on_a_fresh_project_under_load_is_heard_from_its_first_note(
     launch, small_intro, sound_server, tmp_path
 ):
     """Nothing cached, three busy loops beside it on two cores: the song takes tens of seconds
-    to synthesise. `play` waits for it (a progress bar; clock at 0, paused) and starts its
-    clock with it, so the first note is heard at the first note's time."""
+    to synthesise. `play` runs the intro from its first frame over the song's silent lead-in
+    and holds its clock (a progress bar) MUSIC_LEAD_S before the first note only until the
+    music is ready, so the first note is heard at the first note's time, in step."""
     first_note = load_midi(small_intro / "music" / "theme.mid").first_note_s
     assert not (small_intro / ".sandbox").exists(), "the project must start with no cache"
     busy = busy_loops(3)
@@ -430,11 +432,15 @@ def test_play_on_a_fresh_project_under_load_is_heard_from_its_first_note(
             process.kill()
             process.wait()
     keep(tmp_path, recording, statuses)
-    waiting = [s for s in statuses if s.get("waiting_for_music")]
     log = app.log.read_text()
-    assert waiting and all(s["time"] == 0.0 and not s["playing"] for s in waiting), log[-2000:]
-    assert "synthesising the music [" in log  # the progress line on the terminal
-    waited = waiting[-1]["monotonic"] - waiting[0]["monotonic"]
+    drawn = [s for s in statuses if s.get("frames", 0) > 0]
+    assert drawn[0]["playing"] and not drawn[0]["waiting_for_music"], log[-2000:]  # at once
+    waiting = [s for s in statuses if s.get("waiting_for_music")]
+    held_at = first_note - MUSIC_LEAD_S
+    assert all(s["time"] == pytest.approx(held_at) and not s["playing"] for s in waiting), waiting
+    if waiting:
+        assert "synthesising the music [" in log  # the progress line on the terminal
+    waited = waiting[-1]["monotonic"] - waiting[0]["monotonic"] if waiting else 0.0
     pcm = reference_pcm(small_intro, tmp_path)  # after the run: it fills the cache
     music = [w for w in windows(recording, statuses, pcm) if w.expected is not None and w.loud]
     opening = [w for w in music if w.expected < first_note + 3.0]
