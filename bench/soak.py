@@ -314,6 +314,8 @@ def run_soak(
                 engine.files_changed(saved(step.path))
                 playback = (index * step_s) % engine.duration
                 _draw(engine, frame, playback, size, read=False)
+                while engine.renderer.programs.queued:  # the rest of the save, one a frame
+                    _draw(engine, frame, playback, size, read=False)
                 ctx.finish()
                 reloaded = time.perf_counter() - started
                 problems = engine.problems()

@@ -61,7 +61,14 @@ class Frame:
 
 class Programs:
     """The object program slots, their `@param` parameters, and the magenta stand-in for a
-    slot that never compiled."""
+    slot that never compiled.
+
+    A saved file rebuilds the slots that read it one a frame (`files_changed` builds the first,
+    `build_next` each following frame), the others drawing with their last good program
+    meanwhile: a driver compiles and links in the calling thread (Mesa's llvmpipe does even
+    with GL_KHR_parallel_shader_compile; moderngl cannot adopt a program linked elsewhere), so
+    building planet.frag's three programs at once stalled one frame by all three builds.
+    """
 
     def __init__(self, ctx: moderngl.Context, root: Path, registry: Registry | None = None):
         self.ctx = ctx
@@ -70,6 +77,7 @@ class Programs:
         self.params = ProgramParams(registry if registry is not None else Registry())
         self._sets: dict[str, frozenset[str]] = {}
         self._error: moderngl.Program | None = None
+        self._queued: list[str] = []  # slots a save made stale, built one a frame
 
     def add(
         self,
@@ -106,6 +114,8 @@ class Programs:
     def remove(self, name: str) -> None:
         """Drop slot `name` (its parameters go with it)."""
         slot = self.slots.pop(name, None)
+        if name in self._queued:
+            self._queued.remove(name)
         if slot is not None:
             self.params.forget(slot)
             slot.release()
@@ -122,17 +132,31 @@ class Programs:
 
     def reload_all(self) -> None:
         """Compile every slot (a failing one keeps its last good program)."""
+        self._queued.clear()
         for name in self.slots:
             self.reload(name)
 
     def files_changed(self, paths: Iterable[Path]) -> bool:
-        """Rebuild the slots that read any of `paths`; True if any was rebuilt (or tried)."""
-        touched = False
-        for name, slot in self.slots.items():
-            if any(slot.uses(path) for path in paths):
-                self.reload(name)
-                touched = True
-        return touched
+        """Queue the slots that read any of `paths` and build the first now; True if any
+        reads them. The rest follow one a frame (`build_next`)."""
+        paths = list(paths)
+        stale = [n for n, s in self.slots.items() if any(s.uses(path) for path in paths)]
+        self._queued += [name for name in stale if name not in self._queued]
+        self.build_next()
+        return bool(stale)
+
+    @property
+    def queued(self) -> list[str]:
+        """The slots waiting for their rebuild after a save (the next frames build them)."""
+        return list(self._queued)
+
+    def build_next(self) -> str | None:
+        """Rebuild the next queued slot (once a frame); its name, or None when none waits."""
+        if not self._queued:
+            return None
+        name = self._queued.pop(0)
+        self.reload(name)
+        return name
 
     def use(self, name: str) -> tuple[moderngl.Program, str, int, bool]:
         """(program, cache key, generation, is_error) to draw slot `name` with now; its

@@ -107,6 +107,8 @@ def test_shader_folder_renamed_away_and_back(engine):
     away.rename(lib)
     engine.files_changed(set(files))
     after = frame(engine, target, t)  # bake passes rebuild at the top of the next frame
+    while engine.renderer.programs.queued:  # the object programs, one a frame
+        after = frame(engine, target, t)
     assert engine.problems() == []
     assert np.array_equal(after, before)
     target.release()

@@ -72,24 +72,31 @@ def test_an_object_shader_param_is_registered_and_changes_the_ships(ctx, project
         engine.release()
 
 
+def rebuild(engine: Engine, path: Path) -> None:
+    """Route a save and build every program it made stale (the window: one a frame)."""
+    engine.files_changed({path})
+    while engine.renderer.programs.build_next():
+        pass
+
+
 def test_a_save_adds_renames_and_reranges_without_a_restart(ctx, project):
     ship = project.shaders / "objects" / "ship.frag"
     engine = load(ctx, project)
     try:
         assert "ship.rim" not in engine.registry.specs
         add_rim(ship)
-        engine.files_changed({ship})
+        rebuild(engine, ship)
         assert engine.registry.spec("ship.rim").max == 4.0
         ship.write_text(ship.read_text().replace("0..4 = 0.0", "0..9 = 1.0"))
-        engine.files_changed({ship})
+        rebuild(engine, ship)
         assert (engine.registry.spec("ship.rim").max, engine.registry.get("ship.rim")) == (9, 0.0)
         ship.write_text(ship.read_text().replace("@param 0..9", "@param ships.rim_light 0..9"))
-        engine.files_changed({ship})
+        rebuild(engine, ship)
         assert "ship.rim" not in engine.registry.specs
         assert engine.registry.spec("ships.rim_light").default == 1.0
         # A broken save keeps the program drawing and its parameters.
         ship.write_text(ship.read_text().replace("u_rim *", "u_rim_missing *"))
-        engine.files_changed({ship})
+        rebuild(engine, ship)
         assert engine.problems() and "ships.rim_light" in engine.registry.specs
     finally:
         engine.release()

@@ -24,6 +24,7 @@ from sandbox.timeline.state import (
 pytestmark = pytest.mark.gl
 
 W, H = 160, 90
+PLANET_FRAG = Path("shaders/objects/planet.frag")
 COMMON = {"rotation": (0.0, 0.0, 0.0), "scale": 1.0, "opacity": 1.0, "visible": True}
 
 
@@ -152,7 +153,31 @@ def test_broken_shader_keeps_last_good_program_and_reports_file_line(ctx, target
     assert problems and problems[0].path.endswith("objects/planet.frag") and problems[0].line > 0
     assert np.array_equal(draw(renderer, target, world(planet())), good)
     frag.write_text(text)
-    assert renderer.files_changed({frag}) and renderer.problems() == []
+    assert renderer.files_changed({frag})
+    while renderer.programs.queued:  # planet.frag's other programs, one a frame
+        draw(renderer, target, world(planet()))
+    assert renderer.problems() == []
+    renderer.release()
+
+
+def test_a_save_rebuilds_the_programs_reading_it_one_a_frame(ctx, target, tmp_path):
+    """planet.frag is three programs (planet, clouds, the shadow caster): the save builds one
+    at once, each frame one more, the others drawing with their last good program."""
+    root = copy_project(tmp_path)
+    renderer = make(ctx, root=root)
+    slots = renderer.programs.slots
+    readers = [name for name, slot in slots.items() if slot.uses(root / PLANET_FRAG)]
+    assert len(readers) >= 2, readers
+    before = {name: slots[name].generation for name in readers}
+    frag = root / PLANET_FRAG
+    frag.write_text(frag.read_text().replace("0.25 * detail", "0.5 * detail"))
+    assert renderer.files_changed({frag})
+    swapped = [[n for n in readers if slots[n].generation > before[n]]]
+    while renderer.programs.queued:
+        draw(renderer, target, world(planet()))
+        swapped.append([n for n in readers if slots[n].generation > before[n]])
+    assert [len(names) for names in swapped] == list(range(1, len(readers) + 1)), swapped
+    assert renderer.problems() == []
     renderer.release()
 
 
@@ -176,6 +201,8 @@ def test_included_file_change_reloads_only_the_slots_that_use_it(ctx, tmp_path):
     phong = root / "shaders" / "lib" / "phong.glsl"
     phong.write_text(phong.read_text() + "\n// touched\n")
     assert renderer.files_changed({phong})
+    while renderer.programs.build_next():  # one a frame in the window
+        pass
     recompiled = {name for name, slot in slots.items() if slot.compiles > before[name]}
     # The shadow map's caster slots compile planet.frag and ship.frag too.
     assert recompiled == {"planet", "clouds", "ship", "atmosphere", "planet_caster", "ship_caster"}
