@@ -64,10 +64,11 @@ class Programs:
     slot that never compiled.
 
     A saved file rebuilds the slots that read it one a frame (`files_changed` builds the first,
-    `build_next` each following frame), the others drawing with their last good program
-    meanwhile: a driver compiles and links in the calling thread (Mesa's llvmpipe does even
-    with GL_KHR_parallel_shader_compile; moderngl cannot adopt a program linked elsewhere), so
-    building planet.frag's three programs at once stalled one frame by all three builds.
+    `start_frame` one more at the top of each following frame), the others drawing with their
+    last good program meanwhile. A driver compiles and links in the calling thread (Mesa's
+    llvmpipe does, GL_KHR_parallel_shader_compile offered or not, and moderngl cannot adopt a
+    program linked elsewhere), so building planet.frag's three programs at once stalled one
+    frame by all three builds.
     """
 
     def __init__(self, ctx: moderngl.Context, root: Path, registry: Registry | None = None):
@@ -78,6 +79,7 @@ class Programs:
         self._sets: dict[str, frozenset[str]] = {}
         self._error: moderngl.Program | None = None
         self._queued: list[str] = []  # slots a save made stale, built one a frame
+        self._built_this_frame = False  # files_changed built one before the frame's start
 
     def add(
         self,
@@ -138,11 +140,11 @@ class Programs:
 
     def files_changed(self, paths: Iterable[Path]) -> bool:
         """Queue the slots that read any of `paths` and build the first now; True if any
-        reads them. The rest follow one a frame (`build_next`)."""
+        reads them. The rest follow one a frame (`start_frame`)."""
         paths = list(paths)
         stale = [n for n, s in self.slots.items() if any(s.uses(path) for path in paths)]
         self._queued += [name for name in stale if name not in self._queued]
-        self.build_next()
+        self._built_this_frame = self.build_next() is not None
         return bool(stale)
 
     @property
@@ -150,8 +152,15 @@ class Programs:
         """The slots waiting for their rebuild after a save (the next frames build them)."""
         return list(self._queued)
 
+    def start_frame(self) -> None:
+        """At the top of a frame: build the next queued slot, unless the save routed just
+        before this frame built one already."""
+        if not self._built_this_frame:
+            self.build_next()
+        self._built_this_frame = False
+
     def build_next(self) -> str | None:
-        """Rebuild the next queued slot (once a frame); its name, or None when none waits."""
+        """Rebuild the next queued slot; its name, or None when none waits."""
         if not self._queued:
             return None
         name = self._queued.pop(0)

@@ -152,7 +152,7 @@ class SceneRenderer:
     ) -> RenderStats:
         """Clear and draw `world` into the bound framebuffer (viewport = size)."""
         ctx = self.ctx
-        self.programs.build_next()  # a save's next stale program, one a frame
+        self.programs.start_frame()  # a save's next stale program, one a frame
         frame = self.frame(world, size, camera)
         visible = [o for o in world.objects.values() if o.visible]
         domes = [o for o in visible if isinstance(o, SkydomeState)]

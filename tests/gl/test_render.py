@@ -171,10 +171,11 @@ def test_a_save_rebuilds_the_programs_reading_it_one_a_frame(ctx, target, tmp_pa
     before = {name: slots[name].generation for name in readers}
     frag = root / PLANET_FRAG
     frag.write_text(frag.read_text().replace("0.25 * detail", "0.5 * detail"))
-    assert renderer.files_changed({frag})
+    assert renderer.files_changed({frag})  # routed at the top of a frame, as the window does
+    draw(renderer, target, world(planet()))  # that frame
     swapped = [[n for n in readers if slots[n].generation > before[n]]]
     while renderer.programs.queued:
-        draw(renderer, target, world(planet()))
+        draw(renderer, target, world(planet()))  # the next frames
         swapped.append([n for n in readers if slots[n].generation > before[n]])
     assert [len(names) for names in swapped] == list(range(1, len(readers) + 1)), swapped
     assert renderer.problems() == []
