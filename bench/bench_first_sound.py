@@ -27,9 +27,9 @@ from pathlib import Path
 
 from benchlib import parse_size
 
-from sandbox.app import create_window
 from sandbox.audio.midi import load_midi
-from sandbox.project import new_project
+from sandbox.core.project import new_project
+from sandbox.live.app import create_window
 
 TIMEOUT_S = 300.0
 

@@ -31,12 +31,12 @@ from pathlib import Path
 import moderngl
 from benchlib import parse_size
 
-from sandbox.engine import Engine
+from sandbox.core.project import Project, new_project
+from sandbox.engine.engine import Engine
 from sandbox.gl.context import headless_context, renderer_name
 from sandbox.gl.offscreen import Offscreen
 from sandbox.gl.raw import context_loader, gl_function
 from sandbox.gl.source import expand
-from sandbox.project import Project, new_project
 
 PLANET = Path("shaders/objects/planet.frag")
 EDITED = "1.0 + 0.25 * detail"  # the ground detail's weight: a person tuning planet.frag

@@ -15,7 +15,7 @@ from pathlib import Path
 
 from sandbox.audio.midi import load_midi
 from sandbox.audio.synth import Rendered, render_cached_in_child
-from sandbox.errors import SandboxError
+from sandbox.core.errors import SandboxError
 
 OFF, NONE, SYNTHESISING, READY, FAILED = "off", "none", "synthesising", "ready", "failed"
 

@@ -23,10 +23,10 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import pytest
 
-from sandbox.app import MUSIC_LEAD_S
 from sandbox.audio.midi import load_midi
 from sandbox.audio.synth import render_cached
 from sandbox.audio.wav import read_wav
+from sandbox.live.app import MUSIC_LEAD_S
 
 if TYPE_CHECKING:
     from conftest import App, Recording
