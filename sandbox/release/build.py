@@ -1,17 +1,17 @@
 """`sandbox release`: the person's project to DIR/intro (packed) and DIR/intro.elf, in steps
 that each print a progress line: load and check, write the data, compile, strip, pack, measure.
 
-Everything is made in a build folder inside DIR (`.intro-build-<pid>`, where gcc's and the
+Everything is made in a build folder inside DIR (`.intro-build-XXXX`, where gcc's and the
 packer's temporary files go too) and the two files are moved into place together at the end: a build
 that fails or is stopped (Ctrl+C, SIGTERM, SIGHUP) leaves the previous pair as it was and
-removes its folder. Only SIGKILL can leave a folder behind; the next build in DIR removes it.
+removes its folder. Only SIGKILL can leave a folder behind; the next build in DIR removes it
+when its marker proves it ours (sandbox/release/build_folder.py) and leaves anything else.
 """
 
 from __future__ import annotations
 
 import contextlib
 import os
-import shutil
 import signal
 import threading
 import time
@@ -19,6 +19,7 @@ from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 
 from sandbox.release import windows
+from sandbox.release.build_folder import build_folder as made_folder
 from sandbox.release.cm import code_range
 from sandbox.release.compile import PLAYER_DIR, compile_player, find_gcc, find_tool, strip_elf
 from sandbox.release.data import generate_parts
@@ -29,7 +30,6 @@ from sandbox.release.pack import pack
 from sandbox.release.part import DataPart
 from sandbox.release.sizes import LIMIT, SizeTable, pe_size_table, size_table
 
-BUILD_PREFIX = ".intro-build-"
 STOPPING_SIGNALS = (signal.SIGTERM, signal.SIGHUP)
 
 
@@ -60,7 +60,7 @@ def build_release(
     step("loading and checking the project…")
     inputs = load_inputs(project, preset, sets)
     out_dir.mkdir(parents=True, exist_ok=True)
-    with build_folder(out_dir) as work:
+    with build_folder(out_dir, progress) as work:
         step("writing the data (parameters, calendar, music, shaders)…")
         parts = generate_parts(inputs)
         sources = write_part_sources(parts, work)
@@ -114,33 +114,12 @@ def write_part_sources(parts: Sequence[DataPart], folder: Path) -> list[Path]:
 
 
 @contextlib.contextmanager
-def build_folder(out_dir: Path) -> Iterator[Path]:
-    """A fresh build folder in `out_dir`, removed afterwards however the build ends (a stopping
-    signal is turned into SystemExit on the main thread so that this cleanup runs); folders of
-    builds that were killed outright are removed first."""
-    for stale in out_dir.glob(f"{BUILD_PREFIX}*"):
-        if not _alive(stale.name.removeprefix(BUILD_PREFIX)):
-            shutil.rmtree(stale, ignore_errors=True)
-    folder = out_dir / f"{BUILD_PREFIX}{os.getpid()}"
-    shutil.rmtree(folder, ignore_errors=True)
-    folder.mkdir()
-    try:
-        with _stopping_signals_raise():
-            yield folder
-    finally:
-        shutil.rmtree(folder, ignore_errors=True)
-
-
-def _alive(pid_text: str) -> bool:
-    if not pid_text.isdigit():
-        return False
-    try:
-        os.kill(int(pid_text), 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:
-        return True
-    return True
+def build_folder(out_dir: Path, note: Callable[[str], None] = print) -> Iterator[Path]:
+    """A fresh build folder in `out_dir` (sandbox/release/build_folder.py), removed afterwards
+    however the build ends: a stopping signal is turned into SystemExit on the main thread so
+    that this cleanup runs."""
+    with made_folder(out_dir, note) as work, _stopping_signals_raise():
+        yield work
 
 
 @contextlib.contextmanager
