@@ -7,16 +7,27 @@ shadowing mean what they meant. What keeps its name: GLSL's own (sandbox/export/
 (the interface the player and the other stage look up by name), unless `fixed` names it
 with the new name both sides agreed on, and every name that appears after a `.` (struct
 members and swizzles share that namespace). A shader that pastes tokens (`##`) keeps all its
-names."""
+names, and the names its macros make (sandbox/export/glsl_macros.py) count as its own.
+
+An interface name is renamed as the release agreed for every shader (`fixed`); where the new
+name spells one this shader keeps, no renaming can keep its meaning, and NameClash says so
+(the release's own choice, `shared_names`, keeps clear of every kept name of every shader).
+Whatever the renaming, the renamed shader is checked to preprocess to the same program up to
+a one-to-one renaming of identifiers (`check_same_program`)."""
 
 from __future__ import annotations
 
 from collections import Counter
 from collections.abc import Mapping, Sequence
 
+from sandbox.export import glsl_macros
 from sandbox.export.glsl_names import is_reserved, short_names
 from sandbox.export.glsl_prune import INTERFACE
 from sandbox.export.glsl_units import Directive, Unit, identifiers
+
+
+class NameClash(ValueError):
+    """A renaming that would change what a shader means."""
 
 
 def renaming(
@@ -35,9 +46,14 @@ def renaming(
     macro or a macro's parameter, which the preprocessor would substitute after a `.` too."""
     fixed = dict(fixed or {})
     code = [u for u in units if isinstance(u, str)]
-    if "##" in code or any(isinstance(u, Directive) and "##" in u.body for u in units):
-        return {old: new for old, new in fixed.items() if old in set(identifiers(units))}
     present = set(identifiers(units))
+    if "##" in code or glsl_macros.pastes(units):
+        out = {old: new for old, new in fixed.items() if old in present}
+        _refuse_clashes(out, kept_names(units) - set(out), "which this shader pastes or keeps")
+        made = {t for t in glsl_macros.expand(units) if _is_identifier(t)} - present
+        for old in sorted(made & set(fixed)):
+            raise NameClash(f"{old} is made by a ## paste, so it cannot be renamed to {fixed[old]}")
+        return out
     members = _members(_all_tokens(units))
     keep = {"main"} | _interface(code) | {n for n in present if is_reserved(n)}
     keep -= set(fixed)  # an interface name that gets renamed frees its old spelling
@@ -46,6 +62,7 @@ def renaming(
     macros = {n for u in units if isinstance(u, Directive) for n in (u.macro, *(u.params or []))}
     counts = Counter(n for n in _identifier_tokens(units) if n in renamable)
     out = {old: new for old, new in fixed.items() if old in present}
+    _refuse_clashes(out, stays, "which this shader keeps")
     taken = stays | set(out.values())
 
     def free(old: str, new: str) -> bool:
@@ -62,6 +79,45 @@ def renaming(
             out[old] = next(new for new in short_names(taken) if free(old, new))
             taken.add(out[old])
     return out
+
+
+def _refuse_clashes(out: Mapping[str, str], stays: set[str], why: str) -> None:
+    for old, new in sorted(out.items()):
+        if new != old and new in stays:
+            raise NameClash(f"{old} would be renamed to {new}, a name {why}")
+
+
+def kept_names(units: Sequence[Unit], renamed: frozenset[str] = frozenset()) -> set[str]:
+    """The names `units` keep outside member position whatever the renaming: GLSL's own,
+    `main`, the interface but the `renamed` part of it, the names also used as members, and
+    in a shader that pastes tokens every name, those its macros make included."""
+    present = set(identifiers(units))
+    if glsl_macros.pastes(units) or "##" in units:
+        made = {t for t in glsl_macros.expand(units) if _is_identifier(t)}
+        return (present | made) - (renamed & present)
+    code = [u for u in units if isinstance(u, str)]
+    keep = {"main"} | (_interface(code) - renamed) | {n for n in present if is_reserved(n)}
+    return keep | (_members(_all_tokens(units)) & set(_identifier_tokens(units)))
+
+
+def check_same_program(before: Sequence[Unit], after: Sequence[Unit]) -> None:
+    """NameClash unless `after` preprocesses to the program `before` does, up to a one-to-one
+    renaming of identifiers that leaves GLSL's own names alone."""
+    old_tokens, new_tokens = glsl_macros.expand(before), glsl_macros.expand(after)
+    if len(old_tokens) != len(new_tokens):
+        raise NameClash("renaming changed how the shader's macros expand")
+    forward: dict[str, str] = {}
+    backward: dict[str, str] = {}
+    previous = ""
+    for old, new in zip(old_tokens, new_tokens, strict=True):
+        member, previous = previous == ".", old
+        if old == new and (member or not _is_identifier(old)):
+            continue  # a member's name lives apart from the identifiers and is never renamed
+        if not (_is_identifier(old) and _is_identifier(new)) or (is_reserved(old) and old != new):
+            raise NameClash(f"renaming turned {old} into {new}")
+        if forward.setdefault(old, new) != new or backward.setdefault(new, old) != old:
+            other = backward[new] if backward[new] != old else forward[old]
+            raise NameClash(f"renaming gave {old} and {other} one meaning ({new})")
 
 
 def _all_tokens(units: Sequence[Unit]) -> list[str]:
@@ -105,7 +161,7 @@ def shared_names(
     members: set[str] = set()
     for units in shaders:
         code = [u for u in units if isinstance(u, str)]
-        keep |= _interface(code) - interface
+        keep |= kept_names(units, interface)
         members |= _members(code)
         counts.update(identifiers(units))
     keep |= {name for name in counts if is_reserved(name)}

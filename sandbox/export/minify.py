@@ -15,7 +15,8 @@ whose `#include` lines are kept. What it does, in order:
    it), then the functions, constants and macros `main` never reaches (glsl_prune.py);
 5. with `rename`: gives the shader's own identifiers the shortest names, the most used first
    (glsl_rename.py; the interface to the player and the other stage keeps its names unless
-   `interface` maps them);
+   `interface` maps them), then checks that the renamed shader preprocesses to the same
+   program up to a one-to-one renaming (glsl_macros.py expands the macros);
 6. joins code tokens with a space only where two tokens would otherwise fuse (`a - -b`, `x+ ++y`,
    `1 .5`, two words);
 7. optionally shortens float literals (`0.50` → `.5`, `1.0` → `1.`, `2.0e+05` → `2e5`).
@@ -156,7 +157,8 @@ def minify(
     """The minified form of shader `text` (see the module docstring); `constants` maps uniform
     names to the GLSL expressions to fold them into, `interface` in/out/uniform names to the
     names both sides of them use instead, `names` identifiers to the names they should have
-    where free (shared_names: one spelling of a library in every program)."""
+    where free (shared_names: one spelling of a library in every program). Raises
+    glsl_rename.NameClash where `interface` would change what the shader means."""
     text = text.replace("\r\n", "\n").replace("\\\n", "")
     if constants:
         text = fold_uniforms(text, constants)
@@ -165,7 +167,9 @@ def minify(
         with contextlib.suppress(glsl_conditionals.Unresolved):
             units = glsl_prune.prune(glsl_conditionals.resolve(units))
     if rename:
-        units = glsl_rename.apply(units, glsl_rename.renaming(units, interface, names))
+        renamed = glsl_rename.apply(units, glsl_rename.renaming(units, interface, names))
+        glsl_rename.check_same_program(units, renamed)
+        units = renamed
     return glsl_units.write(units, lambda code: join_tokens(code, shorten_numbers))
 
 

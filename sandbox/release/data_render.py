@@ -13,6 +13,8 @@ from collections.abc import Iterable
 from pathlib import Path
 
 from sandbox import bake
+from sandbox.errors import SandboxError
+from sandbox.export.glsl_rename import NameClash
 from sandbox.export.minify import minify
 from sandbox.gl import offscreen
 from sandbox.gl.programs import Expander
@@ -23,6 +25,7 @@ from sandbox.release.c_literal import c_string
 from sandbox.release.compile import PLAYER_DIR
 from sandbox.release.names import release_names
 from sandbox.release.part import DataPart
+from sandbox.release.shader_check import Stage, check_program
 from sandbox.render import frame, planets
 from sandbox.render.shader_objects import GL_SAMPLER_2D
 
@@ -46,19 +49,28 @@ class _Writer:
         self.lines: list[str] = []
         self.size = 0
         self.items: list[tuple[str, bytes]] = []  # each shader's text, for the size profile
+        self.last: Stage | None = None  # the stage `shader` wrote last
+        self.programs: list[tuple[str, Stage, Stage]] = []  # to check once written
 
     def shader(self, path: Path, root: Path, defines: dict[str, str] | None = None,
                expander: Expander = expand) -> str:  # fmt: skip
         """A C string literal of the minified, expanded shader (what the sandbox compiles)."""
         names = self.names
-        text = minify(
-            expander(path, root, defines or {}).text,
-            names=names.preferred,
-            interface=names.interface,
-        )
-        self.size += len(text) + 1
         label = path.relative_to(root).as_posix() + (f" [{', '.join(defines)}]" if defines else "")
+        try:
+            source = expander(path, root, defines or {}).text
+            text = minify(
+                source,
+                names=names.preferred,
+                interface=names.interface,
+            )
+        except NameClash as clash:
+            raise SandboxError(
+                f"the minifier cannot keep the meaning of {label}: {clash}", path
+            ) from clash
+        self.size += len(text) + 1
         self.items.append((label, text.encode()))
+        self.last = Stage(label, path, source, text)
         return c_string(text)
 
     def uniforms(self, name: str, pairs: Iterable[tuple[str, str]], registry: Registry) -> str:
@@ -104,7 +116,9 @@ def part(inputs) -> DataPart:
     objects = engine.renderer.programs
     for index, (name, slot) in enumerate(objects.slots.items()):
         vertex = out.shader(slot.stages["vertex_shader"], root, slot.defines, slot.expander)
+        vertex_stage = out.last
         fragment = out.shader(slot.stages["fragment_shader"], root, slot.defines, slot.expander)
+        out.programs.append((name, vertex_stage, out.last))
         pairs = [(s.uniform, s.id) for s in objects.params.specs(name) if s.uniform]
         params = out.uniforms(f"program_params_{index}", pairs, registry)
         programs.append(f"  {{{c_string(name)},\n{vertex},\n{fragment},\n  {params}}}")
@@ -113,6 +127,7 @@ def part(inputs) -> DataPart:
     check_limit("MAX_PASSES", len(order), "bake passes")
     _check_shader_objects(engine)
     passes = []
+    bake_fragments = []
     for name in order:
         info = engine.bakes.info(name)
         params = [(s.uniform, s.id) for s in info.params if s.uniform]
@@ -120,8 +135,10 @@ def part(inputs) -> DataPart:
         samplers = sorted(info.inputs.items())
         check_limit("MAX_INPUTS", len(samplers), f"@input samplers in one pass ({name})")
         levels = sorted(info.levels.items())
+        fragment = out.shader(info.path, root)
+        bake_fragments.append((name, out.last))
         passes.append(
-            f"  {{{c_string(name)},\n{out.shader(info.path, root)},\n"
+            f"  {{{c_string(name)},\n{fragment},\n"
             f"  {info.size[0]}, {info.size[1]}, {FORMATS[info.format]}, {uniforms},\n"
             f"  {out.strings(f'bake_samplers_{name}', [s for s, _ in samplers])}, "
             f"{out.ints(f'bake_inputs_{name}', [order.index(p) for _, p in samplers])}, "
@@ -137,6 +154,9 @@ def part(inputs) -> DataPart:
             f"  {{{c_string(name)}, {out.uniforms(f'material_{name}', pairs, registry)}}}"
         )
     vertex = out.shader(engine.bakes.vertex, root)
+    out.programs += [(f"bake {name}", out.last, stage) for name, stage in bake_fragments]
+    for name, vertex_stage, fragment_stage in out.programs:
+        check_program(engine.ctx, name, vertex_stage, fragment_stage, out.names.interface)
 
     source = "\n".join(out.lines) + "\n"
     source += "const ProgramSource render_programs[] = {\n" + ",\n".join(programs) + "\n};\n"
