@@ -39,6 +39,7 @@ TIME_DIGITS = 4  # seconds are written to 0.1 ms: a beat at any tempo lands with
 BEAT_DIGITS = 3  # and beats to a thousandth
 PARAM_DIGITS = 6  # significant digits of a number written into params
 EVENT_FIELDS = ("start", "end", "target", "action", "params", "easing")
+_BARE_LF = re.compile(r"(?<!\r)\n")
 _BAR_BEAT = re.compile(r"^\s*(\d+)\s*:\s*(\d+(?:\.\d*)?)\s*$")
 
 
@@ -359,18 +360,13 @@ def _open(text: str, path: Path) -> tuple[tomlkit.TOMLDocument, dict[str, Any], 
     return doc, data, float(start) if ok else 0.0
 
 
-_TABLE_HEADER = re.compile(r"^\s*\[\[?\s*([A-Za-z0-9_\-]+)")
-
-
 def _refuse_interleaved_tables(text: str, path: Path) -> None:
     """tomlkit writes the tables of one array together: a file whose [[objects]] come again
-    after its [[events]] would be reordered. Such a file is refused, with where to look."""
+    after its [[events]] would be reordered. Such a file is refused, with where to look. The
+    headers are found by the TOML parser (`[["objects"]]` is `[[objects]]`), and a file that
+    tomlkit would not write back as it is is refused too."""
     runs: list[str] = []
-    for number, line in enumerate(text.splitlines(), start=1):
-        header = _TABLE_HEADER.match(line)
-        if header is None:
-            continue
-        name = header.group(1)
+    for number, name in _table_headers(text):
         if runs and runs[-1] == name:
             continue
         if name in runs:
@@ -382,6 +378,38 @@ def _refuse_interleaved_tables(text: str, path: Path) -> None:
                 number,
             )
         runs.append(name)
+    try:
+        written = tomlkit.dumps(tomlkit.parse(text))
+    except TOMLKitError:
+        return  # the caller reports what tomlkit cannot read
+    if written != text:
+        old, new = text.splitlines(), written.splitlines()
+        line = next((i for i, (a, b) in enumerate(zip(old, new)) if a != b), len(new)) + 1
+        raise EditError(
+            "cannot edit this file in place: it would not be written back as it is from "
+            "here on (nothing written)",
+            path,
+            line,
+        )
+
+
+def _table_headers(text: str) -> list[tuple[int, str]]:
+    """(line, top-level table name) of each table header of valid TOML `text`: a line that
+    begins with `[` outside any multi-line value (the text before it parses on its own), read
+    by the TOML parser itself."""
+    lines = text.splitlines(keepends=True)
+    found = []
+    for number, line in enumerate(lines, start=1):
+        if not line.lstrip().startswith("["):
+            continue
+        try:
+            header = tomllib.loads(line)
+            tomllib.loads("".join(lines[: number - 1]))
+        except (tomllib.TOMLDecodeError, ValueError, RecursionError):
+            continue  # inside a multi-line string or array: no header
+        if len(header) == 1:
+            found.append((number, next(iter(header))))
+    return found
 
 
 def _event_table(
@@ -510,8 +538,11 @@ def _finish(
     tempo: TempoMapLike | None,
     events: Sequence[Mapping[str, Any]],
 ) -> str:
-    """The edited text, once it validates and holds exactly the intended data."""
+    """The edited text, once it validates and holds exactly the intended data; in a file
+    with Windows line ends, the lines the edit added end as the others do."""
     text = tomlkit.dumps(doc)
+    if "\r\n" in text:
+        text = _BARE_LF.sub("\r\n", text)
     check_text(text, path, tempo)
     expected = {k: v for k, v in data.items() if k != "events"}
     if events:

@@ -453,7 +453,14 @@ def _event(
             *where,
             "start",
         )
-    if start is not None and end is not None and end < start:
+    if end is not None and "end" in table and not 0.0 <= end <= scene_end - scene_start:
+        f.report(
+            f"event ends at {end:g} s from the scene start, outside the scene "
+            f"(0..{scene_end - scene_start:g} s): the scene would end before it does",
+            *where,
+            "end",
+        )
+    elif start is not None and end is not None and end < start:
         f.report(f"event end ({end:g} s) is before its start ({start:g} s)", *where, "end")
 
     easing = table.get("easing", "linear")

@@ -105,6 +105,13 @@ def parse_toml(
     text: str, path: Path | str, error: type[SandboxError] = SandboxError
 ) -> tuple[dict[str, Any], KeyLines]:
     """Parse TOML text that came from `path`; syntax errors become `error` with the line."""
+    if text.startswith("\ufeff"):  # TOML has no byte order mark; tomllib's error says nothing
+        raise error(
+            "the file starts with a UTF-8 byte order mark, which TOML does not allow: remove "
+            "the BOM (save as UTF-8 without BOM)",
+            path,
+            1,
+        )
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:

@@ -328,11 +328,12 @@ def test_every_bundled_event_moves_and_comes_back_byte_for_byte(path: Path):
         assert edit_event(moved, path, row.index, {"start": written}, TEMPO) == text
 
 
+# an event ends within the scene (issue 29): start <= 19 and length <= 1 in the 20 s sunrise
 @settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(
     index=st.integers(0, 5),
     start=st.floats(0.0, 19.0, allow_nan=False),
-    length=st.one_of(st.none(), st.floats(0.0, 10.0, allow_nan=False)),
+    length=st.one_of(st.none(), st.floats(0.0, 1.0, allow_nan=False)),
     easing=st.sampled_from([None, "linear", "in_quad", "smootherstep"]),
 )
 def test_random_edits_of_the_sunrise_reread_as_written(index, start, length, easing):
