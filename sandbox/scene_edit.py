@@ -384,7 +384,8 @@ def _refuse_interleaved_tables(text: str, path: Path) -> None:
         return  # the caller reports what tomlkit cannot read
     if written != text:
         old, new = text.splitlines(), written.splitlines()
-        line = next((i for i, (a, b) in enumerate(zip(old, new)) if a != b), len(new)) + 1
+        pairs = enumerate(zip(old, new, strict=False))
+        line = next((i for i, (a, b) in pairs if a != b), min(len(old), len(new))) + 1
         raise EditError(
             "cannot edit this file in place: it would not be written back as it is from "
             "here on (nothing written)",
