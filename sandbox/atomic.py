@@ -18,6 +18,7 @@ import random
 import re
 import stat
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 STALE_TEMP_S = 60.0
@@ -25,8 +26,16 @@ _TEMP_CHARS = "abcdefghijklmnopqrstuvwxyz0123456789_"  # the characters mkstemp 
 _RANDOM = random.SystemRandom()
 
 
-def write_atomic(path: Path, data: bytes | str) -> None:
-    """Write `data` to `path` via a temp file in the same folder, fsync, rename, fsync folder."""
+class FileChanged(OSError):
+    """The file changed on disk while its new version was being made; nothing was written."""
+
+
+def write_atomic(
+    path: Path, data: bytes | str, unchanged: Callable[[], bool] | None = None
+) -> None:
+    """Write `data` to `path` via a temp file in the same folder, fsync, rename, fsync folder.
+    With `unchanged`, it is asked just before the rename whether `path` is still what the
+    new version was made from; if not, FileChanged is raised and `path` is left alone."""
     payload = data.encode("utf-8") if isinstance(data, str) else data
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, temp_name = _create_temp(path)
@@ -35,6 +44,8 @@ def write_atomic(path: Path, data: bytes | str) -> None:
             handle.write(payload)
             handle.flush()
             os.fsync(handle.fileno())
+        if unchanged is not None and not unchanged():
+            raise FileChanged(f"{path} changed on disk meanwhile")
         os.replace(temp_name, path)
     except BaseException:
         with contextlib.suppress(OSError):

@@ -76,12 +76,7 @@ def run(args: argparse.Namespace) -> int:
         return _list(project, tempo, args.json)
     if not words:
         raise SandboxError(f"events {action}: name the event (SCENE:N) or scene (see -h)")
-    if project.is_installed_copy:
-        print(
-            "warning: editing the bundled intro inside the installed package (a reinstall "
-            "replaces it); `sandbox new DIR` makes a project of your own",
-            file=sys.stderr,
-        )
+    _warn_if_bundled(project)
     target, fields = words[0], words[1:]
     try:
         if action == "remove":
@@ -105,6 +100,21 @@ def run(args: argparse.Namespace) -> int:
         return 2
 
 
+def _warn_if_bundled(project: Any) -> None:
+    """The bundled intro is the package's own: a reinstall (or a `git checkout` of the source
+    tree it came from) replaces what is edited there."""
+    from sandbox.project import bundled_project_dir
+
+    if project.is_installed_copy:
+        where = "inside the installed package (a reinstall replaces it)"
+    elif project.root == bundled_project_dir().resolve():
+        where = f"in the sandbox's own source tree ({project.root})"
+    else:
+        return
+    print(f"warning: editing the bundled intro {where}; `sandbox new DIR` makes a project "
+          "of your own", file=sys.stderr)  # fmt: skip
+
+
 def _tempo(project: Any) -> Any:
     from sandbox.audio.midi import load_midi
     from sandbox.engine import MUSIC_FILE
@@ -122,6 +132,14 @@ def _scene_paths(project: Any) -> list[Path]:
     return paths
 
 
+def _outside(project: Any, path: Path) -> str | None:
+    """`check`'s refusal of a scene file that links out of the project (None: inside)."""
+    from sandbox.project import outside, outside_message
+
+    real = outside(path, project.root)
+    return None if real is None else outside_message(real)
+
+
 def _read(path: Path) -> str:
     from sandbox.scene_session import read_text
 
@@ -137,6 +155,10 @@ def _list(project: Any, tempo: Any, as_json: bool) -> int:
     rows: list[EventRow] = []
     problems = []
     for path in _scene_paths(project):
+        refused = _outside(project, path)
+        if refused is not None:
+            problems.append(f"{path}: {refused}")
+            continue
         found, wrong = list_events(_read(path), path, tempo)
         rows += found
         problems += wrong
@@ -196,9 +218,14 @@ def _scene(project: Any, name: str) -> Path:
     paths = _scene_paths(project)
     for path in paths:
         if path.stem == name:
-            return path
+            return _inside(project, path)
     names = []
+    unread = []
     for path in paths:
+        refused = _outside(project, path)
+        if refused is not None:  # refused unread, as `check` does
+            unread.append(f"; {path.relative_to(project.root)} was not read: {refused}")
+            continue
         try:
             data, _ = parse_toml(_read(path), path)
         except SandboxError:
@@ -206,9 +233,18 @@ def _scene(project: Any, name: str) -> Path:
         header = data.get("scene")
         scene_name = header.get("name") if isinstance(header, dict) else None
         if scene_name == name:
-            return path
+            return _inside(project, path)
         names.append(str(scene_name or path.stem))
-    raise SandboxError(f"no scene '{name}' (scenes: {', '.join(names)})", project.scenes)
+    raise SandboxError(
+        f"no scene '{name}' (scenes: {', '.join(names)}){''.join(unread)}", project.scenes
+    )
+
+
+def _inside(project: Any, path: Path) -> Path:
+    refused = _outside(project, path)
+    if refused is not None:
+        raise SandboxError(f"{refused} (nothing written)", path)
+    return path
 
 
 def _event(project: Any, ref: str) -> tuple[Path, int]:
@@ -253,17 +289,43 @@ def _new_event(fields: dict[str, Any]) -> NewEvent:
 
 
 def _write(project: Any, path: Path, edit: Any) -> int:
-    from sandbox.atomic import write_atomic
+    """Apply `edit` (text -> new text) to the scene file `path` and write it atomically: to
+    the file a link inside the project leads to (the link stays), never to a read-only file,
+    and only if the file is still what the edit was made from when it is replaced (an
+    editor's save in between is read and the edit made again on it)."""
+    from sandbox.atomic import FileChanged, write_atomic
 
-    before = _read(path)
-    after = edit(before)
-    name = project.relative(path)
-    if after == before:
-        print(f"{name}: nothing to change")
+    real = path.resolve()
+    if not real.stat().st_mode & 0o222:
+        raise SandboxError("the file is read-only: make it writable to edit it; nothing written",
+                           real)  # fmt: skip
+    name = project.relative(real)
+    through = f" (through the link {path.relative_to(project.root)})" if path.is_symlink() else ""
+    for _attempt in range(EDIT_ATTEMPTS):
+        stat_before, data = _snapshot(real)
+        before = _read(real)
+        after = edit(before)
+        if after == before:
+            print(f"{name}: nothing to change")
+            return 0
+        try:
+            write_atomic(real, after, lambda s=stat_before, d=data: _snapshot(real) == (s, d))
+        except FileChanged:
+            print(f"{name} changed on disk while it was being edited (an editor's save?): "
+                  "editing the new version", file=sys.stderr)  # fmt: skip
+            continue
+        print(f"wrote {name}{through}")
+        diff = difflib.unified_diff(before.splitlines(), after.splitlines(), lineterm="", n=0)
+        for line in list(diff)[2:]:
+            print(f"  {line}")
         return 0
-    write_atomic(path, after)
-    print(f"wrote {name}")
-    diff = difflib.unified_diff(before.splitlines(), after.splitlines(), lineterm="", n=0)
-    for line in list(diff)[2:]:
-        print(f"  {line}")
-    return 0
+    raise SandboxError("the file keeps changing while it is being edited; nothing written", real)
+
+
+EDIT_ATTEMPTS = 3
+
+
+def _snapshot(path: Path) -> tuple[tuple[int, int, int], bytes]:
+    """What tells one version of a file from another: inode, size, mtime, and its bytes."""
+    info = path.stat()
+    return (info.st_ino, info.st_size, info.st_mtime_ns), path.read_bytes()
