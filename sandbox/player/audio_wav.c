@@ -8,6 +8,8 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "platform.h"
+
 /* The header as `wave` writes it; the player runs on x86-64 only, whose integers are stored
  * little-endian as WAV's are, so the fields are written as they lie in memory. */
 typedef struct {
@@ -36,7 +38,13 @@ int wav_write(const char *path, const Pcm *pcm) {
                         (uint16_t)channels, rate, rate * channels * 2, (uint16_t)(channels * 2),
                         16, "data", (uint32_t)data_bytes};
 
-    FILE *out = fopen(path, "wb");
+    /* Written beside `path` and renamed over it once complete: a full disk keeps the old. */
+    char temp[4096];
+    if (snprintf(temp, sizeof temp, "%s.partial", path) >= (int)sizeof temp) {
+        fprintf(stderr, "%s: cannot write the WAV file: the name is too long\n", path);
+        return 1;
+    }
+    FILE *out = fopen(temp, "wb");
     int ok = out && fwrite(&header, sizeof header, 1, out) == 1;
     long count = (long)pcm->frames * pcm->channels;
     short chunk[4096];
@@ -48,6 +56,10 @@ int wav_write(const char *path, const Pcm *pcm) {
     }
     int saved = errno;
     if (out && fclose(out)) ok = 0, saved = errno;
-    if (!ok) fprintf(stderr, "%s: cannot write the WAV file: %s\n", path, strerror(saved));
+    if (ok && platform_replace_file(temp, path)) ok = 0, saved = errno;
+    if (!ok) {
+        if (out) remove(temp);
+        fprintf(stderr, "%s: cannot write the WAV file: %s\n", path, strerror(saved));
+    }
     return !ok;
 }

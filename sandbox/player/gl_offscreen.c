@@ -2,11 +2,14 @@
  * by a blit) and `sandbox still`'s one frame, written as binary PPM. */
 #include "gl_offscreen.h"
 
+#include <errno.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 
 #include "data_render.h"
 #include "gl.h"
+#include "platform.h"
 #include "render_scene.h"
 #include "timeline_calendar.h"
 
@@ -71,20 +74,25 @@ void offscreen_free(Offscreen *target) {
     glDeleteRenderbuffers(3, renderbuffers);
 }
 
+/* Written beside `path` and renamed over it once complete: a full disk keeps the old file. */
 static int write_ppm(const char *path, const unsigned char *rgb, int width, int height) {
-    FILE *out = fopen(path, "wb");
-    if (!out) {
-        perror(path);
+    char temp[4096];
+    if (snprintf(temp, sizeof temp, "%s.partial", path) >= (int)sizeof temp) {
+        fprintf(stderr, "%s: cannot write the image: the name is too long\n", path);
         return 1;
     }
-    fprintf(out, "P6\n%d %d\n255\n", width, height);
-    for (int row = height - 1; row >= 0; --row) /* GL's rows run bottom-up */
-        fwrite(rgb + (size_t)row * width * 3, 3, (size_t)width, out);
-    if (fclose(out)) {
-        perror(path);
-        return 1;
+    FILE *out = fopen(temp, "wb");
+    int ok = out && fprintf(out, "P6\n%d %d\n255\n", width, height) > 0;
+    for (int row = height - 1; ok && row >= 0; --row) /* GL's rows run bottom-up */
+        ok = fwrite(rgb + (size_t)row * width * 3, 3, (size_t)width, out) == (size_t)width;
+    int saved = errno;
+    if (out && fclose(out)) ok = 0, saved = errno;
+    if (ok && platform_replace_file(temp, path)) ok = 0, saved = errno;
+    if (!ok) {
+        if (out) remove(temp);
+        fprintf(stderr, "%s: cannot write the image: %s\n", path, strerror(saved));
     }
-    return 0;
+    return !ok;
 }
 
 int offscreen_still(double t, int width, int height, const char *path) {

@@ -104,6 +104,10 @@ int main(int argc, char **argv) {
         if (music_init()) return 1;
         music_write(t, stdout); /* t is strtod's reading of argv[2], as atof's */
         music_free();
+        if (fflush(stdout) || ferror(stdout)) { /* a full disk, a closed stdout: say so */
+            fprintf(stderr, "intro --state: cannot write the state: %s\n", strerror(errno));
+            return 1;
+        }
         return 0;
     }
     if (argc == 7 && !strcmp(argv[1], "--still") && !strcmp(argv[3], "--size") &&

@@ -23,6 +23,10 @@ void platform_drawable_size(int *width, int *height);
  * gl_load() fills gl_functions.h's pointers with. */
 void (*platform_gl_function(const char *name))(void);
 
+/* Put the complete file `from` in the place of `to` in one step, replacing any file there
+ * (rename; MoveFileEx on Windows, whose rename refuses to replace); 0 on success. */
+int platform_replace_file(const char *from, const char *to);
+
 /* Seconds on a monotonic clock. */
 double platform_seconds(void);
 /* Give the processor up for about `seconds` (the loading bar waits so, not spinning). */

@@ -51,6 +51,8 @@ int platform_headless_gl(void) {
 
 void (*platform_gl_function(const char *name))(void) { return eglGetProcAddress(name); }
 
+int platform_replace_file(const char *from, const char *to) { return rename(from, to); }
+
 double platform_seconds(void) {
     struct timespec ts;
     clock_gettime(CLOCK_MONOTONIC, &ts);

@@ -231,6 +231,10 @@ void platform_close_window(void) {
     context = NULL, window = NULL;
 }
 
+int platform_replace_file(const char *from, const char *to) {
+    return MoveFileExA(from, to, MOVEFILE_REPLACE_EXISTING) ? 0 : -1;
+}
+
 double platform_seconds(void) {
     static LARGE_INTEGER frequency;
     LARGE_INTEGER now;
