@@ -60,7 +60,7 @@ def build_release(
     step("loading and checking the project…")
     inputs = load_inputs(project, preset, sets)
     out_dir.mkdir(parents=True, exist_ok=True)
-    with build_folder(out_dir, progress) as work:
+    with _naming_folder(out_dir), build_folder(out_dir, progress) as work:
         step("writing the data (parameters, calendar, music, shaders)…")
         parts = generate_parts(inputs)
         sources = write_part_sources(parts, work)
@@ -90,6 +90,17 @@ def build_release(
     step(f"wrote {out_dir / files[1]} ({table.total:,} bytes) and {out_dir / files[0]} "
          f"({table.elf:,} bytes)")  # fmt: skip
     return table
+
+
+@contextlib.contextmanager
+def _naming_folder(out_dir: Path) -> Iterator[None]:
+    """An OSError that names no file (a write of ours on a full disk) named after `out_dir`."""
+    try:
+        yield
+    except OSError as exc:
+        if not exc.filename:
+            exc.filename = str(out_dir)
+        raise
 
 
 def player_names(inputs, player_dir: Path) -> tuple[ReleaseNames, int]:

@@ -10,6 +10,7 @@ import os
 import resource
 import signal
 import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -60,3 +61,19 @@ def test_a_full_disk_leaves_the_old_file(size_player, tmp_path, args, name):
     assert str(out) in result.stderr and "cannot write" in result.stderr
     assert out.read_bytes() == b"the good one\n"
     assert sorted(p.name for p in tmp_path.iterdir()) == [name]  # no partial file beside it
+
+
+def test_a_release_on_a_full_disk_names_the_folder(tmp_path):
+    out = tmp_path / "dist"
+    out.mkdir()
+    (out / "intro").write_bytes(b"the old intro\n")
+    result = subprocess.run(
+        [sys.executable, "-m", "sandbox", "release", "--out", str(out)],
+        capture_output=True, text=True, timeout=600, preexec_fn=_small_disk,
+    )  # fmt: skip
+    assert result.returncode != 0
+    last = result.stderr.strip().splitlines()[-1]
+    assert last.startswith(f"error: {out}") and "File too large" in last, result.stderr
+    assert "Traceback" not in result.stderr
+    assert (out / "intro").read_bytes() == b"the old intro\n"
+    assert [p.name for p in out.iterdir()] == ["intro"]
