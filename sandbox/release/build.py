@@ -24,6 +24,8 @@ from sandbox.release.cm import code_range
 from sandbox.release.compile import PLAYER_DIR, compile_player, find_gcc, find_tool, strip_elf
 from sandbox.release.data import generate_parts
 from sandbox.release.data_params import salt_for
+from sandbox.release.data_render import object_programs
+from sandbox.release.frame_check import compare_frames
 from sandbox.release.inputs import load_inputs
 from sandbox.release.names import ReleaseNames, check_param_ids, release_names
 from sandbox.release.pack import pack
@@ -62,7 +64,9 @@ def build_release(
     out_dir.mkdir(parents=True, exist_ok=True)
     with _naming_folder(out_dir), build_folder(out_dir, progress) as work:
         step("writing the data (parameters, calendar, music, shaders)…")
-        parts = generate_parts(inputs)
+        parts = generate_parts(inputs)  # every minified program compiled and linked on the way
+        step("drawing a frame of each scene with the minified programs, to compare…")
+        compare_frames(inputs.engine, *object_programs(inputs))
         sources = write_part_sources(parts, work)
         names, salt = player_names(inputs, player_dir)
         if target == "windows":

@@ -105,6 +105,25 @@ class _Writer:
         return name
 
 
+def object_programs(inputs) -> tuple[list[tuple[str, Stage, Stage]], dict[str, str]]:
+    """The object programs as the intro compiles them (name, vertex, fragment) and the
+    release's interface names: what sandbox/release/frame_check.py draws with."""
+    engine = inputs.engine
+    out = _Writer(engine.project.root)
+    for name, slot in engine.renderer.programs.slots.items():
+        _object_program(out, name, slot, engine.project.root)
+    return out.programs, out.names.interface
+
+
+def _object_program(out: _Writer, name: str, slot, root: Path) -> tuple[str, str]:
+    """The C literals of an object program's two stages (both kept in `out.programs`)."""
+    vertex = out.shader(slot.stages["vertex_shader"], root, slot.defines, slot.expander)
+    vertex_stage = out.last
+    fragment = out.shader(slot.stages["fragment_shader"], root, slot.defines, slot.expander)
+    out.programs.append((name, vertex_stage, out.last))
+    return vertex, fragment
+
+
 def part(inputs) -> DataPart:
     """Programs, bake passes, uniform tables and constants of the loaded engine."""
     engine = inputs.engine
@@ -115,10 +134,7 @@ def part(inputs) -> DataPart:
     programs = []
     objects = engine.renderer.programs
     for index, (name, slot) in enumerate(objects.slots.items()):
-        vertex = out.shader(slot.stages["vertex_shader"], root, slot.defines, slot.expander)
-        vertex_stage = out.last
-        fragment = out.shader(slot.stages["fragment_shader"], root, slot.defines, slot.expander)
-        out.programs.append((name, vertex_stage, out.last))
+        vertex, fragment = _object_program(out, name, slot, root)
         pairs = [(s.uniform, s.id) for s in objects.params.specs(name) if s.uniform]
         params = out.uniforms(f"program_params_{index}", pairs, registry)
         programs.append(f"  {{{c_string(name)},\n{vertex},\n{fragment},\n  {params}}}")

@@ -1,7 +1,8 @@
 """The release's minified programs mean what the person wrote (issue 29): a post shader that
 pastes tokens (`##`) and has a function `h` keeps working once its interface is renamed, and a
 renaming that cannot keep its meaning is a build error naming the shader, never an intro that
-fails at start."""
+fails at start; and a fault that compiles is caught by a frame of each scene compared with the
+sandbox's."""
 
 from __future__ import annotations
 
@@ -9,8 +10,9 @@ import numpy as np
 import pytest
 
 from sandbox.errors import SandboxError
+from sandbox.export import glsl_rename
 from sandbox.project import new_project
-from sandbox.release import data_render
+from sandbox.release import data_render, frame_check
 from sandbox.release.inputs import load_inputs
 from sandbox.release.names import ReleaseNames
 
@@ -75,3 +77,26 @@ def test_a_renaming_that_breaks_a_shader_is_a_build_error_naming_it(inputs, monk
     monkeypatch.setattr(data_render, "release_names", lambda *_args: broken)
     with pytest.raises(SandboxError, match=r"post/paste\.frag.*f_color.*\bh\b"):
         data_render.part(inputs)
+
+
+@pytest.mark.slow
+def test_the_frames_of_the_minified_programs_match(inputs):
+    programs, interface = data_render.object_programs(inputs)
+    assert any(name.endswith("paste") or "paste" in v.label + f.label for name, v, f in programs)
+    frame_check.compare_frames(inputs.engine, programs, interface)
+
+
+@pytest.mark.slow
+def test_a_minifier_fault_that_compiles_is_caught_by_the_frames(inputs, monkeypatch):
+    """The issue's `vec4 h = ...; f_color = h;` minified to `h=h;` with the minifier's own
+    checks off: the program compiles and links, and only the frame tells."""
+    names = data_render.release_names(inputs.engine.project.root, data_render.PLAYER_DIR)
+    broken = ReleaseNames({**names.interface, "f_color": "h2"}, names.preferred)
+    monkeypatch.setattr(data_render, "release_names", lambda *_args: broken)
+    monkeypatch.setattr(glsl_rename, "_refuse_clashes", lambda *_args: None)
+    monkeypatch.setattr(glsl_rename, "check_same_program", lambda *_args: None)
+    programs, interface = data_render.object_programs(inputs)
+    paste = next(f for _, _, f in programs if "paste" in f.label)
+    assert "h2=h2;" in paste.minified  # the fault: an assignment to itself
+    with pytest.raises(SandboxError, match="draw scene sunrise"):
+        frame_check.compare_frames(inputs.engine, programs, interface)
