@@ -12,10 +12,11 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 
-from sandbox.errors import SandboxError
-from sandbox.export import glsl_rename, glsl_units
-from sandbox.export.minify import join_tokens, tokens
+from sandbox.core.errors import SandboxError
 from sandbox.gl.offscreen import Offscreen
+from sandbox.release.glsl import rename as glsl_rename
+from sandbox.release.glsl import units as glsl_units
+from sandbox.release.glsl.minify import join_tokens, tokens
 from sandbox.release.shader_check import Stage
 
 SIZE = (128, 72)  # enough pixels to see a wrong term anywhere; cheap on a software renderer

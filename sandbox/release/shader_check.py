@@ -11,7 +11,7 @@ from pathlib import Path
 
 import moderngl
 
-from sandbox.errors import SandboxError
+from sandbox.core.errors import SandboxError
 
 
 @dataclass(frozen=True)

@@ -9,10 +9,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from sandbox.errors import SandboxError
-from sandbox.export import glsl_rename
-from sandbox.project import new_project
+from sandbox.core.errors import SandboxError
+from sandbox.core.project import new_project
 from sandbox.release import data_render, frame_check
+from sandbox.release.glsl import rename as glsl_rename
 from sandbox.release.inputs import load_inputs
 from sandbox.release.names import ReleaseNames
 

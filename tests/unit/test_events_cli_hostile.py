@@ -9,8 +9,9 @@ import os
 import stat
 from pathlib import Path
 
-from sandbox import cli, scene_edit
-from sandbox.project import Project, bundled_project_dir
+from sandbox import cli
+from sandbox.core.project import Project, bundled_project_dir
+from sandbox.files import scene_edit
 
 
 def run(capsys, *words: str) -> tuple[int, str, str]:

@@ -16,9 +16,10 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from sandbox.export import glsl_rename, glsl_units
-from sandbox.export.glsl_names import is_reserved
-from sandbox.export.minify import minify, strip_comments, tokens
+from sandbox.release.glsl import rename as glsl_rename
+from sandbox.release.glsl import units as glsl_units
+from sandbox.release.glsl.minify import minify, strip_comments, tokens
+from sandbox.release.glsl.names import is_reserved
 
 GLSLANG = shutil.which("glslangValidator")
 pytestmark = pytest.mark.skipif(GLSLANG is None, reason="needs glslangValidator (glslang-tools)")

@@ -8,8 +8,8 @@ from pathlib import Path
 
 import pytest
 
-from sandbox.scene_edit import EditError, NewEvent, add_event, edit_event
-from sandbox.scenes import parse_scene_text
+from sandbox.files.scene_edit import EditError, NewEvent, add_event, edit_event
+from sandbox.files.scenes import parse_scene_text
 
 PATH = Path("small.toml")
 SMALL = """[scene]
@@ -46,7 +46,7 @@ def test_a_table_header_in_any_spelling_is_found(header):
 def test_an_added_event_keeps_windows_line_ends():
     text = SMALL.replace("\n", "\r\n")
     event = NewEvent("sun", "move_to", 5.0, 6.0, (1.0, 1.0, 1.0))
-    new, _ = add_event(text, PATH, event, None)
+    new = add_event(text, PATH, event, None).text
     assert new.startswith(text)
     assert "\n" not in new.replace("\r\n", "")  # every line ends CRLF, the new ones too
 
