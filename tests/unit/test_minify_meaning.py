@@ -183,3 +183,16 @@ def test_generated_shaders_keep_their_meaning(text, targets, release_wide):
         return  # a hand-given name the shader keeps: refused, never a different program
     assert _compiles(minified) == "", minified
     _same_meaning(text, minified)
+
+
+def test_an_interface_name_made_by_a_paste_cannot_be_renamed():
+    text = """#version 330 core
+#define CAT(a, b) a##b
+in vec2 v_uv;
+out vec4 CAT(f_, color);
+void main() { f_color = vec4(v_uv, 0.0, 1.0); }
+"""
+    with pytest.raises(glsl_rename.NameClash, match="f_color is made by a ## paste"):
+        minify(text, prune=False, shorten_numbers=False, interface={"f_color": "x"})
+    units = glsl_units.parse(strip_comments(text), tokens)
+    assert "f_color" in glsl_rename.kept_names(units, frozenset({"f_color"}))

@@ -14,8 +14,10 @@ from sandbox.release.glsl.units import Directive, Unit
 _DEPTH = 64  # a macro expansion deeper than this is left unexpanded (the driver reports it)
 
 
-def expand(units: Sequence[Unit]) -> list[str]:
-    """The code tokens of `units` with every macro use expanded by the definitions in force."""
+def expand(units: Sequence[Unit], pasted: set[str] | None = None) -> list[str]:
+    """The code tokens of `units` with every macro use expanded by the definitions in force;
+    the tokens `##` made are added to `pasted`."""
+    made = pasted if pasted is not None else set()
     macros: dict[str, Directive] = {}
     out: list[str] = []
     chunk: list[str] = []
@@ -23,13 +25,13 @@ def expand(units: Sequence[Unit]) -> list[str]:
         if isinstance(unit, str):
             chunk.append(unit)
             continue
-        out += _expand(chunk, macros, frozenset(), 0)
+        out += _expand(chunk, macros, frozenset(), 0, made)
         chunk = []
         if unit.name == "define" and unit.macro:
             macros[unit.macro] = unit
         elif unit.name == "undef":
             macros.pop(unit.macro, None)
-    return out + _expand(chunk, macros, frozenset(), 0)
+    return out + _expand(chunk, macros, frozenset(), 0, made)
 
 
 def pastes(units: Sequence[Unit]) -> bool:
@@ -38,7 +40,11 @@ def pastes(units: Sequence[Unit]) -> bool:
 
 
 def _expand(
-    tokens: Sequence[str], macros: dict[str, Directive], hidden: frozenset[str], depth: int
+    tokens: Sequence[str],
+    macros: dict[str, Directive],
+    hidden: frozenset[str],
+    depth: int,
+    made: set[str],
 ) -> list[str]:
     if depth > _DEPTH:
         return list(tokens)
@@ -52,8 +58,8 @@ def _expand(
             i += 1
             continue
         if macro.params is None:
-            body = _paste(list(macro.body))
-            out += _expand(body, macros, hidden | {token}, depth + 1)
+            body = _paste(list(macro.body), made)
+            out += _expand(body, macros, hidden | {token}, depth + 1, made)
             i += 1
             continue
         args, after = _arguments(tokens, i + 1)
@@ -61,8 +67,8 @@ def _expand(
             out.append(token)
             i += 1
             continue
-        body = _substitute(macro, args, macros, hidden, depth)
-        out += _expand(body, macros, hidden | {token}, depth + 1)
+        body = _substitute(macro, args, macros, hidden, depth, made)
+        out += _expand(body, macros, hidden | {token}, depth + 1, made)
         i = after
     return out
 
@@ -92,6 +98,7 @@ def _substitute(
     macros: dict[str, Directive],
     hidden: frozenset[str],
     depth: int,
+    made: set[str],
 ) -> list[str]:
     """The body of `macro` with its parameters replaced: an argument beside `##` as written,
     any other expanded first (as C's preprocessor does)."""
@@ -105,18 +112,19 @@ def _substitute(
         index = params.index(token)
         arg = args[index] if index < len(args) else []
         beside_paste = (k and body[k - 1] == "##") or (k + 1 < len(body) and body[k + 1] == "##")
-        out += arg if beside_paste else _expand(arg, macros, hidden, depth + 1)
-    return _paste(out)
+        out += arg if beside_paste else _expand(arg, macros, hidden, depth + 1, made)
+    return _paste(out, made)
 
 
-def _paste(tokens: list[str]) -> list[str]:
-    """`a ## b` joined into `ab` (an empty side pastes nothing)."""
+def _paste(tokens: list[str], made: set[str]) -> list[str]:
+    """`a ## b` joined into `ab` (an empty side pastes nothing), each join added to `made`."""
     out: list[str] = []
     i = 0
     while i < len(tokens):
         if tokens[i] == "##" and i + 1 < len(tokens):
             right = tokens[i + 1]
             out.append(out.pop() + right if out else right)
+            made.add(out[-1])
             i += 2
             continue
         out.append(tokens[i])

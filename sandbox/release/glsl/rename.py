@@ -50,7 +50,8 @@ def renaming(
     if "##" in code or glsl_macros.pastes(units):
         out = {old: new for old, new in fixed.items() if old in present}
         _refuse_clashes(out, kept_names(units) - set(out), "which this shader pastes or keeps")
-        made = {t for t in glsl_macros.expand(units) if _is_identifier(t)} - present
+        made: set[str] = set()
+        glsl_macros.expand(units, made)
         for old in sorted(made & set(fixed)):
             raise NameClash(f"{old} is made by a ## paste, so it cannot be renamed to {fixed[old]}")
         return out
@@ -93,8 +94,9 @@ def kept_names(units: Sequence[Unit], renamed: frozenset[str] = frozenset()) -> 
     in a shader that pastes tokens every name, those its macros make included."""
     present = set(identifiers(units))
     if glsl_macros.pastes(units) or "##" in units:
-        made = {t for t in glsl_macros.expand(units) if _is_identifier(t)}
-        return (present | made) - (renamed & present)
+        pasted: set[str] = set()
+        made = {t for t in glsl_macros.expand(units, pasted) if _is_identifier(t)}
+        return (present | made) - ((renamed & present) - pasted)  # a pasted name cannot change
     code = [u for u in units if isinstance(u, str)]
     keep = {"main"} | (_interface(code) - renamed) | {n for n in present if is_reserved(n)}
     return keep | (_members(_all_tokens(units)) & set(_identifier_tokens(units)))
@@ -115,9 +117,10 @@ def check_same_program(before: Sequence[Unit], after: Sequence[Unit]) -> None:
             continue  # a member's name lives apart from the identifiers and is never renamed
         if not (_is_identifier(old) and _is_identifier(new)) or (is_reserved(old) and old != new):
             raise NameClash(f"renaming turned {old} into {new}")
-        if forward.setdefault(old, new) != new or backward.setdefault(new, old) != old:
-            other = backward[new] if backward[new] != old else forward[old]
-            raise NameClash(f"renaming gave {old} and {other} one meaning ({new})")
+        if forward.setdefault(old, new) != new:
+            raise NameClash(f"renaming made {old} both {forward[old]} and {new}")
+        if backward.setdefault(new, old) != old:
+            raise NameClash(f"renaming gave {backward[new]} and {old} one spelling ({new})")
 
 
 def _all_tokens(units: Sequence[Unit]) -> list[str]:
