@@ -24,7 +24,7 @@ from sandbox.release.cm import code_range
 from sandbox.release.compile import PLAYER_DIR, compile_player, find_gcc, find_tool, strip_elf
 from sandbox.release.data import generate_parts
 from sandbox.release.data_params import salt_for
-from sandbox.release.data_render import object_programs
+from sandbox.release.data_render import minified_programs
 from sandbox.release.frame_check import compare_frames
 from sandbox.release.inputs import load_inputs
 from sandbox.release.names import ReleaseNames, check_param_ids, release_names
@@ -65,8 +65,8 @@ def build_release(
     with _naming_folder(out_dir), build_folder(out_dir, progress) as work:
         step("writing the data (parameters, calendar, music, shaders)…")
         parts = generate_parts(inputs)  # every minified program compiled and linked on the way
-        step("drawing a frame of each scene with the minified programs, to compare…")
-        compare_frames(inputs.engine, *object_programs(inputs))
+        step("baking and drawing a frame of each scene with the minified programs, to compare…")
+        compare_frames(inputs.engine, *minified_programs(inputs))
         sources = write_part_sources(parts, work)
         names, salt = player_names(inputs, player_dir)
         if target == "windows":

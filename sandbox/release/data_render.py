@@ -104,14 +104,24 @@ class _Writer:
         return name
 
 
-def object_programs(inputs) -> tuple[list[tuple[str, Stage, Stage]], dict[str, str]]:
-    """The object programs as the intro compiles them (name, vertex, fragment) and the
-    release's interface names: what sandbox/release/frame_check.py draws with."""
+Programs = list[tuple[str, Stage, Stage]]  # (name, vertex, fragment) as the intro has them
+
+
+def minified_programs(inputs) -> tuple[Programs, Programs, dict[str, str]]:
+    """The object programs and the bake passes (by pass name) as the intro compiles them,
+    and the release's interface names: what sandbox/release/frame_check.py draws with."""
     engine = inputs.engine
-    out = _Writer(engine.project.root)
+    root = engine.project.root
+    out = _Writer(root)
     for name, slot in engine.renderer.programs.slots.items():
-        _object_program(out, name, slot, engine.project.root)
-    return out.programs, out.names.interface
+        _object_program(out, name, slot, root)
+    out.shader(engine.bakes.vertex, root)
+    vertex = out.last
+    bakes = []
+    for name in engine.bakes.names:
+        out.shader(engine.bakes.info(name).path, root)
+        bakes.append((name, vertex, out.last))
+    return out.programs, bakes, out.names.interface
 
 
 def _object_program(out: _Writer, name: str, slot, root: Path) -> tuple[str, str]:

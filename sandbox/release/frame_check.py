@@ -3,8 +3,8 @@ compiles and again with the minified text the intro compiles (its interface name
 to the sandbox's, so the engine can set its uniforms), compared pixel for pixel. The minifier
 claims identical pictures (tests/gl/test_minify_pixels.py); here that claim is checked on the
 person's own project, so a minifier fault is a build error naming the scene and the programs,
-never an intro that draws something else. Bake passes keep the sandbox's textures here: their
-minified text is compiled and linked by sandbox/release/shader_check.py."""
+never an intro that draws something else. The bake passes are swapped too, and each texture
+they bake is compared before the frames."""
 
 from __future__ import annotations
 
@@ -19,6 +19,7 @@ from sandbox.release.glsl import units as glsl_units
 from sandbox.release.glsl.minify import join_tokens, tokens
 from sandbox.release.shader_check import Stage
 
+Programs = Sequence[tuple[str, Stage, Stage]]  # (name, vertex, fragment)
 SIZE = (128, 72)  # enough pixels to see a wrong term anywhere; cheap on a software renderer
 
 
@@ -30,37 +31,49 @@ def with_interface_names(text: str, interface: Mapping[str, str]) -> str:
 
 
 def compare_frames(
-    engine, programs: Sequence[tuple[str, Stage, Stage]], interface: Mapping[str, str]
+    engine, objects: Programs, bakes: Programs, interface: Mapping[str, str]
 ) -> None:
-    """SandboxError naming the first scene whose frame (at its middle) differs once the object
-    programs `programs` (name, vertex, fragment) are swapped for their minified text."""
+    """SandboxError naming the first bake pass whose texture, or else the first scene whose
+    frame (at its middle), differs once the object programs `objects` and the bake passes
+    `bakes` (name, vertex, fragment) are swapped for their minified text."""
     scenes = engine.timeline.scenes if engine.timeline else ()
     times = [(scene.name, (scene.start + scene.end) / 2) for scene in scenes]
-    before = [_frame(engine, t) for _, t in times]
-    slots = engine.renderer.programs.slots
-    kept = {}
+    before = [_frame(engine, t) for _, t in times]  # the first bakes every texture
+    textures = {name: engine.bakes.read(name) for name, _, _ in bakes}
+    slots = [(name, engine.renderer.programs.slots[name], v, f) for name, v, f in objects]
+    slots += [(f"bake {name}", engine.bakes.slot(name), v, f) for name, v, f in bakes]
+    kept = []
     try:
-        for name, vertex, fragment in programs:
+        for _, slot, vertex, fragment in slots:
             minified = engine.ctx.program(
                 vertex_shader=with_interface_names(vertex.minified, interface),
                 fragment_shader=with_interface_names(fragment.minified, interface),
             )
-            kept[name] = slots[name].program
-            _swap(slots[name], minified)
+            kept.append((slot, slot.program))
+            _swap(slot, minified)
+        engine.bakes.invalidate_all()  # re-baked with the minified passes (same text: kept)
         after = [_frame(engine, t) for _, t in times]
+        baked = {name: engine.bakes.read(name) for name, _, _ in bakes}
     finally:
-        for name, program in kept.items():
-            slots[name].program.release()
-            _swap(slots[name], program)
+        for slot, program in kept:
+            slot.program.release()
+            _swap(slot, program)
+        engine.bakes.invalidate_all()
+    for (name, _, fragment), old in zip(bakes, textures.values(), strict=True):
+        _same(old, baked[name], f"bake pass {name} ({fragment.label}) bakes its texture")
+    names = ", ".join(n for n, _, _ in objects)
     for (scene, t), old, new in zip(times, before, after, strict=True):
-        differ = np.any(old != new, axis=2)
-        if differ.any():
-            worst = int(np.abs(old.astype(int) - new.astype(int)).max())
-            raise SandboxError(
-                f"the minified programs draw scene {scene} (t={t:g} s) differently from the "
-                f"sandbox: {int(differ.sum())} of {differ.size} pixels differ (by up to "
-                f"{worst}/255); a minifier fault, programs {', '.join(n for n, _, _ in programs)}"
-            )
+        _same(old, new, f"the programs {names} draw scene {scene} (t={t:g} s)")
+
+
+def _same(old: np.ndarray, new: np.ndarray, what: str) -> None:
+    differ = np.any(old != new, axis=-1)
+    if differ.any():
+        worst = int(np.abs(old.astype(int) - new.astype(int)).max())
+        raise SandboxError(
+            f"minified, {what} differently from the sandbox: {int(differ.sum())} of "
+            f"{differ.size} pixels differ (by up to {worst}/255); a minifier fault"
+        )
 
 
 def _swap(slot, program) -> None:

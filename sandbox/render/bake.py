@@ -256,6 +256,10 @@ class BakeCache:
     def info(self, name: str) -> PassInfo:
         return self._get(name).info
 
+    def slot(self, name: str) -> ProgramSlot:
+        """The program slot of pass `name` (the release swaps in its minified program)."""
+        return self._get(name).slot
+
     def size_of(self, name: str) -> tuple[int, int]:
         """The (width, height) texture `name` has, or will have at its next bake."""
         info = self._get(name).info

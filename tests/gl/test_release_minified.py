@@ -6,6 +6,9 @@ sandbox's."""
 
 from __future__ import annotations
 
+import dataclasses
+import re
+
 import numpy as np
 import pytest
 
@@ -81,9 +84,9 @@ def test_a_renaming_that_breaks_a_shader_is_a_build_error_naming_it(inputs, monk
 
 @pytest.mark.slow
 def test_the_frames_of_the_minified_programs_match(inputs):
-    programs, interface = data_render.object_programs(inputs)
-    assert any(name.endswith("paste") or "paste" in v.label + f.label for name, v, f in programs)
-    frame_check.compare_frames(inputs.engine, programs, interface)
+    programs, bakes, interface = data_render.minified_programs(inputs)
+    assert any("paste" in f.label for _, _, f in programs) and bakes
+    frame_check.compare_frames(inputs.engine, programs, bakes, interface)
 
 
 @pytest.mark.slow
@@ -95,8 +98,20 @@ def test_a_minifier_fault_that_compiles_is_caught_by_the_frames(inputs, monkeypa
     monkeypatch.setattr(data_render, "release_names", lambda *_args: broken)
     monkeypatch.setattr(glsl_rename, "_refuse_clashes", lambda *_args: None)
     monkeypatch.setattr(glsl_rename, "check_same_program", lambda *_args: None)
-    programs, interface = data_render.object_programs(inputs)
+    programs, bakes, interface = data_render.minified_programs(inputs)
     paste = next(f for _, _, f in programs if "paste" in f.label)
     assert "h2=h2;" in paste.minified  # the fault: an assignment to itself
     with pytest.raises(SandboxError, match="draw scene sunrise"):
-        frame_check.compare_frames(inputs.engine, programs, interface)
+        frame_check.compare_frames(inputs.engine, programs, bakes, interface)
+
+
+@pytest.mark.slow
+def test_a_bake_pass_that_bakes_differently_is_named(inputs):
+    programs, bakes, interface = data_render.minified_programs(inputs)
+    name, _, fragment = next(b for b in bakes if b[0] == "mars")
+    wrong = re.sub(r"(?<![\w.])(\d*\.\d+)", r"\g<1>7", fragment.minified, count=3)
+    assert wrong != fragment.minified
+    bakes = [(n, v, dataclasses.replace(f, minified=wrong) if n == name else f)
+             for n, v, f in bakes]  # fmt: skip
+    with pytest.raises(SandboxError, match="bake pass mars"):
+        frame_check.compare_frames(inputs.engine, programs, bakes, interface)
