@@ -73,10 +73,9 @@ def test_an_editors_save_between_read_and_replace_is_kept(intro: Project, capsys
     status, out, err = run(capsys, "set", str(intro.root), "sunrise:1", "start=0.5")
     text = scene.read_text()
     assert "# The editor's comment" in text  # the editor's save is not lost
-    if status == 0:  # edited again on the new text
-        assert "start = 0.5" in text and "changed" in out + err
-    else:
-        assert "changed" in err and "nothing written" in err
+    assert status == 0 and "start = 0.5" in text  # and the edit made again on it
+    assert "changed on disk while it was being edited" in err and "wrote" in out
+    assert len(saves) == 1
 
 
 def test_no_project_in_a_source_checkout_warns_before_editing_its_scenes(capsys, monkeypatch):
