@@ -18,7 +18,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
-from sandbox.core.atomic import write_atomic
+from sandbox.core.atomic import FileChanged, write_atomic
 from sandbox.core.errors import Problem, SceneError
 from sandbox.files.scenes import (
     CONFLICT_SUFFIX,
@@ -57,6 +57,13 @@ def read_text(path: Path) -> str | None:
     except UnicodeDecodeError as exc:
         line = data[: exc.start].count(b"\n") + 1
         raise SceneError("not UTF-8 text", path, line) from None
+
+
+def _read_or_none(path: Path) -> str | None:
+    try:
+        return read_text(path)
+    except SceneError:
+        return None
 
 
 def conflict_path(path: Path) -> Path:
@@ -227,11 +234,21 @@ class SceneSession:
         return written
 
     def _write(self, path: Path, text: str) -> bool:
+        """Write `text` to the file behind `path` (a link inside the project stays a link),
+        unless the file is read-only, or changed on disk since it was read (a conflict)."""
         data = text.encode("utf-8")
+        real = path.resolve()
+        if real.exists() and not real.stat().st_mode & 0o222:
+            self.write_errors[path] = f"{path.name} is read-only: make it writable to save it"
+            return False
         if self.expect_write is not None:
             self.expect_write(path, data)
+        disk = self._disk.get(path)
         try:
-            write_atomic(path, data)
+            write_atomic(real, data, lambda: _read_or_none(path) == disk)
+        except FileChanged:  # an editor saved it meanwhile: theirs stays, ours waits
+            self.conflicts[path] = Conflict(path, text, read_text(path))
+            return False
         except OSError as exc:
             self.write_errors[path] = f"cannot write {path.name}: {exc.strerror or exc}"
             previous = self._disk.get(path)

@@ -123,7 +123,7 @@ def test_a_failed_write_keeps_the_edit_and_is_retried(intro: Project, monkeypatc
     session = SceneSession(intro.scenes)
     session.set_text(path, disk.replace("end = 11.0", "end = 12.0"))
 
-    def full_disk(target: Path, data: object) -> None:
+    def full_disk(target: Path, data: object, *_check: object) -> None:
         raise OSError(errno.ENOSPC, "No space left on device")
 
     monkeypatch.setattr(scene_session, "write_atomic", full_disk)
