@@ -4,7 +4,8 @@ to the sandbox's, so the engine can set its uniforms), compared pixel for pixel.
 claims identical pictures (tests/gl/test_minify_pixels.py); here that claim is checked on the
 person's own project, so a minifier fault is a build error naming the scene and the programs,
 never an intro that draws something else. The bake passes are swapped too, and each texture
-they bake is compared before the frames."""
+they bake is compared before the frames (baked at most BAKE_WIDTH wide for the check: a
+renaming fault shows at any size, and it bakes twice)."""
 
 from __future__ import annotations
 
@@ -21,6 +22,7 @@ from sandbox.release.shader_check import Stage
 
 Programs = Sequence[tuple[str, Stage, Stage]]  # (name, vertex, fragment)
 SIZE = (128, 72)  # enough pixels to see a wrong term anywhere; cheap on a software renderer
+BAKE_WIDTH = 256  # the textures' width while checking (each pass's resolution at most)
 
 
 def with_interface_names(text: str, interface: Mapping[str, str]) -> str:
@@ -36,6 +38,19 @@ def compare_frames(
     """SandboxError naming the first bake pass whose texture, or else the first scene whose
     frame (at its middle), differs once the object programs `objects` and the bake passes
     `bakes` (name, vertex, fragment) are swapped for their minified text."""
+    resolutions = {f"{name}.resolution" for name, _, _ in bakes}
+    resolutions &= {spec.id for spec in engine.registry}
+    widths = {pid: engine.registry.get(pid) for pid in resolutions}
+    try:
+        for pid, width in widths.items():  # a fault shows at any size: bake small, twice
+            engine.registry.set(pid, min(int(width), BAKE_WIDTH))
+        _compare(engine, objects, bakes, interface)
+    finally:
+        for pid, width in widths.items():
+            engine.registry.set(pid, width)
+
+
+def _compare(engine, objects: Programs, bakes: Programs, interface: Mapping[str, str]) -> None:
     scenes = engine.timeline.scenes if engine.timeline else ()
     times = [(scene.name, (scene.start + scene.end) / 2) for scene in scenes]
     before = [_frame(engine, t) for _, t in times]  # the first bakes every texture
