@@ -1,5 +1,6 @@
-/* The final intro: plays the release fullscreen with its music, or one of the test faces
- * that the suite compares with the sandbox (see usage()). */
+/* The final intro: plays the release fullscreen (or in a window) with its music. The test
+ * faces (--still, --wav, --obj, --state) are compiled only into the checked build
+ * (INTRO_FACES); the tests drive the shipped file from outside (tests/player/capture.c). */
 #include <errno.h>
 #include <limits.h>
 #include <math.h>
@@ -7,13 +8,15 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "platform.h"
+#ifdef INTRO_FACES
 #include "audio_synth.h"
 #include "audio_wav.h"
 #include "gl_offscreen.h"
-#include "platform.h"
 #include "procgen_obj.h"
 #include "render_music.h"
 #include "timeline_calendar.h"
+#endif
 
 #ifdef _WIN32
 /* MinGW maps strtod to its own C99 one (gdtoa: 16 KB of code); msvcrt's reads a decimal
@@ -25,12 +28,14 @@ int play(int width, int height); /* play.c */
 
 static int usage(void) {
     fputs("usage: intro [--window WxH]        play (fullscreen by default; Esc quits)\n"
+#ifdef INTRO_FACES
           "       intro --still T --size WxH --out F.ppm   one frame, headless (EGL)\n"
           "       intro --wav F.wav                        the whole soundtrack\n"
           "       intro --obj SEED F.obj                   one generated ship\n"
           "       intro --state T                          the world's state at T, as text\n"
-          "T: seconds, a finite number; WxH: 16..8192 each, like 1280x720;\n"
-          "SEED: a whole number 0..2147483647\n",
+          "T: seconds, a finite number; SEED: a whole number 0..2147483647;\n"
+#endif
+          "WxH: 16..8192 each, like 1280x720\n",
           stderr);
     return 2;
 }
@@ -50,6 +55,7 @@ static long parse_digits(const char *text, long low, long high, char **end) {
     return errno == ERANGE || value < low || value > high ? -1 : value;
 }
 
+#ifdef INTRO_FACES
 /* The whole of `text` as a finite number of seconds, with no blank before it (which strtod
  * would skip). */
 static int parse_time(const char *text, double *out) {
@@ -61,6 +67,7 @@ static int parse_time(const char *text, double *out) {
     *out = value;
     return 1;
 }
+#endif
 
 #define MIN_SIDE 16
 #define MAX_SIDE 8192
@@ -78,9 +85,10 @@ static int parse_size(const char *text, int *w, int *h) {
 }
 
 static const char *const SIZE_EXPECTED = "WxH, 16..8192 each, like 1280x720";
-static const char *const TIME_EXPECTED = "seconds, a finite number";
 
 int main(int argc, char **argv) {
+#ifdef INTRO_FACES
+    static const char *const TIME_EXPECTED = "seconds, a finite number";
     if (argc == 3 && !strcmp(argv[1], "--wav")) {
         Pcm pcm;
         if (synth_render_intro(&pcm)) return 1;
@@ -115,6 +123,7 @@ int main(int argc, char **argv) {
         if (platform_headless_gl()) return 1;
         return offscreen_still(t, w, h, argv[6]);
     }
+#endif
     if (argc == 3 && !strcmp(argv[1], "--window")) {
         int w, h;
         if (!parse_size(argv[2], &w, &h)) return bad("--window", argv[2], SIZE_EXPECTED);

@@ -84,6 +84,8 @@ SIZE_FLAGS = (
 LTO_FLAGS = ("-flto", "-flto-partition=one")
 
 # INTRO_CHECKED: the parameter table keeps its ids, and each lookup checks it found its id.
+# INTRO_FACES: the test faces (--still, --wav, --obj, --state), which the shipped intro does not
+# carry (its tests drive it from outside: tests/player/capture.c).
 # UBSan's default set leaves out float-to-int conversions that overflow: asked for by name.
 CHECKED_FLAGS = (
     "-O1",
@@ -91,6 +93,7 @@ CHECKED_FLAGS = (
     "-fno-omit-frame-pointer",
     "-fsanitize=address,undefined,float-cast-overflow",
     "-DINTRO_CHECKED",
+    "-DINTRO_FACES",
 )
 # No -lGL: the GL functions come from eglGetProcAddress (gl_loader.c).
 LIBS = ("-lEGL", "-lX11", "-lasound", "-lpthread", "-lm")

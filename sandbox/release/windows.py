@@ -31,7 +31,9 @@ MINGW_INCLUDE = Path("/usr/x86_64-w64-mingw32/include")
 
 # The C runtime is msvcrt.dll's own: MinGW's C99 stdio replacement (__USE_MINGW_ANSI_STDIO,
 # which _GNU_SOURCE would switch on) is tens of KB of code in the executable.
-WINDOWS_DEFINES = ("-D__USE_MINGW_ANSI_STDIO=0",)
+# INTRO_FACES: the Windows exe still carries the test faces (--still, --wav, --obj, --state),
+# which tests/windows run under Wine; the Linux intro ships without them (main.c).
+WINDOWS_DEFINES = ("-D__USE_MINGW_ANSI_STDIO=0", "-DINTRO_FACES")
 # The size build's flags, as for Linux (sandbox/release/compile.py explains each) where
 # the PE linker has them; no start files: platform_win32.c has its own entry point.
 WINDOWS_SIZE_FLAGS = (

@@ -23,6 +23,7 @@ from PIL import Image
 from sandbox.audio.wav import read_wav
 from sandbox.presets import flatten, preset_text
 from sandbox.project import new_project
+from tests.player.capture import capture, capture_library
 
 LOW_RESOLUTION = 64  # texels: bakes in milliseconds on llvmpipe
 TIME_SCALE = 0.15  # the bundled intro's 75 s in about 11 s
@@ -281,13 +282,13 @@ def best_lag(signal: np.ndarray, window: np.ndarray) -> int:
 
 
 def test_plays_its_music_through_a_sound_server_until_the_end(
-    start, short_intro, sound_server, tmp_path
+    start, short_intro, sound_server, xvfb, tmp_path
 ):
-    """What a private PulseAudio heard is the intro's own soundtrack (`intro --wav`), and it
-    stops when the intro ends."""
+    """What a private PulseAudio heard is the intro's own soundtrack (the samples it hands to
+    ALSA, recorded by tests/player/capture.c), and it stops when the intro ends."""
     packed, length = short_intro
     wav = tmp_path / "theme.wav"
-    subprocess.run([str(packed.parent / "intro.elf"), "--wav", str(wav)], check=True, timeout=300)
+    capture(packed, capture_library(tmp_path / "capture"), xvfb, tmp_path / "capture", wav=wav)
     reference, rate = read_wav(wav)[:2]
     reference = reference.mean(axis=1)
     recorder = sound_server.record()

@@ -1,4 +1,5 @@
-"""The C player's soundtrack equals the sandbox's: `intro --wav F.wav` (the checked build)
+"""The C player's soundtrack equals the sandbox's: the samples the shipped intro hands to ALSA
+(recorded from outside, tests/player/capture.c) and `intro --wav F.wav` (the checked build)
 against `sandbox audio --midi M --out F.wav` for the same MIDI bytes: the bundled theme, a small
 song made here that touches every voice family, the drum kit, tempo changes and the parser's
 corners, and a project without music (no song in the sandbox, an empty WAV from the player).
@@ -65,6 +66,19 @@ def assert_same_soundtrack(player_wav: Path, sandbox_wav: Path, label: str) -> N
     assert np.abs(theirs).max() > 0.05, "the sandbox's render is silent"
     assert correlation >= MIN_CORRELATION
     assert steps.max() <= MAX_STEPS + 1e-6
+
+
+def test_the_shipped_intro_plays_the_sandbox_soundtrack(
+    size_player: Path, checked_player: Path, shipped, tmp_path: Path
+) -> None:
+    """What the shipped intro gives the sound device, to the sample, from its first frame."""
+    played = tmp_path / "played.wav"
+    shipped.frames(size_player, [], tmp_path / "shipped", wav=played)
+    written = tmp_path / "written.wav"
+    run_player(checked_player, "--wav", str(written))
+    assert played.read_bytes() == written.read_bytes()
+    theirs = sandbox_audio(bundled_project_dir() / "music" / MUSIC_FILE, tmp_path / "sandbox.wav")
+    assert_same_soundtrack(played, theirs, "shipped intro")
 
 
 def test_bundled_theme_matches_sandbox_audio(checked_player: Path, tmp_path: Path) -> None:

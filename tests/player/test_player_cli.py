@@ -1,6 +1,7 @@
 """The player's command line is strict: a number that is not one, is out of range or has
 anything after it is a message naming the option and what it expects, the usage, status 2, and
-no output file; the test faces still work with good arguments."""
+no output file; the test faces (the checked build's only) still work with good arguments, and
+the shipped build has none of them."""
 
 from __future__ import annotations
 
@@ -42,13 +43,25 @@ BAD = [
     (["--window", "0x0"], SIZE),
     (["--bogus"], None),
 ]
+# What the shipped build refuses: its own option's bad values, and every test face.
+SHIPPED_BAD = [
+    (["--window", "640x360x2"], SIZE),
+    (["--window", "8x8"], SIZE),
+    (["--window"], None),
+    (["--bogus"], None),
+    (["--state", "1"], None),
+    (["--obj", "1", "{out}.obj"], None),
+    (["--wav", "{out}.wav"], None),
+    (["--still", "1", *STILL], None),
+]
 
 
-@pytest.mark.parametrize(("args", "expected"), BAD, ids=lambda a: " ".join(a) if a else "")
-def test_a_bad_argument_is_usage_and_status_2(size_player, tmp_path, args, expected):
+def refused(player, tmp_path, args, expected):
+    """`player ARGS` prints the usage (and `expected` after the option) with status 2, and
+    writes nothing."""
     argv = [a.format(out=tmp_path / "out") for a in args]
     result = subprocess.run(
-        [str(size_player), *argv],
+        [str(player), *argv],
         capture_output=True,
         text=True,
         timeout=60,
@@ -61,16 +74,28 @@ def test_a_bad_argument_is_usage_and_status_2(size_player, tmp_path, args, expec
         assert f"intro: {argv[option]} {argv[option + 1]}: {expected}" in result.stderr
     assert not any(tmp_path.iterdir()), "nothing is written"
     assert result.stdout == ""
+    return result
 
 
-def test_good_arguments_still_work(size_player, tmp_path):
-    state = run_player(size_player, "--state", "12.5").stdout
+@pytest.mark.parametrize(("args", "expected"), BAD, ids=lambda a: " ".join(a) if a else "")
+def test_a_bad_argument_is_usage_and_status_2(checked_player, tmp_path, args, expected):
+    refused(checked_player, tmp_path, args, expected)
+
+
+@pytest.mark.parametrize(("args", "expected"), SHIPPED_BAD, ids=lambda a: " ".join(a) if a else "")
+def test_the_shipped_build_has_only_its_window_option(size_player, tmp_path, args, expected):
+    result = refused(size_player, tmp_path, args, expected)
+    assert "--state" not in result.stderr and "--still" not in result.stderr
+
+
+def test_good_arguments_still_work(checked_player, tmp_path):
+    state = run_player(checked_player, "--state", "12.5").stdout
     assert state.startswith("time 12.5\n")
-    assert run_player(size_player, "--state", ".5").stdout.startswith("time 0.5\n")
-    assert run_player(size_player, "--state", "-1").stdout.startswith("time -1\n")
+    assert run_player(checked_player, "--state", ".5").stdout.startswith("time 0.5\n")
+    assert run_player(checked_player, "--state", "-1").stdout.startswith("time -1\n")
     obj = tmp_path / "ship.obj"
-    run_player(size_player, "--obj", "2147483647", str(obj))
+    run_player(checked_player, "--obj", "2147483647", str(obj))
     assert obj.read_text().count("\nv ") > 10
     frame = tmp_path / "f.ppm"
-    run_player(size_player, "--still", "5", "--size", "16x16", "--out", str(frame))
+    run_player(checked_player, "--still", "5", "--size", "16x16", "--out", str(frame))
     assert frame.read_bytes().startswith(b"P6\n16 16\n")

@@ -1,5 +1,7 @@
-"""The C player's pictures equal the sandbox's: `intro --still T --size 480x270 --out F.ppm`
-against the engine drawing the same time into an `Offscreen` (what `sandbox still` does), with
+"""The C player's pictures equal the sandbox's: the shipped intro in a 480x270 window, its
+clock set and its frames read back from outside (tests/player/capture.c), and the checked
+build's `intro --still T --size 480x270 --out F.ppm`, against the engine drawing the same time
+into an `Offscreen` (what `sandbox still` does), with
 the same project and values, at every scene of the bundled intro and both sides of each scene
 change; then a tuned project (a `--set` bake parameter, other ship seeds, a moved camera)
 changes the player's frames exactly as it changes the sandbox's.
@@ -76,6 +78,7 @@ def sandbox_frames(
 
 
 def player_frame(player: Path, t: float, folder: Path) -> np.ndarray:
+    """The checked build's `--still` at `t`."""
     out = folder / f"player_{t}.ppm"
     run_player(player, "--still", repr(t), "--size", f"{SIZE[0]}x{SIZE[1]}", "--out", str(out))
     with Image.open(out) as image:
@@ -112,10 +115,11 @@ def bundled_frames() -> dict[float, np.ndarray]:
     return sandbox_frames(None, (*TIMES, EARTH_TIME, CAMERA_TIME))
 
 
-def test_player_frames_equal_the_sandbox(size_player, bundled_frames, tmp_path):
+def test_player_frames_equal_the_sandbox(size_player, shipped, bundled_frames, tmp_path):
     values = {}
+    frames = shipped.frames(size_player, TIMES, tmp_path / "shipped", SIZE)
     for t in TIMES:
-        frame = player_frame(size_player, t, tmp_path)
+        frame = frames[t]
         assert frame.std() > 5.0, f"t={t}: a flat picture"
         values[t] = compare(frame, bundled_frames[t], f"t={t}", tmp_path)
     low = {t: v for t, v in values.items() if v < MIN_PSNR}
@@ -127,10 +131,10 @@ def test_checked_player_frame_equals_the_sandbox(checked_player, bundled_frames,
     assert compare(frame, bundled_frames[CHECKED_TIME], "checked", tmp_path) >= MIN_PSNR
 
 
-def test_set_bake_parameter_changes_both_alike(bundled_frames, tmp_path):
+def test_set_bake_parameter_changes_both_alike(shipped, bundled_frames, tmp_path):
     sets = ["earth.fraction=0.6"]
     player = build_unpacked(tmp_path / "build" / "intro", sets=sets)
-    tuned = player_frame(player, EARTH_TIME, tmp_path)
+    tuned = shipped.frames(player, [EARTH_TIME], tmp_path / "shipped", SIZE)[EARTH_TIME]
     expected = sandbox_frames(None, [EARTH_TIME], sets)[EARTH_TIME]
     assert compare(tuned, expected, "earth.fraction=0.6", tmp_path) >= MIN_PSNR
     untuned = bundled_frames[EARTH_TIME]
@@ -138,15 +142,16 @@ def test_set_bake_parameter_changes_both_alike(bundled_frames, tmp_path):
     assert changed_share(expected, untuned) > MIN_CHANGED_SHARE
 
 
-def test_edited_scenes_change_both_alike(bundled_frames, tmp_path):
+def test_edited_scenes_change_both_alike(shipped, bundled_frames, tmp_path):
     root = project_copy(tmp_path)
     scenes = root / "scenes"
     edit(scenes / "01_sunrise.toml", "seeds = [4, 13, 22, 29, 38, 47]", "seeds = [5, 77, 123]")
     edit(scenes / "03_deep_space.toml", "position = [5.0, 2.0, 8.0]", "position = [-6.0, 3.0, 9.0]")
     player = build_unpacked(tmp_path / "build" / "intro", project=str(root))
     expected = sandbox_frames(root, [SEED_TIME, CAMERA_TIME])
+    frames = shipped.frames(player, [SEED_TIME, CAMERA_TIME], tmp_path / "shipped", SIZE)
     for label, t in (("other ship seeds", SEED_TIME), ("camera moved", CAMERA_TIME)):
-        tuned = player_frame(player, t, tmp_path)
+        tuned = frames[t]
         assert compare(tuned, expected[t], label, tmp_path) >= MIN_PSNR
         assert changed_share(tuned, bundled_frames[t]) > MIN_CHANGED_SHARE, label
         assert changed_share(expected[t], bundled_frames[t]) > MIN_CHANGED_SHARE, label

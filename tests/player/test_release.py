@@ -13,6 +13,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from sandbox.cli import main
@@ -78,17 +79,19 @@ def test_release_builds_prints_the_table_and_fits_64_kib(release):
     assert ".symtab" not in sections.stdout and ".comment" not in sections.stdout
 
 
-def test_packed_intro_runs_the_same_face_as_the_elf(release):
+def test_packed_intro_plays_what_the_elf_plays(release, shipped, tmp_path):
+    """The packed file, driven from outside as the ELF is (its memfd image gets the capture
+    library too), draws the same frames and hands the sound device the same samples."""
     out, _ = release
-    dropper = subprocess.Popen(
-        [str(out / "intro"), "--state", "1"], stdout=subprocess.PIPE, stderr=subprocess.PIPE
-    )
-    stdout, stderr = dropper.communicate(timeout=120)
-    elf = subprocess.run([str(out / "intro.elf"), "--state", "1"], capture_output=True)
-    assert dropper.returncode == elf.returncode == 0, stderr
-    assert stdout == elf.stdout and b"camera.position" in stdout
-    usage = subprocess.run([str(out / "intro"), "--no-such-face"], capture_output=True, text=True)
+    times = (5.0, 47.0)
+    packed = shipped.frames(out / "intro", times, tmp_path / "packed", wav=tmp_path / "p.wav")
+    elf = shipped.frames(out / "intro.elf", times, tmp_path / "elf", wav=tmp_path / "e.wav")
+    for t in times:
+        assert np.array_equal(packed[t], elf[t]) and packed[t].std() > 5.0, t
+    assert (tmp_path / "p.wav").read_bytes() == (tmp_path / "e.wav").read_bytes()
+    usage = subprocess.run([str(out / "intro"), "--state", "1"], capture_output=True, text=True)
     assert usage.returncode == 2 and "usage: intro" in usage.stderr, "status passed through"
+    assert "--state" not in usage.stderr, "the shipped file has no test faces"
 
 
 def _release_until(out: Path, step: str, stop: signal.Signals, temp: Path, *sets: str):

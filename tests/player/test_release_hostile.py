@@ -21,6 +21,7 @@ from sandbox.release.c_literal import c_bytes
 from sandbox.release.compile import compile_player
 from sandbox.release.data import generate_parts, write_data
 from sandbox.release.data_audio import note_stream
+from sandbox.release.devbuild import build_unpacked
 from sandbox.release.inputs import load_inputs
 from sandbox.release.part import DataPart
 from tests.gl.test_hostile_project import replace_line
@@ -31,7 +32,7 @@ pytestmark = pytest.mark.gl
 FAST = [f"{name}.resolution=64" for name in ("earth", "mars", "clouds", "sky", "sun")]
 
 
-def test_trigraphs_quotes_and_crlf_build_and_reach_the_player(tmp_path):
+def test_trigraphs_quotes_and_crlf_build_and_reach_the_player(shipped, tmp_path):
     root = new_project(tmp_path / "intro").root
     replace_line(root / "scenes" / "01_sunrise.toml", "name = ", 'name = "Really??! \\"so\\""')
     stars = root / "shaders" / "textures" / "stars.glsl"
@@ -42,11 +43,13 @@ def test_trigraphs_quotes_and_crlf_build_and_reach_the_player(tmp_path):
     sun.write_bytes(sun.read_bytes().replace(b"\n", b"\r\n"))
     out = tmp_path / "dist"
     build_release(out, root, sets=FAST, progress=lambda line: None)
-    state = run_player(out / "intro.elf", "--state", "3").stdout
+    # The shipped file draws (every shader compiled); the checked build of the same project
+    # (the shipped one has no --state) holds the name's bytes.
+    frame = shipped.frames(out / "intro.elf", [5.0], tmp_path / "frames", (64, 36))[5.0]
+    assert frame.std() > 1.0
+    checked = build_unpacked(tmp_path / "checked" / "intro", str(root), sets=FAST, checked=True)
+    state = run_player(checked, "--state", "3").stdout
     assert 'scene 0 Really??! "so" 0 20\n' in state
-    frame = out / "frame.ppm"
-    still = run_player(out / "intro.elf", "--still", "5", "--size", "64x36", "--out", str(frame))
-    assert "does not compile" not in still.stderr and frame.stat().st_size > 64 * 36 * 3
 
 
 LONG_SONG_TICKS = 0x0FFFFFFF + 480  # one beat's note, then the largest delta a MIDI file holds

@@ -7,11 +7,13 @@ shader. What `sandbox check` refuses must be refused at the file and line of the
 reason a person can read (a control character, an id that is no name, a texture that is not
 baked); everything it accepts must build with gcc (`-Werror`), and the player must hold exactly
 the sandbox's bytes: `intro --state T` prints each scene's name, each object's id and texture,
-and `intro --still` compiles the shaders that carry the text. A few builds, many strings each.
+(of the checked build: the shipped file has no test faces), and the shipped intro draws with the
+shaders that carry the text (tests/player/capture.c). A few builds, many strings each.
 """
 
 from __future__ import annotations
 
+import os
 import re
 import subprocess
 import unicodedata
@@ -25,7 +27,9 @@ from hypothesis import strategies as st
 from sandbox.audio.midi import load_midi
 from sandbox.project import new_project
 from sandbox.release.build import build_release
+from sandbox.release.devbuild import build_unpacked
 from sandbox.scenes import MAX_SCENE_NAME, load_scenes, unknown_textures, validate_scenes
+from tests.player.conftest import SANITIZER_ENV
 
 pytestmark = [pytest.mark.gl, pytest.mark.slow]
 
@@ -108,7 +112,10 @@ def put_in_shader(path: Path, text: str) -> None:
 
 
 def state_bytes(player: Path, t: float) -> bytes:
-    result = subprocess.run([str(player), "--state", repr(t)], capture_output=True, timeout=60)
+    env = {**os.environ, **SANITIZER_ENV}
+    result = subprocess.run(
+        [str(player), "--state", repr(t)], capture_output=True, timeout=60, env=env
+    )
     assert result.returncode == 0, result.stderr
     return result.stdout
 
@@ -116,7 +123,7 @@ def state_bytes(player: Path, t: float) -> bytes:
 @given(rows=SCENES, shader_text=SHADER_TEXT)
 @BUILDS
 def test_generated_strings_are_refused_in_place_or_reach_the_player_exactly(
-    tmp_path_factory, rows, shader_text
+    tmp_path_factory, shipped, rows, shader_text
 ):
     root = new_project(tmp_path_factory.mktemp("strings") / "intro").root
     scenes = root / "scenes"
@@ -160,7 +167,7 @@ def test_generated_strings_are_refused_in_place_or_reach_the_player_exactly(
     out = root.parent / "dist"
     print(f"{len(refused)} names and ids refused, {len(unknown)} textures; {shader_text!r}")
     build_release(out, root, sets=FAST, progress=lambda line: None)
-    player = out / "intro.elf"
+    player = build_unpacked(root.parent / "checked" / "intro", str(root), sets=FAST, checked=True)
 
     for i, (name, object_id, texture) in enumerate(rows):
         t = bundled_end + (i + 0.5) * SCENE_SPAN
@@ -169,10 +176,5 @@ def test_generated_strings_are_refused_in_place_or_reach_the_player_exactly(
         assert expected_scene in state, (name, state[:200])
         assert f"object.{object_id} planet\n".encode() in state, object_id
         assert f"{object_id}.texture {texture}\n".encode() in state, texture
-    still = subprocess.run(
-        [str(player), "--still", "12", "--size", "64x36", "--out", str(out / "f.ppm")],
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
-    assert still.returncode == 0 and "does not compile" not in still.stderr, still.stderr
+    frame = shipped.frames(out / "intro.elf", [12.0], root.parent / "frames", (64, 36))[12.0]
+    assert frame.std() > 1.0
