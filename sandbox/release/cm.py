@@ -22,7 +22,7 @@ from sandbox.release.toolcache import cached, compiler_identity, content_key
 
 PACKER_DIR = Path(__file__).resolve().parent / "packer"
 ENCODER_FLAGS = ("-std=c11", "-O2", "-fwrapv", "-Wall", "-Wextra", "-Werror")
-HEADER_BYTES = 12  # the payload's size and code range, ahead of the coded bits
+HEADER_BYTES = 16  # the payload's size, code range and check, ahead of the coded bits
 
 
 # The model's instruction tables (model.h, X86), coded ahead of the file: a nibble per opcode

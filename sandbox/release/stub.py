@@ -1,11 +1,14 @@
 """The packed intro's file: our own ELF header and one program header, the stub's code
 (sandbox/release/packer/stub.c, compiled once per source hash), then the payload.
 
-One loadable segment covers it all: the file from offset 0 at STUB_BASE (headers, code, the
-payload right after the code, where the stub's `payload` symbol points), and beyond the file's
-end the stub's zeroed tables (`.bss`, at a fixed address the linker script puts above any
-payload). Readable, writable and executable, since code, data and tables share it; no section
-headers (nothing reads them at run time).
+Two loadable segments: the whole file from offset 0 at STUB_BASE (headers, code, the payload
+right after the code, where the stub's `payload` symbol points, and four zero bytes the decoder
+may read past the bits), readable, writable and executable, its size in memory the file's own;
+and the stub's zeroed tables (`.bss`, at a fixed address the linker script puts above any
+payload), which no byte of the file backs. A file cut short then faults only when the stub
+reads past its real end (which the stub reports as a damaged file), not inside the kernel's
+exec, as zeroing a tail in the file's own segment would. No section headers (nothing reads them
+at run time).
 """
 
 from __future__ import annotations
@@ -22,7 +25,8 @@ from sandbox.release.compile import find_gcc
 from sandbox.release.toolcache import cached, compiler_identity, content_key
 
 STUB_BASE = 0x400000
-HEADERS = 64 + 56  # the ELF header and the one program header (stub.ld starts after them)
+HEADERS = 64 + 2 * 56  # the ELF header and two program headers (stub.ld starts after them)
+TAIL = bytes(4)  # read by the decoder past the bits' end (decode.h)
 MAX_PAYLOAD = 0x400000 - 0x1000  # stub.ld puts .bss at STUB_BASE + 4 MiB
 STUB_FLAGS = (
     "-std=c11",
@@ -31,6 +35,15 @@ STUB_FLAGS = (
     "-Werror",
     "-Oz",  # smaller than -Os (the stub is not packed: every byte of it counts)
     "-fno-jump-tables",
+    # Bytes of the stub each saves (measured together, gcc 12; bench/README.md size_steps):
+    "-malign-data=abi",  # tables at their type's alignment, not 32 bytes: -32
+    "-fno-inline-small-functions",  # -64
+    "-fno-move-loop-invariants",  # -16
+    "-fno-thread-jumps",  # these two: -48
+    "-fno-guess-branch-probability",
+    "-fno-tree-loop-im",  # these three: -48
+    "-fno-ipa-cp",
+    "-fno-cse-follow-jumps",
     "-fwrapv",  # model.h's arithmetic defined on overflow, as in the encoder
     "-ffreestanding",
     "-nostdlib",
@@ -53,7 +66,8 @@ class StubImage:
 
     image: bytes
     entry: int  # address of _start
-    memory_end: int  # end of .bss: the segment's size in memory is memory_end - STUB_BASE
+    memory_start: int  # .bss: the tables' segment, memory_start to memory_end
+    memory_end: int
 
     @property
     def size(self) -> int:
@@ -88,7 +102,7 @@ def stub_image() -> StubImage:
     start = image.address - STUB_BASE - HEADERS
     code = b"\0" * start + blob[image.offset : image.offset + image.size]
     code = code.ljust(names["payload"] - STUB_BASE - HEADERS, b"\0")
-    return StubImage(code, names["_start"], bss.address + bss.size)
+    return StubImage(code, names["_start"], bss.address, bss.address + bss.size)
 
 
 def self_extracting(payload: bytes, stub: StubImage | None = None) -> bytes:
@@ -96,7 +110,7 @@ def self_extracting(payload: bytes, stub: StubImage | None = None) -> bytes:
     stub = stub or stub_image()
     if len(payload) > MAX_PAYLOAD:
         raise SandboxError(f"the packed intro's payload is over {MAX_PAYLOAD:,} bytes")
-    file_size = stub.size + len(payload)
+    file_size = stub.size + len(payload) + len(TAIL)
     ident = b"\x7fELF" + bytes([2, 1, 1, 0]) + bytes(8)  # 64-bit, little-endian, SysV
     header = ident + struct.pack(
         "<HHIQQQIHHHHHH",
@@ -109,7 +123,7 @@ def self_extracting(payload: bytes, stub: StubImage | None = None) -> bytes:
         0,  # e_flags
         64,  # e_ehsize
         56,  # e_phentsize
-        1,  # e_phnum
+        2,  # e_phnum
         64,  # e_shentsize
         0,  # e_shnum
         0,  # e_shstrndx
@@ -122,7 +136,18 @@ def self_extracting(payload: bytes, stub: StubImage | None = None) -> bytes:
         STUB_BASE,
         STUB_BASE,
         file_size,
-        stub.memory_end - STUB_BASE,
+        file_size,  # nothing to zero in it: a short file must not fault inside exec
         0x1000,
     )
-    return header + load + stub.image + payload
+    tables = struct.pack(
+        "<IIQQQQQQ",
+        1,  # PT_LOAD
+        6,  # read, write
+        0,
+        stub.memory_start,
+        stub.memory_start,
+        0,  # no bytes of the file
+        stub.memory_end - stub.memory_start,
+        0x1000,
+    )
+    return header + load + tables + stub.image + payload + TAIL

@@ -22,7 +22,7 @@ from sandbox.project import new_project
 from sandbox.release import build
 from sandbox.release.compile import PLAYER_DIR, compile_player
 from sandbox.release.sizes import LIMIT
-from sandbox.release.stub import stub_image
+from sandbox.release.stub import HEADERS, stub_image
 
 pytestmark = pytest.mark.gl
 
@@ -70,7 +70,7 @@ def test_release_builds_prints_the_table_and_fits_64_kib(release):
     # The packed file is our stub (an ELF of its own) and the coded ELF.
     blob = packed.read_bytes()
     image = stub_image()
-    assert blob[:4] == b"\x7fELF" and blob[120 : image.size] == image.image
+    assert blob[:4] == b"\x7fELF" and blob[HEADERS : image.size] == image.image
     assert os.access(packed, os.X_OK) and image.size < rows["stub"][0] < image.size + 256
     assert sum(v[1] for k, v in rows.items() if k in ("code + ELF", "params", "timeline",
                "audio", "render")) == rows["payload (one stream)"][1]  # fmt: skip

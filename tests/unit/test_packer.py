@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import os
 import random
+import struct
 import subprocess
 from pathlib import Path
 
@@ -105,8 +106,8 @@ def test_costs_are_one_per_byte_and_add_up_to_the_coded_bits(tmp_path):
 
 def test_the_encoders_check_mode_decodes_as_the_stubs_do(tmp_path):
     """cm.decode (decode.h, the stubs' decoder, in the encoder) gives back the input of every
-    kind, with the x86 filter undone over the code range; a damaged stream decodes to
-    something else (the coder has no check of its own: the packers compare)."""
+    kind, with the x86 filter undone over the code range; a damaged stream fails its check
+    (decode.h's cm_check of the decoded bytes), as it does in the stubs."""
     rng = random.Random(9)
     calls = bytes([0xE8, 1, 2, 3, 4, 0xFF, 0x15, 9, 8, 7, 6, 0xE9, 0, 0, 0, 0]) * 500
     data = calls + bytes(rng.getrandbits(8) for _ in range(5_000)) + b"main" * 100 + bytes(300)
@@ -115,7 +116,8 @@ def test_the_encoders_check_mode_decodes_as_the_stubs_do(tmp_path):
         assert cm.decode(coded.payload, tmp_path) == data
     damaged = bytearray(coded.payload)
     damaged[len(damaged) // 2] ^= 0x55
-    assert cm.decode(bytes(damaged), tmp_path) != data
+    with pytest.raises(SandboxError, match="damaged payload"):
+        cm.decode(bytes(damaged), tmp_path)
     with pytest.raises(SandboxError, match="not a payload"):
         cm.decode(b"\xff" * 12, tmp_path)
 
@@ -127,12 +129,18 @@ def test_code_range_is_the_machine_code(tmp_path):
     assert cm.code_range(b"\x7fELF\x02\x01\x01" + bytes(57)) == (0, 0)  # no section headers
 
 
-def test_stub_is_our_elf_header_and_one_segment(tmp_path):
+def test_stub_is_our_elf_header_and_two_segments(tmp_path):
+    """The file's segment is the file, no more (a file cut short then faults in the stub, not
+    in exec: tests/unit/test_stub_damaged.py); the tables' segment has no bytes in it."""
     image = stub.stub_image()
     blob = stub.self_extracting(b"payload", image)
     assert blob[:4] == b"\x7fELF" and blob[16] == 2  # an executable
-    assert blob.endswith(b"payload") and len(blob) == image.size + 7
-    assert int.from_bytes(blob[0x38:0x3A], "little") == 1  # e_phnum: one program header
+    assert blob.endswith(b"payload" + stub.TAIL) and len(blob) == image.size + 7 + 4
+    assert int.from_bytes(blob[0x38:0x3A], "little") == 2  # e_phnum
+    headers = [struct.unpack_from("<IIQQQQQQ", blob, 64 + 56 * i) for i in range(2)]
+    (_, _, offset, address, _, file_size, memory_size, _), tables = headers
+    assert (offset, address, file_size, memory_size) == (0, stub.STUB_BASE, len(blob), len(blob))
+    assert tables[5] == 0 and tables[3] == image.memory_start > stub.STUB_BASE + stub.MAX_PAYLOAD
     assert image.size < 4096  # the decoder stays small: every byte of it is in the intro
 
 

@@ -3,7 +3,7 @@
  *   encode -d PAYLOAD OUT
  * codes IN (model.h's X86_TABLES, then the file) with model.h (the model the stub decodes
  * with) into OUT, the stub's payload: IN's size, the machine code's range [CODE_LO, CODE_HI)
- * in IN for the x86 filter and model, then the coded bits.
+ * in IN for the x86 filter and model, IN's check (decode.h's cm_check), then the coded bits.
  * COSTS gets one float32 per input byte: the bits the coder spent on it (-log2 of the
  * probabilities it gave that byte's bits), which the size profile adds up per function and
  * per data part. With -d it decodes PAYLOAD as the stubs do (decode.h) and writes what follows
@@ -39,7 +39,7 @@ static int decode_file(const char *in, const char *out) {
     if (size < sizeof *payload || payload->size > MAX_INPUT || payload->size < X86_TABLES ||
         payload->code_lo > payload->code_hi || payload->code_hi > payload->size)
         return fail("not a payload:", in);
-    cm_decode(payload, &m, model_out);
+    if (cm_decode(payload, &m, model_out, data + size + 4)) return fail("damaged payload:", in);
     FILE *o = fopen(out, "wb");
     if (!o) return fail("cannot write", out);
     size_t n = payload->size - X86_TABLES;
@@ -61,6 +61,7 @@ int main(int argc, char **argv) {
     if (size > MAX_INPUT) return fail("too large (over 64 MiB):", argv[1]);
     uint32_t lo = (uint32_t)strtoul(argv[4], NULL, 0), hi = (uint32_t)strtoul(argv[5], NULL, 0);
     if (lo > hi || hi > size) return fail("code range outside the input:", argv[1]);
+    uint32_t check = cm_check(data, (uint32_t)size);
     x86_filter(data, lo, hi, 0);
 
     model_init(&m, model_out);
@@ -68,8 +69,8 @@ int main(int argc, char **argv) {
     uint8_t *out = malloc(size + size / 2 + 64);
     float *costs = calloc(size + 1, sizeof(float));
     if (!out || !costs) return fail("out of memory for", argv[1]);
-    put32(out, (uint32_t)size), put32(out + 4, lo), put32(out + 8, hi);
-    size_t n = 12;
+    put32(out, (uint32_t)size), put32(out + 4, lo), put32(out + 8, hi), put32(out + 12, check);
+    size_t n = 16;
     uint32_t x1 = 0, x2 = 0xffffffff;
     for (size_t i = 0; i < size; i++) {
         for (int j = 7; j >= 0; j--) {

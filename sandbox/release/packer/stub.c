@@ -5,11 +5,13 @@
  * kernel refuses memory files (memfd_create missing or blocked, or vm.memfd_noexec), it falls
  * back to an unnamed O_TMPFILE in $XDG_RUNTIME_DIR, then in /tmp (reopened read-only through
  * /proc, as a file open for writing cannot be run). When nothing works it says why and exits
- * 126, having run nothing.
+ * 126, having run nothing. A damaged file (a size field out of bounds, bits that run past the
+ * file's end, decoded bytes whose check differs, or a file cut short, which faults when the
+ * decoder reads past its end) says "intro: damaged file" and exits 126, having run nothing.
  *
  * No libc: raw system calls, entered at _start. Built by sandbox/release/stub.py with stub.ld
  * (code, constants and data from STUB_BASE; the payload right after them in the file; the
- * tables in .bss at a fixed address above the largest payload). */
+ * tables in .bss at a fixed address above the largest payload, a segment of their own). */
 #include "decode.h"
 
 #define SYS_write 1
@@ -25,7 +27,10 @@
 #define O_RDONLY_CLOEXEC 02000000
 #define O_TMPFILE_RDWR 020200002 /* O_TMPFILE | O_RDWR */
 #define AT_EMPTY_PATH 0x1000
+#define SIGBUS 7
+#define SIGSEGV 11
 #define SIGXFSZ 25
+#define SA_RESTORER 0x04000000 /* x86-64's kernel delivers no signal without one */
 #define EINVAL 22
 #define SPARE_FD 9
 
@@ -89,12 +94,31 @@ static void say(const char *text) {
     sys(SYS_write, 2, (long)text, n, 0, 0);
 }
 
+__attribute__((noreturn)) static void fail(const char *text) {
+    say(text);
+    sys(SYS_exit, 126, 0, 0, 0, 0);
+    __builtin_unreachable();
+}
+
+/* A fault while decoding: the file was cut short (its pages past the end fault) or decodes to
+ * garbage the filter trips on. Never returns, so its restorer is never used. */
+static void faulted(int signal) {
+    (void)signal;
+    fail("intro: damaged file\n");
+}
+
 __attribute__((noreturn, used)) void start(long *stack) {
     argv_of = (char **)(stack + 1);
     envp_of = argv_of + stack[0] + 1;
     long ignore[4] = {1}; /* SIG_IGN: a file-size limit fails a write instead of killing us */
     sys(SYS_rt_sigaction, SIGXFSZ, (long)ignore, (long)xfsz_action, 8, 0);
-    cm_decode(&payload, &model, decoded);
+    long fault[4] = {(long)faulted, SA_RESTORER, (long)faulted}; /* exec resets them */
+    sys(SYS_rt_sigaction, SIGSEGV, (long)fault, 0, 8, 0);
+    sys(SYS_rt_sigaction, SIGBUS, (long)fault, 0, 8, 0);
+    /* The file's end, from our first program header (stub.py): the file ends in four zero
+     * bytes, which the decoder may read past the bits' end. */
+    const uint8_t *end = (const uint8_t *)0x400000 + *(const uint64_t *)(0x400000 + 64 + 32);
+    if (cm_decode(&payload, &model, decoded, end)) fail("intro: damaged file\n");
     long fd = sys(SYS_memfd_create, (long)"intro", MFD_CLOEXEC | MFD_EXEC, 0, 0, 0);
     if (fd == -EINVAL) fd = sys(SYS_memfd_create, (long)"intro", MFD_CLOEXEC, 0, 0, 0);
     long err = fd;
@@ -106,11 +130,9 @@ __attribute__((noreturn, used)) void start(long *stack) {
         if (ro >= 0) ro = run(ro);
         if (ro != -2 && ro != -21 && ro != -95) err = ro; /* no such folder, no O_TMPFILE */
     }
-    say(err == -28 || err == -27 || err == -122 ? "intro: no space to unpack\n"
-        : err == -13 || err == -1                 ? "intro: cannot run from memory or /tmp (noexec?)\n"
-                                                  : "intro: cannot unpack\n");
-    sys(SYS_exit, 126, 0, 0, 0, 0);
-    __builtin_unreachable();
+    fail(err == -28 || err == -27 || err == -122 ? "intro: no space to unpack\n"
+         : err == -13 || err == -1                 ? "intro: cannot run from memory or /tmp (noexec?)\n"
+                                                   : "intro: cannot unpack\n");
 }
 
 __asm__(".pushsection .text.start,\"ax\"\n"

@@ -1,10 +1,10 @@
-/* The stub's layout (sandbox/release/stub.py writes the ELF header and its one program header
- * in the first STUB_HEADERS bytes): code, constants and data right after them, the payload
- * after those in the file, and the zeroed tables at a fixed address beyond the largest payload
- * (the one segment's memory size covers them; the kernel zero-fills what the file does not). */
+/* The stub's layout (sandbox/release/stub.py writes the ELF header and its two program headers
+ * in the first 176 bytes): code, constants and data right after them, the payload after those
+ * in the file, and the zeroed tables at a fixed address beyond the largest payload (a segment
+ * of their own, with no bytes in the file). */
 ENTRY(_start)
 SECTIONS {
-  . = 0x400000 + 120;
+  . = 0x400000 + 176;
   .image : {
     *(.text.start)
     *(.text*)
