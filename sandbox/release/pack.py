@@ -42,4 +42,5 @@ def pack(elf: bytes, folder: Path, code: tuple[int, int] | None = None) -> Packe
     stripped from when its section headers are gone)."""
     coded = cm.encode(elf, cm.code_range(elf) if code is None else code, folder)
     image = stub.stub_image()
-    return Packed(stub.self_extracting(coded.payload, image), image.size, coded)
+    # The stub's row: its headers and code, and the zeros after the payload.
+    return Packed(stub.self_extracting(coded.payload, image), image.size + len(stub.TAIL), coded)
