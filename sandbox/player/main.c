@@ -46,13 +46,15 @@ static int bad(const char *option, const char *value, const char *expected) {
     return usage();
 }
 
-/* Digits at `text` (no blank or sign before them, which strtol would take) as a number in
+/* Digits at `text` (no blank or sign before them) as a number in
  * [low, high], `*end` after them; -1 when they are not one. */
 static long parse_digits(const char *text, long low, long high, char **end) {
     if (*text < '0' || *text > '9') return -1; /* isdigit's C locale, with no import */
-    errno = 0;
-    long value = strtol(text, end, 10);
-    return errno == ERANGE || value < low || value > high ? -1 : value;
+    long long value = 0; /* by hand, not strtol: two imports (it and errno) fewer */
+    for (; *text >= '0' && *text <= '9'; text++)
+        if ((value = value * 10 + (*text - '0')) > high) return -1; /* long before overflow */
+    *end = (char *)text;
+    return value < low ? -1 : (long)value;
 }
 
 #ifdef INTRO_FACES
