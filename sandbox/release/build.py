@@ -43,10 +43,12 @@ def build_release(
     player_dir: Path = PLAYER_DIR,
     detail: bool = False,
     target: str = "linux",
+    faces: bool = False,
 ) -> SizeTable:
     """Build the release into `out_dir` and measure it (`detail`: with the size profile of
     every function and data item): for `target` "linux" DIR/intro and DIR/intro.elf, for
-    "windows" DIR/intro.exe and DIR/intro-unpacked.exe (sandbox/release/windows.py). A
+    "windows" DIR/intro.exe and DIR/intro-unpacked.exe (sandbox/release/windows.py; `faces`:
+    with the test faces compiled in, for the Windows tests, never shipped). A
     project with problems raises ProjectRefused before anything is compiled; a missing tool
     or header, SandboxError."""
     started = time.perf_counter()
@@ -66,7 +68,9 @@ def build_release(
         sources = write_part_sources(parts, work)
         names, salt = player_names(inputs, player_dir)
         if target == "windows":
-            exe, packed_pe, _ = windows.make_release(sources, work, step, player_dir, names, salt)
+            exe, packed_pe, _ = windows.make_release(
+                sources, work, step, player_dir, names, salt, faces
+            )
             step("measuring the parts…")
             table = pe_size_table(parts, exe, packed_pe, limit, player_dir)
             files = ("intro-unpacked.exe", "intro.exe")

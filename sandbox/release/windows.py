@@ -31,9 +31,10 @@ MINGW_INCLUDE = Path("/usr/x86_64-w64-mingw32/include")
 
 # The C runtime is msvcrt.dll's own: MinGW's C99 stdio replacement (__USE_MINGW_ANSI_STDIO,
 # which _GNU_SOURCE would switch on) is tens of KB of code in the executable.
-# INTRO_FACES: the Windows exe still carries the test faces (--still, --wav, --obj, --state),
-# which tests/windows run under Wine; the Linux intro ships without them (main.c).
-WINDOWS_DEFINES = ("-D__USE_MINGW_ANSI_STDIO=0", "-DINTRO_FACES")
+WINDOWS_DEFINES = ("-D__USE_MINGW_ANSI_STDIO=0",)
+# The test faces (--still, --wav, --obj, --state: main.c), which intro.exe does not carry: only
+# the tests' faces build of the same sources (build_release(faces=True)) has them.
+FACES_DEFINE = "-DINTRO_FACES"
 # The size build's flags, as for Linux (sandbox/release/compile.py explains each) where
 # the PE linker has them; no start files: platform_win32.c has its own entry point.
 WINDOWS_SIZE_FLAGS = (
@@ -68,15 +69,18 @@ def compile_windows(
     player_dir: Path = PLAYER_DIR,
     names: ReleaseNames | None = None,
     param_salt: int | None = None,
+    faces: bool = False,
 ) -> Path:
     """Cross-compile the player with the generated data files `data` into the stripped PE
-    executable `out` (the release's `names` and parameter hash salt applied as for Linux)."""
+    executable `out` (the release's `names` and parameter hash salt applied as for Linux;
+    `faces`: with the test faces, for the tests)."""
     work = out.parent
     code = rewritten_sources(data, player_dir, work, names, param_salt, target="windows")
     command = [
         find_mingw(),
         *WARNINGS,
         *WINDOWS_DEFINES,
+        *((FACES_DEFINE,) if faces else ()),
         *WINDOWS_SIZE_FLAGS,
         *player_includes(player_dir, work),
         *map(str, code),
@@ -99,12 +103,13 @@ def make_release(
     player_dir: Path = PLAYER_DIR,
     names: ReleaseNames | None = None,
     param_salt: int | None = None,
+    faces: bool = False,
 ) -> tuple[Path, PackedPe, Path]:
     """The Windows half of `sandbox release --target windows`, in the build folder `work`:
-    intro-unpacked.exe and the packed intro.exe; returns the unpacked file, the packing and
-    the packed file."""
+    intro-unpacked.exe and the packed intro.exe (`faces`: with the test faces); returns the
+    unpacked file, the packing and the packed file."""
     step("cross-compiling the player (MinGW-w64, size flags)…")
-    exe = compile_windows(data, work / "intro-unpacked.exe", player_dir, names, param_salt)
+    exe = compile_windows(data, work / "intro-unpacked.exe", player_dir, names, param_salt, faces)
     step("packing (context mixing behind the PE stub)…")
     output = work / "intro.exe"
     return exe, pack_pe(exe, output, find_mingw()), output

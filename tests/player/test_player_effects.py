@@ -13,9 +13,9 @@ from sandbox.render.particles import KINDS
 from tests.player.test_player_frames import (
     MIN_CHANGED_SHARE,
     MIN_PSNR,
+    SIZE,
     changed_share,
     compare,
-    player_frame,
     sandbox_frames,
 )
 
@@ -34,13 +34,14 @@ EFFECT_TIMES = {
 OFF = [f"{kind.name}.intensity=0" for kind in KINDS]
 
 
-def test_player_effect_frames_equal_the_sandbox(size_player, tmp_path):
+def test_player_effect_frames_equal_the_sandbox(size_player, shipped, tmp_path):
     times = list(EFFECT_TIMES)
     expected = sandbox_frames(None, times)
     without = sandbox_frames(None, times, OFF)
+    frames = shipped.frames(size_player, times, tmp_path / "shipped", SIZE)
     low, missing = {}, {}
     for t, label in EFFECT_TIMES.items():
-        frame = player_frame(size_player, t, tmp_path)
+        frame = frames[t]
         value = compare(frame, expected[t], f"{label} t={t}", tmp_path)
         if value < MIN_PSNR:
             low[t] = value

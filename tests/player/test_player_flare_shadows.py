@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from tests.player.test_player_frames import MIN_PSNR, compare, player_frame, sandbox_frames
+from tests.player.test_player_frames import MIN_PSNR, SIZE, compare, sandbox_frames
 
 pytestmark = pytest.mark.gl
 
@@ -51,18 +51,19 @@ def test_the_flare_shows_and_dims_in_the_sandbox(flare_frames):
     assert light[SHIP_CROSSING] < 0.9 * min(light[t] for t in NEIGHBOURS)
 
 
-def test_player_flare_frames_equal_the_sandbox(size_player, flare_frames, tmp_path):
+def test_player_flare_frames_equal_the_sandbox(size_player, shipped, flare_frames, tmp_path):
     on, off = flare_frames
     values, light = {}, {}
+    frames = shipped.frames(size_player, [*FLARE_TIMES, *NEIGHBOURS], tmp_path / "shipped", SIZE)
     for t, what in FLARE_TIMES.items():
-        frame = player_frame(size_player, t, tmp_path)
+        frame = frames[t]
         values[t] = compare(frame, on[t], f"flare t={t}", tmp_path)
         light[t] = flare_light(frame, off[t])
         print(f"  ({what}): the player's flare adds {light[t]}")
     low = {t: v for t, v in values.items() if v < MIN_PSNR}
     assert not low, f"flare frames not identical (PSNR): {low} (side by side in {tmp_path})"
     assert all(value > 0 for value in light.values()), f"no flare in the player's frames: {light}"
-    neighbours = [flare_light(player_frame(size_player, t, tmp_path), off[t]) for t in NEIGHBOURS]
+    neighbours = [flare_light(frames[t], off[t]) for t in NEIGHBOURS]
     assert light[SHIP_CROSSING] < 0.9 * min(neighbours), "the player's flare is not dimmed"
 
 
@@ -83,11 +84,12 @@ def test_the_shadows_show_in_the_sandbox(shadow_frames):
         assert share > MIN_SHADOWED_SHARE, t
 
 
-def test_player_shadow_frames_equal_the_sandbox(size_player, shadow_frames, tmp_path):
+def test_player_shadow_frames_equal_the_sandbox(size_player, shipped, shadow_frames, tmp_path):
     on, off = shadow_frames
     values, shares = {}, {}
+    frames = shipped.frames(size_player, SHADOW_TIMES, tmp_path / "shipped", SIZE)
     for t in SHADOW_TIMES:
-        frame = player_frame(size_player, t, tmp_path)
+        frame = frames[t]
         values[t] = compare(frame, on[t], f"shadows t={t}", tmp_path)
         shares[t] = shadowed_share(frame, off[t])
     low = {t: v for t, v in values.items() if v < MIN_PSNR}

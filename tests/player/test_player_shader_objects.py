@@ -11,9 +11,9 @@ import pytest
 
 from sandbox.release.devbuild import build_unpacked
 from tests.player.test_player_frames import (
+    SIZE,
     changed_share,
     compare,
-    player_frame,
     project_copy,
     sandbox_frames,
 )
@@ -37,28 +37,30 @@ def effect_frames():
     return sandbox_frames(None, EFFECTS)
 
 
-def test_the_new_effects_equal_the_sandbox(size_player, effect_frames, tmp_path):
+def test_the_new_effects_equal_the_sandbox(size_player, shipped, effect_frames, tmp_path):
+    frames = shipped.frames(size_player, EFFECTS, tmp_path / "shipped", SIZE)
     for t in EFFECTS:
-        frame = player_frame(size_player, t, tmp_path)
+        frame = frames[t]
         assert np.array_equal(frame, effect_frames[t]), compare(
             frame, effect_frames[t], f"effect t={t}", tmp_path
         )
 
 
 @pytest.mark.slow
-def test_each_effect_is_in_the_players_own_frames(size_player, tmp_path):
+def test_each_effect_is_in_the_players_own_frames(size_player, shipped, tmp_path):
     sets = [s for t in EFFECTS for s in WITHOUT[t]]
     plain = build_unpacked(tmp_path / "plain" / "intro", sets=sets)
+    with_effects = shipped.frames(size_player, EFFECTS, tmp_path / "with", SIZE)
+    withouts = shipped.frames(plain, EFFECTS, tmp_path / "without", SIZE)
     for t in EFFECTS:
-        with_effect = player_frame(size_player, t, tmp_path)
-        without = player_frame(plain, t, tmp_path)
+        with_effect, without = with_effects[t], withouts[t]
         assert changed_share(with_effect, without) > 0.01, f"t={t}: the effect is not drawn"
 
 
-def test_a_tuned_object_shader_param_changes_both_alike(effect_frames, tmp_path):
+def test_a_tuned_object_shader_param_changes_both_alike(shipped, effect_frames, tmp_path):
     sets = ["asteroids.stone=[0.9, 0.1, 0.1]", "asteroids.dust=[0.9, 0.1, 0.1]"]
     player = build_unpacked(tmp_path / "build" / "intro", sets=sets)
-    tuned = player_frame(player, BELT_TIME, tmp_path)
+    tuned = shipped.frames(player, [BELT_TIME], tmp_path / "shipped", SIZE)[BELT_TIME]
     expected = sandbox_frames(None, [BELT_TIME], sets)[BELT_TIME]
     assert np.array_equal(tuned, expected), compare(tuned, expected, "red rocks", tmp_path)
     assert changed_share(tuned, effect_frames[BELT_TIME]) > 0.002
@@ -123,7 +125,7 @@ easing = "smoothstep"
 """
 
 
-def test_a_shader_object_an_author_adds_is_in_the_intro(tmp_path):
+def test_a_shader_object_an_author_adds_is_in_the_intro(shipped, tmp_path):
     root = project_copy(tmp_path)
     (root / "shaders" / "objects" / "beads.vert").write_text(RING_VERT)
     (root / "shaders" / "objects" / "beads.frag").write_text(RING_FRAG)
@@ -131,11 +133,12 @@ def test_a_shader_object_an_author_adds_is_in_the_intro(tmp_path):
     scene = root / "scenes" / "02_departure.toml"
     scene.write_text(scene.read_text() + AUTHORED)
     times = [BELT_TIME, 30.0]
-    player = build_unpacked(tmp_path / "build" / "intro", project=str(root), checked=True)
+    player = build_unpacked(tmp_path / "build" / "intro", project=str(root))
     expected = sandbox_frames(root, times)
     bundled = sandbox_frames(None, times)
+    frames = shipped.frames(player, times, tmp_path / "shipped", SIZE)
     for t in times:
-        frame = player_frame(player, t, tmp_path)
+        frame = frames[t]
         assert np.array_equal(frame, expected[t]), compare(
             frame, expected[t], f"beads {t}", tmp_path
         )

@@ -1,5 +1,6 @@
 """Windows fixtures: the bundled intro's Windows release (`sandbox release --target windows`)
-built once per test session, and one private Wine prefix (`wineboot -i` once, about 20 s) on a
+built once per test session, the same with the test faces compiled in (`windows_faces`: the
+shipped intro.exe has none), and one private Wine prefix (`wineboot -i` once, about 20 s) on a
 private Xvfb display, in which the tests run intro.exe and intro-unpacked.exe.
 
 Wine's own debugger is switched off in the prefix: a crashing program exits instead of
@@ -19,7 +20,7 @@ import pytest
 from sandbox.release.build import build_release
 from sandbox.release.sizes import SizeTable
 from tests.e2e.conftest import sound_server, xvfb  # noqa: F401 (fixtures)
-from tests.player.conftest import size_player  # noqa: F401 (fixture)
+from tests.player.conftest import checked_player  # noqa: F401 (fixture)
 
 AEDEBUG = r"HKLM\Software\Microsoft\Windows NT\CurrentVersion\AeDebug"
 
@@ -86,12 +87,22 @@ def windows_release(tmp_path_factory: pytest.TempPathFactory) -> WindowsRelease:
 
 
 @pytest.fixture(scope="session")
+def windows_faces(tmp_path_factory: pytest.TempPathFactory) -> WindowsRelease:
+    """The bundled intro built for Windows with the test faces, once per session."""
+    out = tmp_path_factory.mktemp("windows-faces")
+    table = build_release(out, target="windows", progress=lambda line: None, faces=True)
+    return WindowsRelease(out / "intro.exe", out / "intro-unpacked.exe", table)
+
+
+@pytest.fixture(scope="session")
 def low_resolution_release(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Path]:
     """A copy of the bundled intro whose textures bake at 64 texels (frames in seconds, not
-    tens of seconds, under Wine), built for Windows: (project, DIR)."""
+    tens of seconds, under Wine), built for Windows with the test faces: (project, DIR)."""
     from tests.e2e.test_player_window import short_project
 
     folder = tmp_path_factory.mktemp("low")
     project, _ = short_project(folder, time_scale=1.0)
-    build_release(folder / "dist", project, target="windows", progress=lambda line: None)
+    build_release(
+        folder / "dist", project, target="windows", progress=lambda line: None, faces=True
+    )
     return project, folder / "dist"

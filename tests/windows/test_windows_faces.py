@@ -1,4 +1,5 @@
-"""The Windows intro's test faces under Wine equal the Linux player's: `--wav` sample for
+"""The Windows player's test faces under Wine (the faces build of the same sources, packed the
+same way: the shipped intro.exe has no faces) equal the Linux player's: `--wav` sample for
 sample, `--obj` byte for byte, `--state` within 1e-9; and the packed and the unpacked exe draw
 the sandbox's frames (the same Mesa renders both: Wine's WGL reaches llvmpipe through GLX)
 at a frame of every scene and either side of each scene change.
@@ -35,29 +36,29 @@ def numbers(line: str) -> list[float | str]:
     return out
 
 
-def test_wav_is_sample_identical_to_the_linux_player(wine, windows_release, size_player, tmp_path):
+def test_wav_is_sample_identical_to_the_linux_player(wine, windows_faces, checked_player, tmp_path):
     windows, linux = tmp_path / "windows.wav", tmp_path / "linux.wav"
-    wine.run(windows_release.packed, "--wav", str(windows))
-    run_player(size_player, "--wav", str(linux))
+    wine.run(windows_faces.packed, "--wav", str(windows))
+    run_player(checked_player, "--wav", str(linux))
     ours, theirs = windows.read_bytes(), linux.read_bytes()
     assert len(theirs) > 44 + 70 * 44100 * 4, "the whole theme"
     assert ours == theirs
 
 
 @pytest.mark.parametrize("which", ["packed", "unpacked"])
-def test_ship_objs_are_identical(wine, windows_release, size_player, tmp_path, which):
-    exe = getattr(windows_release, which)
+def test_ship_objs_are_identical(wine, windows_faces, checked_player, tmp_path, which):
+    exe = getattr(windows_faces, which)
     for seed in SHIP_SEEDS:
         windows, linux = tmp_path / f"w{seed}.obj", tmp_path / f"l{seed}.obj"
         wine.run(exe, "--obj", str(seed), str(windows))
-        run_player(size_player, "--obj", str(seed), str(linux))
+        run_player(checked_player, "--obj", str(seed), str(linux))
         assert windows.read_bytes() == linux.read_bytes(), f"seed {seed}"
 
 
-def test_state_matches_the_linux_player(wine, windows_release, size_player):
+def test_state_matches_the_linux_player(wine, windows_faces, checked_player):
     for t in STATE_TIMES:
-        ours = wine.run(windows_release.packed, "--state", repr(t)).stdout.decode()
-        theirs = run_player(size_player, "--state", repr(t)).stdout
+        ours = wine.run(windows_faces.packed, "--state", repr(t)).stdout.decode()
+        theirs = run_player(checked_player, "--state", repr(t)).stdout
         ours_lines, their_lines = ours.replace("\r\n", "\n").splitlines(), theirs.splitlines()
         assert len(ours_lines) == len(their_lines) > 10, f"t={t}"
         for a, b in zip(ours_lines, their_lines, strict=True):

@@ -16,6 +16,7 @@ import numpy as np
 import pytest
 
 from sandbox.audio.wav import read_wav
+from sandbox.release.devbuild import build_unpacked
 from tests.e2e.test_player_window import (
     Intro,
     assert_draws_the_intro,
@@ -23,6 +24,7 @@ from tests.e2e.test_player_window import (
     release,
     short_project,
 )
+from tests.player.conftest import run_player
 
 pytestmark = [pytest.mark.e2e, pytest.mark.slow]
 
@@ -30,12 +32,12 @@ WINE_VARIABLES = ("WINEPREFIX", "WINEDEBUG", "WINEDLLOVERRIDES", "HOME")
 
 
 @pytest.fixture(scope="module")
-def short_exe(tmp_path_factory) -> tuple[Path, float]:
-    """DIR/intro.exe of the short intro, and its length."""
+def short_exe(tmp_path_factory) -> tuple[Path, float, Path]:
+    """DIR/intro.exe of the short intro, its length and its project."""
     folder = tmp_path_factory.mktemp("short-windows")
     project, length = short_project(folder)
     release(project, folder / "dist", "--target", "windows")
-    return folder / "dist" / "intro.exe", length
+    return folder / "dist" / "intro.exe", length, project
 
 
 @pytest.fixture
@@ -128,14 +130,17 @@ def heard_in_order(heard: np.ndarray, reference: np.ndarray, rate: int) -> tuple
 
 
 def test_plays_its_music_through_pulseaudio(start, wine, short_exe, sound_server, tmp_path):
-    """What the sound server heard is intro.exe's own `--wav`: each quarter second of it, in
-    order, nothing skipped or repeated. On a busy 2-core machine Wine's audio thread (inside
+    """What the sound server heard is the intro's soundtrack (the checked Linux build's
+    `--wav` of the same project, which the Windows faces build matches sample for sample:
+    test_windows_faces.py; intro.exe has no faces): each quarter second of it, in order,
+    nothing skipped or repeated. On a busy 2-core machine Wine's audio thread (inside
     the intro's process, beside llvmpipe's) can starve for a moment: such an underrun is
     silence inserted, reported and allowed; PulseAudio is asked to hold 100 ms of the stream
     (PULSE_LATENCY_MSEC), as the Linux intro asks ALSA for."""
-    exe, length = short_exe
+    _, length, project = short_exe
     wav = tmp_path / "theme.wav"
-    wine.run(exe, "--wav", str(wav))
+    checked = build_unpacked(tmp_path / "checked" / "intro", str(project), checked=True)
+    run_player(checked, "--wav", str(wav))
     reference, rate = read_wav(wav)[:2]
     recorder = sound_server.record()
     env = {**sound_server.env, "HOME": os.environ["HOME"], "PULSE_LATENCY_MSEC": "100"}
