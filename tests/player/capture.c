@@ -9,7 +9,7 @@
  *   INTRO_CAPTURE_WAV=F.wav  ALSA is replaced by a recorder: every sample the intro hands to
  *       snd_pcm_writei is kept and, once the intro's writer has handed them all (its closing
  *       snd_pcm_delay, from a thread other than the main one), written as a 16-bit WAV the way
- *       the intro's own `--wav` did (sandbox/player/audio_wav.c). Without it, opening ALSA fails
+ *       the intro's own `--wav` did (sandbox/player/audio/wav.c). Without it, opening ALSA fails
  *       and the intro plays silently (its clock is then the monotonic one, as above).
  *
  * With the recorder the intro's clock is the device's: the writer has handed everything at
@@ -284,7 +284,7 @@ snd_pcm_sframes_t snd_pcm_writei(snd_pcm_t *pcm, const void *buffer, snd_pcm_ufr
     return (snd_pcm_sframes_t)frames;
 }
 
-static short to_int16(float sample) { /* as sandbox/player/audio_wav.c (numpy's round) */
+static short to_int16(float sample) { /* as sandbox/player/audio/wav.c (numpy's round) */
     double v = isnan(sample) ? 0.0 : (double)sample;
     v = v < -1.0 ? -1.0 : v > 1.0 ? 1.0 : v;
     return (short)rint(v * 32767.0);
