@@ -1,17 +1,17 @@
 """`sandbox release`: the person's project to DIR/intro (packed) and DIR/intro.elf, in steps
 that each print a progress line: load and check, write the data, compile, strip, pack, measure.
 
-Everything is made in a build folder inside DIR (`.intro-build-<pid>`, where gcc's and the
+Everything is made in a build folder inside DIR (`.intro-build-XXXX`, where gcc's and the
 packer's temporary files go too) and the two files are moved into place together at the end: a build
 that fails or is stopped (Ctrl+C, SIGTERM, SIGHUP) leaves the previous pair as it was and
-removes its folder. Only SIGKILL can leave a folder behind; the next build in DIR removes it.
+removes its folder. Only SIGKILL can leave a folder behind; the next build in DIR removes it
+when its marker proves it ours (sandbox/release/build_folder.py) and leaves anything else.
 """
 
 from __future__ import annotations
 
 import contextlib
 import os
-import shutil
 import signal
 import threading
 import time
@@ -19,17 +19,19 @@ from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 
 from sandbox.release import windows
+from sandbox.release.build_folder import build_folder as made_folder
 from sandbox.release.cm import code_range
 from sandbox.release.compile import PLAYER_DIR, compile_player, find_gcc, find_tool, strip_elf
 from sandbox.release.data import generate_parts
 from sandbox.release.data_params import salt_for
+from sandbox.release.data_render import minified_programs
+from sandbox.release.frame_check import compare_frames
 from sandbox.release.inputs import load_inputs
 from sandbox.release.names import ReleaseNames, check_param_ids, release_names
 from sandbox.release.pack import pack
 from sandbox.release.part import DataPart
 from sandbox.release.sizes import LIMIT, SizeTable, pe_size_table, size_table
 
-BUILD_PREFIX = ".intro-build-"
 STOPPING_SIGNALS = (signal.SIGTERM, signal.SIGHUP)
 
 
@@ -62,9 +64,11 @@ def build_release(
     step("loading and checking the project…")
     inputs = load_inputs(project, preset, sets)
     out_dir.mkdir(parents=True, exist_ok=True)
-    with build_folder(out_dir) as work:
+    with _naming_folder(out_dir), build_folder(out_dir, progress) as work:
         step("writing the data (parameters, calendar, music, shaders)…")
-        parts = generate_parts(inputs)
+        parts = generate_parts(inputs)  # every minified program compiled and linked on the way
+        step("baking and drawing a frame of each scene with the minified programs, to compare…")
+        compare_frames(inputs.engine, *minified_programs(inputs))
         sources = write_part_sources(parts, work)
         names, salt = player_names(inputs, player_dir)
         if target == "windows":
@@ -96,6 +100,17 @@ def build_release(
     return table
 
 
+@contextlib.contextmanager
+def _naming_folder(out_dir: Path) -> Iterator[None]:
+    """An OSError that names no file (a write of ours on a full disk) named after `out_dir`."""
+    try:
+        yield
+    except OSError as exc:
+        if not exc.filename:
+            exc.filename = str(out_dir)
+        raise
+
+
 def player_names(inputs, player_dir: Path) -> tuple[ReleaseNames, int]:
     """The release's renamings (the data was made with them, so the player's C is compiled
     with them too) and the parameters' hash salt, after checking that every parameter the
@@ -118,33 +133,12 @@ def write_part_sources(parts: Sequence[DataPart], folder: Path) -> list[Path]:
 
 
 @contextlib.contextmanager
-def build_folder(out_dir: Path) -> Iterator[Path]:
-    """A fresh build folder in `out_dir`, removed afterwards however the build ends (a stopping
-    signal is turned into SystemExit on the main thread so that this cleanup runs); folders of
-    builds that were killed outright are removed first."""
-    for stale in out_dir.glob(f"{BUILD_PREFIX}*"):
-        if not _alive(stale.name.removeprefix(BUILD_PREFIX)):
-            shutil.rmtree(stale, ignore_errors=True)
-    folder = out_dir / f"{BUILD_PREFIX}{os.getpid()}"
-    shutil.rmtree(folder, ignore_errors=True)
-    folder.mkdir()
-    try:
-        with _stopping_signals_raise():
-            yield folder
-    finally:
-        shutil.rmtree(folder, ignore_errors=True)
-
-
-def _alive(pid_text: str) -> bool:
-    if not pid_text.isdigit():
-        return False
-    try:
-        os.kill(int(pid_text), 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:
-        return True
-    return True
+def build_folder(out_dir: Path, note: Callable[[str], None] = print) -> Iterator[Path]:
+    """A fresh build folder in `out_dir` (sandbox/release/build_folder.py), removed afterwards
+    however the build ends: a stopping signal is turned into SystemExit on the main thread so
+    that this cleanup runs."""
+    with made_folder(out_dir, note) as work, _stopping_signals_raise():
+        yield work
 
 
 @contextlib.contextmanager

@@ -12,6 +12,7 @@ from __future__ import annotations
 from collections.abc import Iterable
 from pathlib import Path
 
+from sandbox.core.errors import SandboxError
 from sandbox.core.params import Registry
 from sandbox.gl import offscreen
 from sandbox.gl.programs import Expander
@@ -20,8 +21,10 @@ from sandbox.release.c_constants import check_limit
 from sandbox.release.c_literal import c_string
 from sandbox.release.compile import PLAYER_DIR
 from sandbox.release.glsl.minify import minify
+from sandbox.release.glsl.rename import NameClash
 from sandbox.release.names import release_names
 from sandbox.release.part import DataPart
+from sandbox.release.shader_check import Stage, check_program
 from sandbox.render import bake, frame, planets
 from sandbox.render.shader_objects import GL_SAMPLER_2D
 
@@ -45,19 +48,28 @@ class _Writer:
         self.lines: list[str] = []
         self.size = 0
         self.items: list[tuple[str, bytes]] = []  # each shader's text, for the size profile
+        self.last: Stage | None = None  # the stage `shader` wrote last
+        self.programs: list[tuple[str, Stage, Stage]] = []  # to check once written
 
     def shader(self, path: Path, root: Path, defines: dict[str, str] | None = None,
                expander: Expander = expand) -> str:  # fmt: skip
         """A C string literal of the minified, expanded shader (what the sandbox compiles)."""
         names = self.names
-        text = minify(
-            expander(path, root, defines or {}).text,
-            names=names.preferred,
-            interface=names.interface,
-        )
-        self.size += len(text) + 1
         label = path.relative_to(root).as_posix() + (f" [{', '.join(defines)}]" if defines else "")
+        try:
+            source = expander(path, root, defines or {}).text
+            text = minify(
+                source,
+                names=names.preferred,
+                interface=names.interface,
+            )
+        except NameClash as clash:
+            raise SandboxError(
+                f"the minifier cannot keep the meaning of {label}: {clash}", path
+            ) from clash
+        self.size += len(text) + 1
         self.items.append((label, text.encode()))
+        self.last = Stage(label, path, source, text)
         return c_string(text)
 
     def uniforms(self, name: str, pairs: Iterable[tuple[str, str]], registry: Registry) -> str:
@@ -92,6 +104,35 @@ class _Writer:
         return name
 
 
+Programs = list[tuple[str, Stage, Stage]]  # (name, vertex, fragment) as the intro has them
+
+
+def minified_programs(inputs) -> tuple[Programs, Programs, dict[str, str]]:
+    """The object programs and the bake passes (by pass name) as the intro compiles them,
+    and the release's interface names: what sandbox/release/frame_check.py draws with."""
+    engine = inputs.engine
+    root = engine.project.root
+    out = _Writer(root)
+    for name, slot in engine.renderer.programs.slots.items():
+        _object_program(out, name, slot, root)
+    out.shader(engine.bakes.vertex, root)
+    vertex = out.last
+    bakes = []
+    for name in engine.bakes.names:
+        out.shader(engine.bakes.info(name).path, root)
+        bakes.append((name, vertex, out.last))
+    return out.programs, bakes, out.names.interface
+
+
+def _object_program(out: _Writer, name: str, slot, root: Path) -> tuple[str, str]:
+    """The C literals of an object program's two stages (both kept in `out.programs`)."""
+    vertex = out.shader(slot.stages["vertex_shader"], root, slot.defines, slot.expander)
+    vertex_stage = out.last
+    fragment = out.shader(slot.stages["fragment_shader"], root, slot.defines, slot.expander)
+    out.programs.append((name, vertex_stage, out.last))
+    return vertex, fragment
+
+
 def part(inputs) -> DataPart:
     """Programs, bake passes, uniform tables and constants of the loaded engine."""
     engine = inputs.engine
@@ -102,8 +143,7 @@ def part(inputs) -> DataPart:
     programs = []
     objects = engine.renderer.programs
     for index, (name, slot) in enumerate(objects.slots.items()):
-        vertex = out.shader(slot.stages["vertex_shader"], root, slot.defines, slot.expander)
-        fragment = out.shader(slot.stages["fragment_shader"], root, slot.defines, slot.expander)
+        vertex, fragment = _object_program(out, name, slot, root)
         pairs = [(s.uniform, s.id) for s in objects.params.specs(name) if s.uniform]
         params = out.uniforms(f"program_params_{index}", pairs, registry)
         programs.append(f"  {{{c_string(name)},\n{vertex},\n{fragment},\n  {params}}}")
@@ -112,6 +152,7 @@ def part(inputs) -> DataPart:
     check_limit("MAX_PASSES", len(order), "bake passes")
     _check_shader_objects(engine)
     passes = []
+    bake_fragments = []
     for name in order:
         info = engine.bakes.info(name)
         params = [(s.uniform, s.id) for s in info.params if s.uniform]
@@ -119,8 +160,10 @@ def part(inputs) -> DataPart:
         samplers = sorted(info.inputs.items())
         check_limit("MAX_INPUTS", len(samplers), f"@input samplers in one pass ({name})")
         levels = sorted(info.levels.items())
+        fragment = out.shader(info.path, root)
+        bake_fragments.append((name, out.last))
         passes.append(
-            f"  {{{c_string(name)},\n{out.shader(info.path, root)},\n"
+            f"  {{{c_string(name)},\n{fragment},\n"
             f"  {info.size[0]}, {info.size[1]}, {FORMATS[info.format]}, {uniforms},\n"
             f"  {out.strings(f'bake_samplers_{name}', [s for s, _ in samplers])}, "
             f"{out.ints(f'bake_inputs_{name}', [order.index(p) for _, p in samplers])}, "
@@ -136,6 +179,9 @@ def part(inputs) -> DataPart:
             f"  {{{c_string(name)}, {out.uniforms(f'material_{name}', pairs, registry)}}}"
         )
     vertex = out.shader(engine.bakes.vertex, root)
+    out.programs += [(f"bake {name}", out.last, stage) for name, stage in bake_fragments]
+    for name, vertex_stage, fragment_stage in out.programs:
+        check_program(engine.ctx, name, vertex_stage, fragment_stage, out.names.interface)
 
     source = "\n".join(out.lines) + "\n"
     source += "const ProgramSource render_programs[] = {\n" + ",\n".join(programs) + "\n};\n"
