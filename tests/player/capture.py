@@ -1,7 +1,8 @@
 """Drive the shipped intro from outside: tests/player/capture.c preloaded into it (LD_PRELOAD,
 which also reaches the image the packed intro executes from its memfd) hands it the clock a
 test asks for, reads the frame back at each swap and records the samples it gives ALSA, in a
-window on a private Xvfb display. The shipped file carries no test faces (sandbox/player/app/main.c)."""
+window on a private Xvfb display. The shipped file carries no test faces
+(sandbox/player/app/main.c)."""
 
 from __future__ import annotations
 
