@@ -35,15 +35,15 @@ def _small_disk() -> None:
     resource.setrlimit(resource.RLIMIT_FSIZE, (LIMIT, LIMIT))
 
 
-def test_state_to_a_full_device_fails_with_a_message(size_player):
+def test_state_to_a_full_device_fails_with_a_message(checked_player):
     with open("/dev/full", "w") as full:
-        result = _run(size_player, "--state", "3", stdout=full, stderr=subprocess.PIPE)
+        result = _run(checked_player, "--state", "3", stdout=full, stderr=subprocess.PIPE)
     assert result.returncode != 0
     assert "cannot write" in result.stderr and "No space" in result.stderr
 
 
-def test_state_to_a_closed_stdout_fails_with_a_message(size_player):
-    result = subprocess.run([str(size_player), "--state", "3"], stderr=subprocess.PIPE,
+def test_state_to_a_closed_stdout_fails_with_a_message(checked_player):
+    result = subprocess.run([str(checked_player), "--state", "3"], stderr=subprocess.PIPE,
                             text=True, timeout=60, preexec_fn=lambda: os.close(1))  # fmt: skip
     assert result.returncode != 0
     assert "cannot write" in result.stderr
@@ -53,10 +53,10 @@ def test_state_to_a_closed_stdout_fails_with_a_message(size_player):
     ("args", "name"),
     [(("--wav",), "song.wav"), (("--still", "5", "--size", "320x240", "--out"), "frame.ppm")],
 )
-def test_a_full_disk_leaves_the_old_file(size_player, tmp_path, args, name):
+def test_a_full_disk_leaves_the_old_file(checked_player, tmp_path, args, name):
     out = tmp_path / name
     out.write_bytes(b"the good one\n")
-    result = _run(size_player, *args, str(out), preexec_fn=_small_disk)
+    result = _run(checked_player, *args, str(out), preexec_fn=_small_disk)
     assert result.returncode != 0
     assert str(out) in result.stderr and "cannot write" in result.stderr
     assert out.read_bytes() == b"the good one\n"

@@ -10,6 +10,7 @@
 
 #include "platform/platform.h"
 #ifdef INTRO_FACES
+#include "app/outputs.h"
 #include "app/still.h"
 #include "audio/synth.h"
 #include "audio/wav.h"
@@ -58,6 +59,8 @@ static long parse_digits(const char *text, long low, long high, char **end) {
 }
 
 #ifdef INTRO_FACES
+static int write_wav(FILE *out, const void *pcm) { return wav_write(out, pcm); }
+
 /* The whole of `text` as a finite number of seconds, with no blank before it (which strtod
  * would skip). */
 static int parse_time(const char *text, double *out) {
@@ -94,7 +97,7 @@ int main(int argc, char **argv) {
     if (argc == 3 && !strcmp(argv[1], "--wav")) {
         Pcm pcm;
         if (synth_render_intro(&pcm)) return 1;
-        int rc = wav_write(argv[2], &pcm);
+        int rc = output_file(argv[2], "the WAV file", write_wav, &pcm);
         pcm_free(&pcm);
         return rc;
     }

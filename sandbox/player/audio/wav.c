@@ -2,13 +2,10 @@
  * same 44-byte header): samples clipped to [-1, 1], scaled by 32767 and rounded half to even. */
 #include "audio/wav.h"
 
-#include <errno.h>
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
-#include <string.h>
 
-#include "platform/platform.h"
 
 /* The header as `wave` writes it; the player runs on x86-64 only, whose integers are stored
  * little-endian as WAV's are, so the fields are written as they lie in memory. */
@@ -31,21 +28,13 @@ static short to_int16(float sample) {
     return (short)rint(v * 32767.0); /* rint: numpy's round, half to even */
 }
 
-int wav_write(const char *path, const Pcm *pcm) {
+int wav_write(FILE *out, const Pcm *pcm) {
     unsigned long data_bytes = (unsigned long)pcm->frames * (unsigned long)pcm->channels * 2;
     uint32_t channels = (uint32_t)pcm->channels, rate = (uint32_t)pcm->rate;
     WavHeader header = {"RIFF", (uint32_t)(36 + data_bytes), "WAVEfmt ", 16, 1 /* PCM */,
                         (uint16_t)channels, rate, rate * channels * 2, (uint16_t)(channels * 2),
                         16, "data", (uint32_t)data_bytes};
-
-    /* Written beside `path` and renamed over it once complete: a full disk keeps the old. */
-    char temp[4096];
-    if (snprintf(temp, sizeof temp, "%s.partial", path) >= (int)sizeof temp) {
-        fprintf(stderr, "%s: cannot write the WAV file: the name is too long\n", path);
-        return 1;
-    }
-    FILE *out = fopen(temp, "wb");
-    int ok = out && fwrite(&header, sizeof header, 1, out) == 1;
+    int ok = fwrite(&header, sizeof header, 1, out) == 1;
     long count = (long)pcm->frames * pcm->channels;
     short chunk[4096];
     for (long i = 0; ok && i < count;) {
@@ -53,13 +42,6 @@ int wav_write(const char *path, const Pcm *pcm) {
         for (; i < count && used < sizeof chunk / sizeof chunk[0]; i++)
             chunk[used++] = to_int16(pcm->samples[i]);
         ok = fwrite(chunk, sizeof chunk[0], used, out) == used;
-    }
-    int saved = errno;
-    if (out && fclose(out)) ok = 0, saved = errno;
-    if (ok && platform_replace_file(temp, path)) ok = 0, saved = errno;
-    if (!ok) {
-        if (out) remove(temp);
-        fprintf(stderr, "%s: cannot write the WAV file: %s\n", path, strerror(saved));
     }
     return !ok;
 }
