@@ -13,6 +13,7 @@ import pytest
 from test_layout import drag, move, xdotool
 
 from tests.e2e.conftest import set_preset_values
+from tests.keys_support import without_keys
 
 pytestmark = [pytest.mark.e2e, pytest.mark.slow]
 
@@ -55,6 +56,7 @@ def view_of(app, path: Path) -> np.ndarray:
 
 
 def test_key_button_and_animated_slider_in_the_window(launch, small_intro, tmp_path):
+    without_keys(small_intro, PARAM)  # the bundled intro animates it: start from none
     scene = small_intro / "scenes" / "01_sunrise.toml"
     original = scene.read_bytes()
     set_preset_values(small_intro, {"shadows.strength": 0.0})  # quicker frames; not under test

@@ -10,13 +10,18 @@ import pytest
 
 from sandbox.cli import main
 from sandbox.core.project import new_project
+from tests.keys_support import without_keys
 
 pytestmark = pytest.mark.gl
 
 
 @pytest.fixture
 def project(tmp_path):
-    return new_project(tmp_path / "intro")
+    project = new_project(tmp_path / "intro")
+    # Without the bundled intro's own animation: these tests key from a clean slate (and its
+    # in_out_sine keys would export to Rocket as linear, as the export warns).
+    without_keys(project.root, "grade.exposure", "nebula.density", "bloom.intensity")
+    return project
 
 
 def keys(capsys, *words: str) -> tuple[int, str, str]:

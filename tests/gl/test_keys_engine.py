@@ -9,6 +9,7 @@ import pytest
 from sandbox.core.project import new_project
 from sandbox.engine.engine import Engine
 from sandbox.gl.offscreen import Offscreen
+from tests.keys_support import without_keys
 
 pytestmark = pytest.mark.gl
 
@@ -40,6 +41,7 @@ params = [0.2, 0.4, 1.0]
 @pytest.fixture
 def engine(ctx, tmp_path) -> Engine:
     project = new_project(tmp_path / "intro")
+    without_keys(project.root, "grade.exposure")
     scene = project.scenes / "01_sunrise.toml"
     scene.write_text(scene.read_text() + KEYS)
     engine = Engine(ctx, project, overrides=SMALL)
@@ -62,7 +64,9 @@ def test_animated_frames_equal_the_values_set_by_hand(engine, ctx, tmp_path):
     tuned = engine.registry.get("grade.exposure")
     frames = {t: frame(engine, t) for t in (1.0, 4.0, 9.0)}
     assert engine.registry.get("grade.exposure") == tuned  # the keys never touch the tuning
-    plain = Engine(ctx, new_project(tmp_path / "plain"), overrides=SMALL)  # no keys
+    plain_project = new_project(tmp_path / "plain")
+    without_keys(plain_project.root, "grade.exposure")
+    plain = Engine(ctx, plain_project, overrides=SMALL)  # no keys
     plain.load()
     expected = {1.0: 0.5, 4.0: 1.5, 9.0: 2.5}  # held, smooth halfway, held after the last key
     for t, exposure in expected.items():

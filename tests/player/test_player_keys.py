@@ -17,6 +17,7 @@ from sandbox.release.compile import PLAYER_DIR, WARNINGS
 from sandbox.release.data_timeline import enum
 from sandbox.release.devbuild import build_unpacked
 from sandbox.timeline.keys import curve_of
+from tests.keys_support import without_keys
 from tests.player.test_player_frames import (
     MIN_PSNR,
     compare,
@@ -146,12 +147,15 @@ TIMES = (7.5, 15.0, 19.9, 20.1, 21.5, 24.0, 42.0, 47.0)
 @pytest.mark.gl
 def test_animated_project_player_frames_equal_the_sandbox(tmp_path):
     root = project_copy(tmp_path)
+    without_keys(root, "grade.exposure", "nebula.density", "bloom.intensity")
     for name, keys in KEYS.items():
         scene = root / "scenes" / name
         scene.write_text(scene.read_text() + keys)
     player = build_unpacked(tmp_path / "build" / "intro", project=str(root), checked=True)
     expected = sandbox_frames(root, TIMES)
-    plain = sandbox_frames(None, (7.5, 24.0, 42.0))
+    plain_root = project_copy(tmp_path / "plain")
+    without_keys(plain_root, "grade.exposure", "nebula.density", "bloom.intensity")
+    plain = sandbox_frames(plain_root, (7.5, 24.0, 42.0))
     for t in TIMES:
         frame = player_frame(player, t, tmp_path)
         assert compare(frame, expected[t], f"keys t={t}", tmp_path) >= MIN_PSNR, tmp_path

@@ -12,7 +12,7 @@ from sandbox.files.key_edit import NewKey, remove_keys, replace_keys, set_key
 from sandbox.files.scene_edit import EditError
 from sandbox.live.workbench import Workbench
 
-PARAM = "grade.exposure"
+PARAM = "grade.contrast"
 
 
 def departure(wb: Workbench) -> Path:

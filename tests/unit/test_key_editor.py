@@ -11,7 +11,7 @@ import pytest
 from sandbox.core.params import ParamSpec
 from sandbox.live.workbench import Workbench
 
-EXPOSURE = ParamSpec("grade.exposure", "float", 1.05, 0.25, 4.0)
+EXPOSURE = ParamSpec("grade.contrast", "float", 1.08, 0.25, 4.0)  # not animated by the intro
 TINT = ParamSpec("bloom.tint", "color", (1.0, 0.92, 0.85))
 STEPS = ParamSpec("nebula.steps", "int", 24, 4, 96)
 
