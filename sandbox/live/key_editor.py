@@ -16,7 +16,7 @@ from typing import Any
 from sandbox.core.params import ParamSpec, Value
 from sandbox.files.key_edit import SAME_TIME_S, NewKey, remove_keys, set_key
 from sandbox.files.scene_edit import SceneEdit
-from sandbox.timeline.keys import STEP, typed_value
+from sandbox.timeline.keys import STEP, KeyTrack, typed_value
 
 
 @dataclass(frozen=True)
@@ -157,3 +157,27 @@ class KeyEditor:
             return set_key(text, path, spec.id, key, events.tempo)
 
         return events.edit_file(path, change, label, from_gesture_start)
+
+
+def curve_samples(
+    track: KeyTrack, start: float, end: float, count: int
+) -> list[tuple[float, tuple[float, ...]]]:
+    """`count` points (time, each component scaled to 0..1 over the keys' own range) of a
+    track's value from `start` to `end`: the curve the timeline draws in its lane."""
+    values = [k.value for k in track.keys]
+    low = [min(v[c] for v in values) for c in range(len(values[0]))]
+    high = [max(v[c] for v in values) for c in range(len(values[0]))]
+    points = []
+    for i in range(count):
+        t = start + (end - start) * i / max(count - 1, 1)
+        value = track.value(t)
+        points.append(
+            (
+                t,
+                tuple(
+                    (x - a) / (b - a) if b > a else 0.5
+                    for x, a, b in zip(value, low, high, strict=True)
+                ),
+            )
+        )
+    return points

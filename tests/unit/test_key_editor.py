@@ -92,3 +92,14 @@ def test_previous_next_and_remove_animation_across_scenes(wb):
     assert keys_in(wb, "02_departure.toml", EXPOSURE.id) == []
     assert wb.undo()  # both files back in one step
     assert [p.read_bytes() for p in sorted(wb.engine.project.scenes.glob("*.toml"))] == files
+
+
+def test_the_lane_curve_is_the_value_scaled_to_the_keys_range():
+    from sandbox.live.key_editor import curve_samples
+    from sandbox.timeline.keys import Key, KeyTrack
+
+    track = KeyTrack([Key(1.0, (2.0, 5.0)), Key(3.0, (6.0, 5.0), "step"), Key(4.0, (4.0, 5.0))])
+    points = curve_samples(track, 0.0, 4.0, 9)
+    assert [t for t, _ in points] == [0.0, 0.5, 1.0, 1.5, 2.0, 2.5, 3.0, 3.5, 4.0]
+    assert [v[0] for _, v in points] == [0.0, 0.0, 0.0, 0.25, 0.5, 0.75, 1.0, 1.0, 0.5]
+    assert all(v[1] == 0.5 for _, v in points)  # a flat component sits mid-lane

@@ -14,6 +14,7 @@ from __future__ import annotations
 from imgui_bundle import imgui
 
 from sandbox.files.scene_edit import EventRow, parse_time
+from sandbox.live.key_editor import curve_samples
 from sandbox.live.timeline_editor import (
     Bar,
     EventKey,
@@ -24,6 +25,7 @@ from sandbox.live.timeline_editor import (
 from sandbox.live.workbench import Workbench
 from sandbox.timeline.actions import ACTIONS
 from sandbox.timeline.easing import EASINGS
+from sandbox.timeline.keys import INTERPOLATIONS, KEY_ACTION, param_of
 
 EVENT_WINDOW = "Event"
 CONFLICT_POPUP = "Scene file changed on disk"
@@ -39,6 +41,8 @@ _LANE_TEXT = 0xFFB0B0B0
 _BAR_TEXT = 0xFF101010
 _SELECTED = 0xFFFFFFFF
 _PLAYHEAD = 0xFF3030FF
+_CURVES = (0xFF60D0FF, 0xFF60FF90, 0xFFFF9060, 0xFFD0D0D0)  # a key lane's components, x y z w
+CURVE_STEP_PX = 3.0  # a key lane's curve: one point every few pixels
 # By the channel an action drives (ABGR); other channels get a colour from their name.
 CHANNEL_COLOURS = {
     "position": 0xFFE0A050,
@@ -129,6 +133,7 @@ class TimelineLanes:
             colour = _LANE_A if i % 2 == 0 else _LANE_B
             bottom = y + levels * lane_h
             draw.add_rect_filled(imgui.ImVec2(x0, y), imgui.ImVec2(x0 + width, bottom), colour)
+            self._curve(editor, target, x0, y, width, bottom - y, px_per_s)
             name_at = imgui.ImVec2(left_edge, y)
             draw.push_clip_rect(name_at, imgui.ImVec2(x0 - 2, bottom), True)
             draw.add_text(name_at, _LANE_TEXT, target)
@@ -149,6 +154,33 @@ class TimelineLanes:
             editor.select(None)
         head = x0 + playhead * px_per_s
         draw.add_line(imgui.ImVec2(head, top), imgui.ImVec2(head, y), _PLAYHEAD, 2.0)
+
+    def _curve(
+        self,
+        editor: TimelineEditor,
+        target: str,
+        x0: float,
+        y: float,
+        width: float,
+        height: float,
+        px_per_s: float,
+    ) -> None:
+        """An animated parameter's lane: its value over time, each component a line scaled
+        to the keys' range (the keys themselves are the lane's diamonds)."""
+        param_id = param_of(target)
+        timeline = editor.wb.engine.timeline
+        track = timeline.keys.get(param_id) if param_id and timeline is not None else None
+        if track is None:
+            return
+        count = max(int(width / CURVE_STEP_PX), 2)
+        points = curve_samples(track, 0.0, width / px_per_s, count)
+        draw = imgui.get_window_draw_list()
+        for component in range(len(points[0][1])):
+            line = [
+                imgui.ImVec2(x0 + t * px_per_s, y + height - 2 - v[component] * (height - 4))
+                for t, v in points
+            ]
+            draw.add_polyline(line, _CURVES[component], 0, 1.5)
 
     def _bar(
         self,
@@ -180,6 +212,12 @@ class TimelineLanes:
             editor.drag_to(mouse_t, px_per_s, free=imgui.get_io().key_shift)
         if imgui.is_item_deactivated():
             editor.end_drag()
+        if row.action == KEY_ACTION and imgui.begin_popup_context_item("interpolation"):
+            imgui.text_disabled(f"{param_of(row.target)} at {row.start:.2f} s, on to the next key")
+            for name in INTERPOLATIONS:
+                if imgui.menu_item(name, "", name == row.easing, True)[0]:
+                    editor.set_fields(key, {"easing": name}, f"interpolation of {row.ref}")
+            imgui.end_popup()
         spec = ACTIONS.get(row.action)
         colour = channel_colour(spec.channel if spec else row.action)
         draw = imgui.get_window_draw_list()
@@ -238,6 +276,7 @@ def _tooltip(row: EventRow) -> str:
         f"{row.start_text} -> {end}  ({span}), easing {row.easing}\n"
         f"params [{numbers}]\n{row.path.name}:{row.line}\n"
         "drag: move, drag an end: resize (Shift: no snapping); click: edit in Event"
+        + ("; right-click: interpolation" if row.action == KEY_ACTION else "")
     )
 
 
@@ -303,7 +342,8 @@ class EventPanel:
         self._time_field(editor, key, row, "start", row.start_text, row.start)
         end_text = "" if row.end_text is None else row.end_text
         self._time_field(editor, key, row, "end", end_text, row.end)
-        choice = _combo("easing", row.easing, list(EASINGS))
+        curves = INTERPOLATIONS if row.action == KEY_ACTION else EASINGS  # a key's: on to the next
+        choice = _combo("easing", row.easing, list(curves))
         if choice is not None:
             editor.set_fields(key, {"easing": choice}, f"easing of {row.ref}")
         _params(editor, key, row)
