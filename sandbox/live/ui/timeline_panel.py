@@ -180,7 +180,7 @@ class TimelineLanes:
                 imgui.ImVec2(x0 + t * px_per_s, y + height - 2 - v[component] * (height - 4))
                 for t, v in points
             ]
-            draw.add_polyline(line, _CURVES[component], 0, 1.5)
+            draw.add_polyline(line, _CURVES[component], 1.5, 0)
 
     def _bar(
         self,
