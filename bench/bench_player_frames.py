@@ -87,7 +87,7 @@ def build_driver(folder: Path, inputs) -> Path:
     names, salt = player_names(inputs, PLAYER_DIR)
     (folder / "bench_frames.c").write_text(DRIVER)
     code = rewritten_sources([data_c], PLAYER_DIR, folder, names, salt)
-    sources = [p for p in code if p.name != "app/main.c"]
+    sources = [p for p in code if not p.as_posix().endswith("/app/main.c")]  # the driver has main
     out = folder / "bench_frames"
     includes = player_includes(PLAYER_DIR, folder)
     command = [find_gcc(), *WARNINGS, *SIZE_FLAGS, *includes, *map(str, sources)]

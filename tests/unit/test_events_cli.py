@@ -32,7 +32,7 @@ def test_the_listing(intro: Project, capsys):
     assert status == 0 and err == ""
     lines = out.splitlines()
     assert lines[0].split() == ["event", "target", "action", "start", "end", "easing", "file"]
-    assert len(lines) == 1 + 26
+    assert len(lines) == 1 + 43  # 26 events and 17 keys
     launch = next(line for line in lines if line.startswith("earth:4 "))
     assert launch.split()[:7] == ["earth:4", "fleet", "launch", "22:3", "(56.75", "s)", "24:1"]
     lines_of_file = (intro.root / "scenes" / "04_earth.toml").read_text().splitlines()
@@ -42,7 +42,7 @@ def test_the_listing(intro: Project, capsys):
     assert " start_music " in music and " - " in music  # no end: instant
     status, out, _ = run(capsys, "list", str(intro.root), "--json")
     rows = json.loads(out)
-    assert status == 0 and rows[23]["event"] == "earth:4" and rows[23]["start_written"] == "22:3"
+    assert status == 0 and rows[37]["event"] == "earth:4" and rows[37]["start_written"] == "22:3"
 
 
 @pytest.mark.parametrize(
@@ -90,8 +90,8 @@ def test_add_and_remove(intro: Project, capsys):
         "easing": "in_sine",
     }  # fmt: skip
     status, out, _ = run(capsys, str(intro.root))
-    assert "sunrise:7" in out and "fov_to" in out
-    status, _, err = run(capsys, "remove", str(intro.root), "01_sunrise:7")  # by file name too
+    assert "sunrise:9" in out and "fov_to" in out  # after its 6 events and 2 keys
+    status, _, err = run(capsys, "remove", str(intro.root), "01_sunrise:9")  # by file name too
     assert status == 0 and path.read_text() == before
 
 

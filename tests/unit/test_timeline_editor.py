@@ -303,7 +303,7 @@ def test_keep_mine_writes_mine_and_keeps_theirs_beside(scene_wb: Workbench):
 def test_lanes_never_overlap_and_cover_every_event(scene_wb: Workbench):
     layout = scene_wb.events.layout(PX_PER_S, 9.0)
     assert layout.targets[:3] == ("camera", "sun", "music")
-    assert len(layout.bars) == len(scene_wb.events.rows()) == 26
+    assert len(layout.bars) == len(scene_wb.events.rows()) == 43  # 26 events, 17 keys
     placed: dict[tuple[int, int], list[tuple[float, float]]] = {}
     for bar in layout.bars:
         left = bar.row.start * PX_PER_S
