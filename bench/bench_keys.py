@@ -16,6 +16,7 @@ from __future__ import annotations
 import argparse
 import os
 import statistics
+import subprocess
 import sys
 import tempfile
 import time
@@ -34,7 +35,9 @@ from sandbox.gl.context import headless_context
 from sandbox.gl.offscreen import Offscreen
 from sandbox.live.clock import Clock
 from sandbox.live.key_editor import components
+from sandbox.live.timeline_editor import EventKey
 from sandbox.live.workbench import Workbench
+from sandbox.release.compile import CODE_FLAGS, PLAYER_DIR, WARNINGS, find_gcc
 from sandbox.release.inputs import load_inputs
 
 ANIMATED = 50
@@ -122,7 +125,53 @@ def player_frames(roots: dict[str, Path], size: tuple[int, int], repeats: int, f
     return {name: statistics.median(v) * 1e3 for name, v in times.items()}
 
 
-def drag_step(root: Path, spec, repeats: int) -> float:
+KEYS_DRIVER = r"""
+#include <stdio.h>
+#include <time.h>
+#include "data/data.h"
+#include "timeline/keys.h"
+ParamValue intro_params[%(params)d];
+const TimelineKey timeline_keys[] = {%(rows)s};
+const int timeline_key_count = %(count)d;
+const double timeline_params[] = {%(values)s};
+int main(void) {  /* ns per keys_apply over the intro's 75 s, and a sum that keeps it live */
+    enum { CALLS = 200000 };
+    struct timespec a, b;
+    double sink = 0.0;
+    clock_gettime(CLOCK_MONOTONIC, &a);
+    for (int i = 0; i < CALLS; ++i) {
+        keys_apply(75.0 * i / CALLS);
+        sink += intro_params[i %% %(params)d].v[0];
+    }
+    clock_gettime(CLOCK_MONOTONIC, &b);
+    printf("%%.1f %%g\n", ((b.tv_sec - a.tv_sec) * 1e9 + (b.tv_nsec - a.tv_nsec)) / CALLS, sink);
+    return 0;
+}
+"""
+
+
+def player_keys_ns(folder: Path) -> float:
+    """ns per `keys_apply` with 50 parameters of 3 numbers, 8 smooth keys each, built with the
+    release's code flags (timeline/keys.c and timeline/easing.c alone)."""
+    rows, values = [], []
+    for param in range(ANIMATED):
+        for k in range(8):
+            rows.append(f"{{{k * 9.0 + 1.0}, {param}, EASING_SMOOTHSTEP, {len(values)}, 3}}")
+            values += [0.1 * k, 0.2 * k, 0.3 * k]
+    source = folder / "keys_driver.c"
+    fields = {"params": ANIMATED, "rows": ",".join(rows), "count": len(rows),
+              "values": ",".join(map(str, values))}  # fmt: skip
+    source.write_text(KEYS_DRIVER % fields)
+    exe = folder / "keys_driver"
+    keys_c = [PLAYER_DIR / "timeline" / "keys.c", PLAYER_DIR / "timeline" / "easing.c"]
+    subprocess.run([find_gcc(), *WARNINGS, *CODE_FLAGS, "-I", str(PLAYER_DIR), str(source),
+                    *map(str, keys_c), "-o", str(exe), "-lm"], check=True)  # fmt: skip
+    runs = [float(subprocess.run([str(exe)], capture_output=True, text=True, check=True)
+                  .stdout.split()[0]) for _ in range(5)]  # fmt: skip
+    return statistics.median(runs)
+
+
+def drag_step(root: Path, spec, repeats: int) -> tuple[float, float]:
     """Median ms of one step of a drag on an animated slider at 12 s (the window's path)."""
     engine = TimelineOnly(open_project(root))
     engine.registry.declare(spec)
@@ -137,7 +186,16 @@ def drag_step(root: Path, spec, repeats: int) -> float:
 
     seconds = median_seconds(step, repeats, True)
     wb.keys.end_drag()
-    return seconds * 1e3
+    # The reference: a step of a drag of an event bar in the same file (the sun's move_to).
+    path = open_project(root).scenes / "01_sunrise.toml"
+    wb.events.begin_drag(EventKey(path, 0), "move", 5.0)
+
+    def bar_step() -> None:
+        wb.events.drag_to(5.5 + 0.5 * (next(flip) % 2), 12.0, free=True)
+
+    bar = median_seconds(bar_step, repeats, True)
+    wb.events.end_drag()
+    return seconds * 1e3, bar * 1e3
 
 
 def _nudged(value):
@@ -156,7 +214,8 @@ def main(argv: list[str] | None = None) -> int:
         roots = {"none": plain, "keyed": keyed}
         sandbox = sandbox_frames(roots, args.size, args.repeats)
         player = player_frames(roots, args.size, args.repeats, folder)
-        drag = drag_step(keyed, specs[0], 30)
+        drag, bar = drag_step(keyed, specs[0], 30)
+        keys_ns = player_keys_ns(folder)
     load = os.getloadavg()[0]
     w, h = args.size
     print(f"{w}x{h}, the four frames of bench_player_frames ({', '.join(map(str, TIMES))} s), "
@@ -166,11 +225,15 @@ def main(argv: list[str] | None = None) -> int:
     for side, values in (("sandbox (Engine.render)", sandbox["frames"]), ("player", player)):
         none, with_keys = values["none"], values["keyed"]
         print(f"| {side} | {none:.2f} ms | {with_keys:.2f} ms | {with_keys / none:.3f} |")
-    print(f"\nThe keys' evaluation alone in the sandbox (`Engine.animated_values`, "
+    print(f"\nThe keys' evaluation alone, in the player (`keys_apply`, 50 parameters of 3 "
+          f"numbers, 400 keys, the release's code flags): {keys_ns / 1e3:.2f} µs a frame; in "
+          f"the sandbox (`Engine.animated_values`, "
           f"{sandbox['animated']} parameters, 400 keys): {sandbox['evaluation_ms'] * 1e3:.1f} µs "
           f"a frame. One drag step of an animated slider ({specs[0].id} at 12 s: the key's "
-          f"value rewritten in the scene file, validated, the timeline rebuilt): {drag:.2f} ms "
-          f"({time.perf_counter() - started:.0f} s in all).")  # fmt: skip
+          f"value rewritten in the scene file, validated, the timeline rebuilt): {drag:.2f} ms, "
+          f"{drag / bar:.2f}× a step of an event bar's drag in the same file ({bar:.2f} ms; "
+          f"the file holds 100 key tables here). "
+          f"{time.perf_counter() - started:.0f} s in all.")  # fmt: skip
     return 0
 
 
