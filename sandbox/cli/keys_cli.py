@@ -231,7 +231,8 @@ def _add(files: _Files, param_id: str, words: list[str]) -> int:
         _key_at(files, param_id, t)
     except SandboxError:
         path = files.scene_at(t)
-        key = NewKey(t, value, easing)
+        written = words[0].strip() if ":" in words[0] else None  # bar:beat stays bar:beat
+        key = NewKey(t, value, easing, written)
         return _edit(files, path, lambda text: set_key(text, path, param_id, key, files.tempo))
     raise SandboxError(f"{param_id} has a key at {t:g} s already: change it with keys set")
 

@@ -51,6 +51,7 @@ class NewKey:
     time: float
     value: tuple[float, ...]
     interpolation: str | None = None
+    written: str | None = None  # "bar:beat" to write instead of seconds (the same time)
 
 
 def key_rows(rows: Sequence[EventRow], param_id: str) -> list[EventRow]:
@@ -149,7 +150,8 @@ def _insert_keys(
     places = [(r.start, r.index) for r in key_rows(rows, param_id)]  # (time, table index)
     edit = _unchanged(text, path, tempo)
     for key in keys:
-        event = NewEvent(PARAM_PREFIX + param_id, KEY_ACTION, At(key.time), None, key.value,
+        start = key.written or At(key.time)
+        event = NewEvent(PARAM_PREFIX + param_id, KEY_ACTION, start, None, key.value,
                          key.interpolation)  # fmt: skip
         following = [index for start, index in places if start > key.time]
         if following:

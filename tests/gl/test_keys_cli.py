@@ -38,6 +38,9 @@ def test_add_list_set_remove_round_trip(project, capsys):
     assert keys(capsys, "add", root, "grade.exposure", "12", "1.4")[0] == 0
     assert keys(capsys, "add", root, "grade.exposure", "2", "0.6", "easing=smooth")[0] == 0
     assert keys(capsys, "add", root, "grade.exposure", "25", "1.1")[0] == 0  # the next scene
+    assert keys(capsys, "add", root, "grade.exposure", "11:1", "0.9")[0] == 0  # bar:beat
+    assert '\nstart = "11:1"\ntarget = "param:grade.exposure"' in departure.read_text()
+    assert keys(capsys, "remove", root, "grade.exposure", "11:1")[0] == 0
     status, out, _ = keys(capsys, "list", root, "grade.exposure", "--json")
     listed = json.loads(out)
     assert [(k["time"], k["value"], k["easing"], k["scene"]) for k in listed] == [
