@@ -18,6 +18,8 @@ from sandbox.files.key_edit import SAME_TIME_S, NewKey, remove_keys, set_key
 from sandbox.files.scene_edit import SceneEdit
 from sandbox.timeline.keys import STEP, KeyTrack, typed_value
 
+VALUE_PER_LANE = 0.1  # a key's value drag: a tenth of the parameter's range per lane height
+
 
 @dataclass(frozen=True)
 class KeyState:
@@ -50,6 +52,7 @@ class KeyEditor:
     def __init__(self, wb: Any):
         self.wb = wb
         self._dragging: str | None = None
+        self._value_drag: tuple[float, tuple[float, ...]] | None = None  # time, value at start
         # Where the panel drew each key button ("key:ID"), slider ("ID"), group header
         # ("group:NAME") and its filter field ("filter") last frame, in window points, for
         # the status file (tests click them; 0, 0, 0, 0: scrolled out of sight).
@@ -101,7 +104,47 @@ class KeyEditor:
         """Mouse released: the drag is one undo step, written to its file now."""
         if self._dragging is not None:
             self._dragging = None
+            self._value_drag = None
             self.wb.events.end_gesture()
+
+    def begin_value_drag(self, spec: ParamSpec, time: float) -> None:
+        """Ctrl+drag of a key's diamond on the timeline: its value follows the mouse up and
+        down, one undo step on release (`end_drag`)."""
+        self.end_drag()
+        track = self._track(spec.id)
+        key = (
+            next((k for k in track.keys if abs(k.time - time) < SAME_TIME_S), None)
+            if track
+            else None
+        )
+        if key is None:
+            return
+        self._dragging = spec.id
+        self._value_drag = (time, key.value)
+        self.wb.events.begin_gesture(f"value of the key of {spec.id} at {time:.2f} s")
+
+    def value_drag_to(self, spec: ParamSpec, rise: float) -> bool:
+        """The mouse has risen `rise` lanes' heights since the drag began: the key's value
+        moves by `rise` × VALUE_PER_LANE of the parameter's range (or of 1 when it has none),
+        every component alike, clamped to the range."""
+        if self._dragging != spec.id or self._value_drag is None:
+            return False
+        time, value = self._value_drag
+        span = (spec.max - spec.min) if spec.min is not None and spec.max is not None else 1.0
+        low = -float("inf") if spec.min is None else spec.min
+        high = float("inf") if spec.max is None else spec.max
+        moved = tuple(min(max(v + rise * VALUE_PER_LANE * span, low), high) for v in value)
+        key = NewKey(time, moved)  # the key there: its value changes, its easing stays
+        events = self.wb.events
+        scene = events.scene_at(time)
+        if scene is None:
+            return False
+        path = scene.path
+
+        def change(text: str) -> SceneEdit:
+            return set_key(text, path, spec.id, key, events.tempo)
+
+        return events.edit_file(path, change, f"value of {spec.id}", from_gesture_start=True)
 
     def jump(self, param_id: str, direction: int) -> bool:
         """Move the playhead to the parameter's previous (-1) or next (+1) key."""

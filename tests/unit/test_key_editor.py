@@ -103,3 +103,23 @@ def test_the_lane_curve_is_the_value_scaled_to_the_keys_range():
     assert [t for t, _ in points] == [0.0, 0.5, 1.0, 1.5, 2.0, 2.5, 3.0, 3.5, 4.0]
     assert [v[0] for _, v in points] == [0.0, 0.0, 0.0, 0.25, 0.5, 0.75, 1.0, 1.0, 0.5]
     assert all(v[1] == 0.5 for _, v in points)  # a flat component sits mid-lane
+
+
+def test_a_ctrl_drag_of_a_key_moves_its_value_one_step_written_on_release(wb):
+    sunrise = wb.engine.project.scenes / "01_sunrise.toml"
+    wb.seek(4.0)
+    wb.keys.key_here(EXPOSURE, 1.0)
+    keyed = sunrise.read_bytes()
+    wb.seek(10.0)  # the playhead elsewhere: the dragged key is the one at 4 s
+    wb.keys.begin_value_drag(EXPOSURE, 4.0)
+    for rise in (0.5, 1.0, 2.0):  # lane heights up: a tenth of the 0.25..4 range each
+        assert wb.keys.value_drag_to(EXPOSURE, rise)
+        assert sunrise.read_bytes() == keyed, "nothing written during the drag"
+    wb.keys.end_drag()
+    assert keys_in(wb, "01_sunrise.toml", EXPOSURE.id) == [(4.0, [1.75], None)]
+    wb.keys.begin_value_drag(EXPOSURE, 4.0)
+    wb.keys.value_drag_to(EXPOSURE, -100.0)  # clamped to the range
+    wb.keys.end_drag()
+    assert keys_in(wb, "01_sunrise.toml", EXPOSURE.id) == [(4.0, [0.25], None)]
+    assert wb.undo() and wb.undo()
+    assert sunrise.read_bytes() == keyed

@@ -71,6 +71,8 @@ def channel_colour(channel: str) -> int:
 class TimelineLanes:
     """The bars under the scrub bar, drawn at the scrub bar's scale."""
 
+    _grab_y: float | None = None  # where a Ctrl+drag of a key's value began (window points)
+
     def gutter(self, wb: Workbench) -> float:
         """Width left of time 0 for the lanes' names (the scrub bar starts after it too)."""
         scale = imgui.get_style().font_scale_dpi
@@ -206,11 +208,23 @@ class TimelineLanes:
             )
         if imgui.is_item_hovered() and not imgui.is_item_active():
             imgui.set_tooltip(_tooltip(row))
+        keys = editor.wb.keys
+        param = param_of(row.target) if row.action == KEY_ACTION else None
+        spec = editor.wb.registry.specs.get(param) if param else None
         if imgui.is_item_activated():
-            editor.begin_drag(key, mode, mouse_t)
+            if spec is not None and imgui.get_io().key_ctrl:  # Ctrl: the key's value, not time
+                self._grab_y = imgui.get_mouse_pos().y
+                keys.begin_value_drag(spec, row.start)
+            else:
+                self._grab_y = None
+                editor.begin_drag(key, mode, mouse_t)
         if imgui.is_item_active():
-            editor.drag_to(mouse_t, px_per_s, free=imgui.get_io().key_shift)
+            if self._grab_y is not None and spec is not None:
+                keys.value_drag_to(spec, (self._grab_y - imgui.get_mouse_pos().y) / height)
+            else:
+                editor.drag_to(mouse_t, px_per_s, free=imgui.get_io().key_shift)
         if imgui.is_item_deactivated():
+            keys.end_drag()
             editor.end_drag()
         if row.action == KEY_ACTION and imgui.begin_popup_context_item("interpolation"):
             imgui.text_disabled(f"{param_of(row.target)} at {row.start:.2f} s, on to the next key")
@@ -276,7 +290,7 @@ def _tooltip(row: EventRow) -> str:
         f"{row.start_text} -> {end}  ({span}), easing {row.easing}\n"
         f"params [{numbers}]\n{row.path.name}:{row.line}\n"
         "drag: move, drag an end: resize (Shift: no snapping); click: edit in Event"
-        + ("; right-click: interpolation" if row.action == KEY_ACTION else "")
+        + ("; Ctrl+drag: its value; right-click: interpolation" if row.action == KEY_ACTION else "")
     )
 
 
