@@ -25,6 +25,7 @@ from typing import Any, Protocol
 
 from sandbox.core.errors import Problem, SandboxError, SceneError
 from sandbox.core.project import Project
+from sandbox.files.key_edit import NewKey, replace_keys
 from sandbox.files.scene_edit import (
     At,
     EventRow,
@@ -497,6 +498,49 @@ class TimelineEditor:
             scene.path, lambda text: add_event(text, scene.path, event, self.tempo), "camera key"
         )
 
+    # -- keys ----------------------------------------------------------------------------
+    def replace_keys(
+        self,
+        param_id: str,
+        keys: Sequence[NewKey],
+        span: tuple[float, float],
+        label: str = "",
+    ) -> bool:
+        """Replace `param_id`'s keys whose time is in `span` (absolute seconds, both ends
+        included) by `keys` (absolute times, all inside `span`), in every scene file the span
+        crosses, as ONE step of Ctrl+Z/Y, written to the files at once (a MIDI recording, a
+        Rocket import, a curve redrawn). A key goes to the scene playing at its time (at a
+        boundary, the scene that starts there); keys of the parameter outside the span and
+        the rest of each file stay byte for byte. An empty `keys` clears the span. Validated
+        as `sandbox check` does: False, with the reason in `wb.notice`, when refused, and then
+        nothing has changed."""
+        low, high = span
+        valid = [s for s in self.scenes() if not s.problems]
+        crossed = [s for s in valid if s.start <= high and s.end >= low]
+        owners: dict[Path, list[NewKey]] = {s.path: [] for s in crossed}
+        for key in sorted(keys, key=lambda k: k.time):
+            playing = [s for s in valid if s.start <= key.time <= s.end]
+            if not playing or playing[-1].path not in owners:
+                self.wb.notice = f"key at {key.time:g} s: no scene of the span plays then"
+                return False
+            owners[playing[-1].path].append(key)
+        self.begin_gesture(label or f"keys of {param_id}")
+        for scene in crossed:
+            part = (max(low, scene.start), min(high, scene.end))
+            mine = owners[scene.path]
+            path = scene.path
+
+            def change(
+                text: str, path: Path = path, mine: list[NewKey] = mine, part: Any = part
+            ) -> SceneEdit:
+                return replace_keys(text, path, param_id, mine, part, self.tempo)
+
+            if not self._apply(path, change, self._gesture_label):
+                self.cancel_gesture()
+                return False
+        self.end_gesture()
+        return True
+
     def _new_length(self, t: float) -> float:
         _, bars = self._beat_grid()
         i = bisect_left(bars, t + 1e-6)
@@ -546,6 +590,19 @@ class TimelineEditor:
             self.wb.push_files_step(label, [FileChange(path, before, after)])
             self._save([path])
         return True
+
+    def edit_file(
+        self,
+        path: Path,
+        change: Callable[[str], SceneEdit],
+        label: str,
+        from_gesture_start: bool = False,
+    ) -> bool:
+        """One edit of a scene file's text through the editor (shown at once; one undo step,
+        saved, unless a gesture is open); with `from_gesture_start`, of the text the open
+        gesture began with, so the steps of a drag replace each other. False when refused."""
+        base = self._gesture.get(path) if from_gesture_start and self._gesture else None
+        return self._apply(path, change, label, base)
 
     def restore(self, texts: Sequence[tuple[Path, str, str]], label: str) -> bool:
         """Undo/redo: each file from its expected current text to another; refused (False,

@@ -36,6 +36,7 @@ from sandbox.files.scene_session import SceneSession
 from sandbox.live import shortcuts
 from sandbox.live.clock import Clock, LoopRegion
 from sandbox.live.free_camera import FreeCamera
+from sandbox.live.key_editor import KeyEditor
 from sandbox.live.timeline_editor import FileChange, TimelineEditor
 from sandbox.timeline.state import CameraState, WorldState
 
@@ -138,9 +139,11 @@ class Workbench:
     _shots: int = 0
     preview_scale: float = 1.0  # of the view's size the live intro renders at (PREVIEW_SCALES)
     events: TimelineEditor = field(init=False)
+    keys: KeyEditor = field(init=False)  # the panel's key buttons (docs/keys.md)
 
     def __post_init__(self) -> None:
         self.events = TimelineEditor(self)
+        self.keys = KeyEditor(self)
 
     # -- transport -------------------------------------------------------------------------
     # The timeline editor's keys (sandbox/live/shortcuts.py): on the editor, through the workbench.
