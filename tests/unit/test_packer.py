@@ -141,7 +141,9 @@ def test_stub_is_our_elf_header_and_two_segments(tmp_path):
     (_, _, offset, address, _, file_size, memory_size, _), tables = headers
     assert (offset, address, file_size, memory_size) == (0, stub.STUB_BASE, len(blob), len(blob))
     assert tables[5] == 0 and tables[3] == image.memory_start > stub.STUB_BASE + stub.MAX_PAYLOAD
-    assert image.size < 4096  # the decoder stays small: every byte of it is in the intro
+    # The decoder stays small (every byte of it is in the intro): 4,060 with the damage checks,
+    # 4,108 with the fallback's /proc path made from its own descriptor number.
+    assert image.size <= 4108
 
 
 def test_tools_are_compiled_once_per_source_hash(tmp_path, monkeypatch):

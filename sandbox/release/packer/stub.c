@@ -4,7 +4,7 @@
  * plant a symlink or a file at, and nothing is left behind however the intro ends. Where the
  * kernel refuses memory files (memfd_create missing or blocked, or vm.memfd_noexec), it falls
  * back to an unnamed O_TMPFILE in $XDG_RUNTIME_DIR, then in /tmp (reopened read-only through
- * /proc, as a file open for writing cannot be run). When nothing works it says why and exits
+ * /proc, as a file open for writing cannot be run); the caller's descriptors are left alone. When nothing works it says why and exits
  * 126, having run nothing. A damaged file (a size field out of bounds, bits that run past the
  * file's end, decoded bytes whose check differs, or a file cut short, which faults when the
  * decoder reads past its end) says "intro: damaged file" and exits 126, having run nothing.
@@ -18,7 +18,6 @@
 #define SYS_open 2
 #define SYS_close 3
 #define SYS_rt_sigaction 13
-#define SYS_dup2 33
 #define SYS_exit 60
 #define SYS_memfd_create 319
 #define SYS_execveat 322
@@ -32,7 +31,6 @@
 #define SIGXFSZ 25
 #define SA_RESTORER 0x04000000 /* x86-64's kernel delivers no signal without one */
 #define EINVAL 22
-#define SPARE_FD 9
 
 extern const Payload payload; /* stub.ld: right after the stub's own bytes */
 static uint8_t decoded[MAX_INPUT];
@@ -81,10 +79,16 @@ static long unnamed_file(const char *dir) {
     long fd = sys(SYS_open, (long)dir, O_TMPFILE_RDWR, 0700, 0, 0);
     if (fd < 0) return fd;
     long err = write_all(fd);
-    sys(SYS_dup2, fd, SPARE_FD, 0, 0, 0); /* a fixed number, so a fixed /proc path */
-    long ro = err ? err : sys(SYS_open, (long)"/proc/self/fd/9", O_RDONLY_CLOEXEC, 0, 0, 0);
+    /* Reopened through its /proc path by its own number, so that no descriptor the caller
+     * passed in is touched (a fixed spare number once closed the caller's). */
+    static const char proc[] = "/proc/self/fd/";
+    char path[32], *p = path + 31;
+    *p = 0;
+    unsigned v = (unsigned)fd;
+    do *--p = (char)('0' + v % 10); while (v /= 10);
+    for (int i = sizeof proc - 1; i--;) *--p = proc[i];
+    long ro = err ? err : sys(SYS_open, (long)p, O_RDONLY_CLOEXEC, 0, 0, 0);
     sys(SYS_close, fd, 0, 0, 0, 0);
-    sys(SYS_close, SPARE_FD, 0, 0, 0, 0);
     return ro;
 }
 
