@@ -50,6 +50,12 @@ SHORTCUTS: tuple[Shortcut, ...] = (
     Shortcut("home", "Home", "start", lambda wb, _: wb.seek_start(), in_play=True),
     Shortcut("end", "End", "end", lambda wb, _: wb.seek_end(), in_play=True),
     Shortcut("l", "L", "loop the current scene", lambda wb, _: wb.toggle_loop_current_scene()),
+    Shortcut(
+        "r",
+        "R",
+        "preview scale: all, 3/4, 1/2, 1/4 of the view (shift: back)",
+        lambda wb, shift: wb.cycle_preview_scale(shift),
+    ),
     Shortcut("f1", "F1", "hide / show the panel", lambda wb, _: wb.toggle_panel()),
     Shortcut("f5", "F5", "force reload of every file", lambda wb, _: wb.reload()),
     Shortcut("s", "Ctrl+S", "save preset", lambda wb, _: wb.save(), ctrl=True),
@@ -58,7 +64,13 @@ SHORTCUTS: tuple[Shortcut, ...] = (
     Shortcut("f12", "F12", "screenshot", lambda wb, _: wb.request_screenshot(), in_play=True),
     Shortcut("c", "C", "back to the scripted camera", lambda wb, _: wb.scripted_camera()),
     Shortcut("m", "M", "MIDI learn mode (click a slider)", lambda wb, _: wb.toggle_midi_learn()),
-    Shortcut("r", "R", "arm MIDI recording into keys", lambda wb, _: wb.toggle_recording()),
+    Shortcut(
+        "r",
+        "Ctrl+R",
+        "arm MIDI recording into keys",
+        lambda wb, _: wb.toggle_recording(),
+        ctrl=True,
+    ),
     # The timeline editor's (sandbox/live/timeline_editor.py): the camera key, add and delete.
     Shortcut("k", "K", "camera key at the playhead", lambda wb, _: wb.camera_key()),
     Shortcut(

@@ -61,7 +61,15 @@ class Frame:
 
 class Programs:
     """The object program slots, their `@param` parameters, and the magenta stand-in for a
-    slot that never compiled."""
+    slot that never compiled.
+
+    A saved file rebuilds the slots that read it one a frame (`files_changed` builds the first,
+    `start_frame` one more at the top of each following frame), the others drawing with their
+    last good program meanwhile. A driver compiles and links in the calling thread (Mesa's
+    llvmpipe does, GL_KHR_parallel_shader_compile offered or not, and moderngl cannot adopt a
+    program linked elsewhere), so building planet.frag's three programs at once stalled one
+    frame by all three builds.
+    """
 
     def __init__(self, ctx: moderngl.Context, root: Path, registry: Registry | None = None):
         self.ctx = ctx
@@ -70,6 +78,8 @@ class Programs:
         self.params = ProgramParams(registry if registry is not None else Registry())
         self._sets: dict[str, frozenset[str]] = {}
         self._error: moderngl.Program | None = None
+        self._queued: list[str] = []  # slots a save made stale, built one a frame
+        self._built_this_frame = False  # files_changed built one before the frame's start
 
     def add(
         self,
@@ -106,6 +116,8 @@ class Programs:
     def remove(self, name: str) -> None:
         """Drop slot `name` (its parameters go with it)."""
         slot = self.slots.pop(name, None)
+        if name in self._queued:
+            self._queued.remove(name)
         if slot is not None:
             self.params.forget(slot)
             slot.release()
@@ -122,17 +134,38 @@ class Programs:
 
     def reload_all(self) -> None:
         """Compile every slot (a failing one keeps its last good program)."""
+        self._queued.clear()
         for name in self.slots:
             self.reload(name)
 
     def files_changed(self, paths: Iterable[Path]) -> bool:
-        """Rebuild the slots that read any of `paths`; True if any was rebuilt (or tried)."""
-        touched = False
-        for name, slot in self.slots.items():
-            if any(slot.uses(path) for path in paths):
-                self.reload(name)
-                touched = True
-        return touched
+        """Queue the slots that read any of `paths` and build the first now; True if any
+        reads them. The rest follow one a frame (`start_frame`)."""
+        paths = list(paths)
+        stale = [n for n, s in self.slots.items() if any(s.uses(path) for path in paths)]
+        self._queued += [name for name in stale if name not in self._queued]
+        self._built_this_frame = self.build_next() is not None
+        return bool(stale)
+
+    @property
+    def queued(self) -> list[str]:
+        """The slots waiting for their rebuild after a save (the next frames build them)."""
+        return list(self._queued)
+
+    def start_frame(self) -> None:
+        """At the top of a frame: build the next queued slot, unless the save routed just
+        before this frame built one already."""
+        if not self._built_this_frame:
+            self.build_next()
+        self._built_this_frame = False
+
+    def build_next(self) -> str | None:
+        """Rebuild the next queued slot; its name, or None when none waits."""
+        if not self._queued:
+            return None
+        name = self._queued.pop(0)
+        self.reload(name)
+        return name
 
     def use(self, name: str) -> tuple[moderngl.Program, str, int, bool]:
         """(program, cache key, generation, is_error) to draw slot `name` with now; its

@@ -15,8 +15,8 @@ from sandbox.live.midi.controls import GESTURE_IDLE_S, Incoming
 from sandbox.live.workbench import Workbench
 from sandbox.timeline.thinning import grid_lines, value_at
 
-EXPOSURE = ParamSpec("grade.exposure", "float", 1.0, 0.0, 4.0)
-STEPS = ParamSpec("nebula.steps", "int", 24, 4, 96)
+EXPOSURE = ParamSpec("rec.level", "float", 1.0, 0.0, 4.0)  # keyed nowhere in the intro
+STEPS = ParamSpec("rec.steps", "int", 24, 4, 96)
 PORT = "testctl:knobs"
 
 

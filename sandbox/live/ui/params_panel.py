@@ -91,7 +91,7 @@ class ParamsPanel:
         if imgui.checkbox("Record MIDI", wb.recording.armed)[0]:
             wb.toggle_recording()
         imgui.set_item_tooltip(
-            "R: while playing, a mapped control's moves become its parameter's keys"
+            "Ctrl+R: while playing, a mapped control's moves become its parameter's keys"
         )
         imgui.set_next_item_width(160 * imgui.get_style().font_scale_dpi)
         _, self.save_as_name = imgui.input_text("##saveas", self.save_as_name)

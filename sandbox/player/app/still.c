@@ -5,24 +5,23 @@
 #include <stdio.h>
 #include <stdlib.h>
 
+#include "app/outputs.h"
 #include "gl/offscreen.h"
 #include "render/scene.h"
 #include "timeline/calendar.h"
 
-static int write_ppm(const char *path, const unsigned char *rgb, int width, int height) {
-    FILE *out = fopen(path, "wb");
-    if (!out) {
-        perror(path);
-        return 1;
-    }
-    fprintf(out, "P6\n%d %d\n255\n", width, height);
-    for (int row = height - 1; row >= 0; --row) /* GL's rows run bottom-up */
-        fwrite(rgb + (size_t)row * width * 3, 3, (size_t)width, out);
-    if (fclose(out)) {
-        perror(path);
-        return 1;
-    }
-    return 0;
+typedef struct {
+    const unsigned char *rgb;
+    int width, height;
+} Image;
+
+static int write_ppm(FILE *out, const void *data) {
+    const Image *image = data;
+    int ok = fprintf(out, "P6\n%d %d\n255\n", image->width, image->height) > 0;
+    size_t width = (size_t)image->width;
+    for (int row = image->height - 1; ok && row >= 0; --row) /* GL's rows run bottom-up */
+        ok = fwrite(image->rgb + (size_t)row * width * 3, 3, width, out) == width;
+    return !ok;
 }
 
 int offscreen_still(double t, int width, int height, const char *path) {
@@ -44,7 +43,7 @@ int offscreen_still(double t, int width, int height, const char *path) {
     offscreen_read(&target, rgb);
     GLenum error = glGetError();
     int rc = error ? (fprintf(stderr, "intro: GL error 0x%x\n", error), 1)
-                   : write_ppm(path, rgb, width, height);
+                   : output_file(path, "the image", write_ppm, &(Image){rgb, width, height});
     free(rgb);
     scene_renderer_free();
     offscreen_free(&target);

@@ -4,19 +4,20 @@
  * plant a symlink or a file at, and nothing is left behind however the intro ends. Where the
  * kernel refuses memory files (memfd_create missing or blocked, or vm.memfd_noexec), it falls
  * back to an unnamed O_TMPFILE in $XDG_RUNTIME_DIR, then in /tmp (reopened read-only through
- * /proc, as a file open for writing cannot be run). When nothing works it says why and exits
- * 126, having run nothing.
+ * /proc, as a file open for writing cannot be run); the caller's descriptors are left alone. When nothing works it says why and exits
+ * 126, having run nothing. A damaged file (a size field out of bounds, bits that run past the
+ * file's end, decoded bytes whose check differs, or a file cut short, which faults when the
+ * decoder reads past its end) says "intro: damaged file" and exits 126, having run nothing.
  *
  * No libc: raw system calls, entered at _start. Built by sandbox/release/stub.py with stub.ld
  * (code, constants and data from STUB_BASE; the payload right after them in the file; the
- * tables in .bss at a fixed address above the largest payload). */
+ * tables in .bss at a fixed address above the largest payload, a segment of their own). */
 #include "decode.h"
 
 #define SYS_write 1
 #define SYS_open 2
 #define SYS_close 3
 #define SYS_rt_sigaction 13
-#define SYS_dup2 33
 #define SYS_exit 60
 #define SYS_memfd_create 319
 #define SYS_execveat 322
@@ -25,9 +26,11 @@
 #define O_RDONLY_CLOEXEC 02000000
 #define O_TMPFILE_RDWR 020200002 /* O_TMPFILE | O_RDWR */
 #define AT_EMPTY_PATH 0x1000
+#define SIGBUS 7
+#define SIGSEGV 11
 #define SIGXFSZ 25
+#define SA_RESTORER 0x04000000 /* x86-64's kernel delivers no signal without one */
 #define EINVAL 22
-#define SPARE_FD 9
 
 extern const Payload payload; /* stub.ld: right after the stub's own bytes */
 static uint8_t decoded[MAX_INPUT];
@@ -76,10 +79,16 @@ static long unnamed_file(const char *dir) {
     long fd = sys(SYS_open, (long)dir, O_TMPFILE_RDWR, 0700, 0, 0);
     if (fd < 0) return fd;
     long err = write_all(fd);
-    sys(SYS_dup2, fd, SPARE_FD, 0, 0, 0); /* a fixed number, so a fixed /proc path */
-    long ro = err ? err : sys(SYS_open, (long)"/proc/self/fd/9", O_RDONLY_CLOEXEC, 0, 0, 0);
+    /* Reopened through its /proc path by its own number, so that no descriptor the caller
+     * passed in is touched (a fixed spare number once closed the caller's). */
+    static const char proc[] = "/proc/self/fd/";
+    char path[32], *p = path + 31;
+    *p = 0;
+    unsigned v = (unsigned)fd;
+    do *--p = (char)('0' + v % 10); while (v /= 10);
+    for (int i = sizeof proc - 1; i--;) *--p = proc[i];
+    long ro = err ? err : sys(SYS_open, (long)p, O_RDONLY_CLOEXEC, 0, 0, 0);
     sys(SYS_close, fd, 0, 0, 0, 0);
-    sys(SYS_close, SPARE_FD, 0, 0, 0, 0);
     return ro;
 }
 
@@ -89,12 +98,31 @@ static void say(const char *text) {
     sys(SYS_write, 2, (long)text, n, 0, 0);
 }
 
+__attribute__((noreturn)) static void fail(const char *text) {
+    say(text);
+    sys(SYS_exit, 126, 0, 0, 0, 0);
+    __builtin_unreachable();
+}
+
+/* A fault while decoding: the file was cut short (its pages past the end fault) or decodes to
+ * garbage the filter trips on. Never returns, so its restorer is never used. */
+static void faulted(int signal) {
+    (void)signal;
+    fail("intro: damaged file\n");
+}
+
 __attribute__((noreturn, used)) void start(long *stack) {
     argv_of = (char **)(stack + 1);
     envp_of = argv_of + stack[0] + 1;
     long ignore[4] = {1}; /* SIG_IGN: a file-size limit fails a write instead of killing us */
     sys(SYS_rt_sigaction, SIGXFSZ, (long)ignore, (long)xfsz_action, 8, 0);
-    cm_decode(&payload, &model, decoded);
+    long fault[4] = {(long)faulted, SA_RESTORER, (long)faulted}; /* exec resets them */
+    sys(SYS_rt_sigaction, SIGSEGV, (long)fault, 0, 8, 0);
+    sys(SYS_rt_sigaction, SIGBUS, (long)fault, 0, 8, 0);
+    /* The file's end, from our first program header (stub.py): the file ends in four zero
+     * bytes, which the decoder may read past the bits' end. */
+    const uint8_t *end = (const uint8_t *)0x400000 + *(const uint64_t *)(0x400000 + 64 + 32);
+    if (cm_decode(&payload, &model, decoded, end)) fail("intro: damaged file\n");
     long fd = sys(SYS_memfd_create, (long)"intro", MFD_CLOEXEC | MFD_EXEC, 0, 0, 0);
     if (fd == -EINVAL) fd = sys(SYS_memfd_create, (long)"intro", MFD_CLOEXEC, 0, 0, 0);
     long err = fd;
@@ -106,11 +134,9 @@ __attribute__((noreturn, used)) void start(long *stack) {
         if (ro >= 0) ro = run(ro);
         if (ro != -2 && ro != -21 && ro != -95) err = ro; /* no such folder, no O_TMPFILE */
     }
-    say(err == -28 || err == -27 || err == -122 ? "intro: no space to unpack\n"
-        : err == -13 || err == -1                 ? "intro: cannot run from memory or /tmp (noexec?)\n"
-                                                  : "intro: cannot unpack\n");
-    sys(SYS_exit, 126, 0, 0, 0, 0);
-    __builtin_unreachable();
+    fail(err == -28 || err == -27 || err == -122 ? "intro: no space to unpack\n"
+         : err == -13 || err == -1                 ? "intro: cannot run from memory or /tmp (noexec?)\n"
+                                                   : "intro: cannot unpack\n");
 }
 
 __asm__(".pushsection .text.start,\"ax\"\n"
