@@ -255,6 +255,12 @@ def cmd_preset(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_midi(args: argparse.Namespace) -> int:
+    from sandbox.cli import midi_cli
+
+    return midi_cli.run(args)
+
+
 def cmd_events(args: argparse.Namespace) -> int:
     from sandbox.cli import events_cli
 
@@ -281,4 +287,5 @@ COMMANDS: dict[str, Callable[[argparse.Namespace], int]] = {
     "preset": cmd_preset,
     "events": cmd_events,
     "keys": cmd_keys,
+    "midi": cmd_midi,
 }

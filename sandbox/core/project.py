@@ -11,7 +11,7 @@ from sandbox.core.errors import SandboxError
 # The soundtrack's name inside music/ (every project has exactly one).
 MUSIC_FILE = "theme.mid"
 
-PROJECT_FOLDERS = ("shaders", "scenes", "presets", "music")
+PROJECT_FOLDERS = ("shaders", "scenes", "presets", "music", "midi")
 DEFAULT_PRESET = "default.toml"
 
 
@@ -41,6 +41,15 @@ class Project:
     def music_file(self) -> Path:
         """The soundtrack: the one MIDI file the intro plays."""
         return self.music / MUSIC_FILE
+
+    @property
+    def midi(self) -> Path:
+        """The controllers' mappings (`sandbox.files.midi_map`); the folder may not exist yet."""
+        return self.root / "midi"
+
+    @property
+    def midi_mappings(self) -> Path:
+        return self.midi / "mappings.toml"
 
     @property
     def default_preset(self) -> Path:

@@ -24,6 +24,9 @@ Environment variables (for tests, benchmarks and scripted runs):
 - `SANDBOX_AUDIO=0`: skip synthesising and playing the music.
 - `SANDBOX_TEST_STALL=AT:SECONDS`: once the clock passes AT, hold the GIL for SECONDS in the frame
   loop, as moderngl does through a slow shader compile (the sound tests check it plays on).
+- `MIDO_BACKEND=mido.backends.rtmidi/UNIX_JACK` (for one): the MIDI system
+  (`sandbox.live.midi.ports`); the status file's `midi` says which ports are open, the
+  mappings, learning, the mapped values and where each control is.
 - `SANDBOX_WINDOW=NAME`: moderngl-window's window class (default `pyglet`; `headless` uses EGL).
 - `SANDBOX_UI_SCALE=1.5`: the panels' scale, where the screen's own content scale is wrong.
 - `XDG_CONFIG_HOME`: the panel layout is kept in `$XDG_CONFIG_HOME/intro-sandbox/imgui.ini`.
@@ -52,6 +55,7 @@ from sandbox.core.project import Project
 from sandbox.engine.engine import Engine
 from sandbox.files.watch import ChangeWatcher
 from sandbox.live.clock import Clock
+from sandbox.live.midi.ports import MidiInput, open_input
 from sandbox.live.shortcuts import find as find_shortcut
 from sandbox.live.shortcuts import key_names
 from sandbox.live.ui.layout import layout_file
@@ -110,7 +114,8 @@ class IntroWindow(mglw.WindowConfig):
         # save it makes, so that our own writes are not taken for outside changes.
         self.watcher: ChangeWatcher | None = None
         if self.panel:
-            self.watcher = ChangeWatcher(self.project.watched_folders())
+            folders = self.project.watched_folders()  # midi/ too, once it is made
+            self.watcher = ChangeWatcher([*folders, *{self.project.midi} - set(folders)])
         self.engine = Engine(
             self.ctx,
             self.project,
@@ -146,6 +151,9 @@ class IntroWindow(mglw.WindowConfig):
                 self.wb.notice = INSTALLED_COPY_WARNING
                 print(f"warning: {INSTALLED_COPY_WARNING}", file=sys.stderr)
             install_recovery_hooks(self.wb)
+        self.midi: MidiInput | None = None
+        if self.panel:
+            self._start_midi()
         self.audio: AudioPlayer | None = None
         stall = os.environ.get("SANDBOX_TEST_STALL")
         self._stall = tuple(float(v) for v in stall.split(":")) if stall else None
@@ -172,6 +180,9 @@ class IntroWindow(mglw.WindowConfig):
                         self.wb.notice = SYNTHESISING_NOTICE
                 if self.ui is not None:
                     self.ui.budget.request(self.engine)
+        if self.midi is not None:
+            self.wb.midi_frame(self.wb.midi.decode_frame(self.midi.drain()))
+            self.engine.held = self.wb.recording.held
         self.wb.tick()
         self._follow_audio(self.clock.time)
         self._hold_for_music()
@@ -217,6 +228,8 @@ class IntroWindow(mglw.WindowConfig):
     def on_close(self) -> None:
         if self.watcher is not None:
             self.watcher.stop()
+        if self.midi is not None:
+            self.midi.close()
         if self.audio is not None:
             self.audio.close()
         if self.panel:
@@ -286,6 +299,36 @@ class IntroWindow(mglw.WindowConfig):
         return self.ui is not None and self.wb.panel_visible
 
     # -- helpers ---------------------------------------------------------------------------
+    def _start_midi(self) -> None:
+        """The controllers: every input port and the virtual one, or one line saying there is
+        no MIDI system (and everything else works on)."""
+        if self.watcher is not None:
+            self.wb.midi.expect_write = self.watcher.expect
+        self.wb.midi.load()
+        self.midi, line = open_input()
+        print(line, file=sys.stderr)
+        for error in self.midi.errors if self.midi else []:
+            print(error, file=sys.stderr)
+
+    def _midi_status(self) -> dict[str, Any]:
+        controls = self.wb.midi
+        mapped = [m.param for m in controls.mappings if m.param in self.engine.registry.specs]
+        return {
+            "ports": self.midi.port_names() if self.midi else None,
+            "opened": dict(self.midi.opened) if self.midi else {},  # monotonic times
+            "mappings": [
+                {"target": m.target, "control": m.describe(), "mode": m.mode}
+                for m in controls.mappings
+            ],
+            "learning": controls.learning,
+            "learn_mode": controls.learn_mode,
+            "recording": self.wb.recording.armed,
+            "problem": str(controls.problem) if controls.problem else None,
+            "values": {p: self.engine.registry.get(p) for p in mapped},
+            "positions": {p: controls.position(p) for p in mapped},
+            "engaged": {p: controls.engaged(p) for p in mapped},
+        }
+
     def _follow_audio(self, t: float) -> None:
         rendered = self.music.take()
         if rendered is not None:  # a new render (at start, or the .mid was saved)
@@ -416,6 +459,7 @@ class IntroWindow(mglw.WindowConfig):
             "audio": None if self.audio is None else self.audio.backend.name,
             "music": self.music.state,
             "waiting_for_music": self._waiting is not None,
+            "midi": self._midi_status(),
             "closing": now == float("inf"),
         }
         write_atomic(Path(self._status_path), json.dumps(status, indent=1))

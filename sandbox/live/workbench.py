@@ -37,6 +37,8 @@ from sandbox.live import shortcuts
 from sandbox.live.clock import Clock, LoopRegion
 from sandbox.live.free_camera import FreeCamera
 from sandbox.live.key_editor import KeyEditor
+from sandbox.live.midi.controls import Incoming, MidiControls
+from sandbox.live.midi.recording import Recording
 from sandbox.live.timeline_editor import FileChange, TimelineEditor
 from sandbox.timeline.state import CameraState, WorldState
 
@@ -138,12 +140,18 @@ class Workbench:
     _screenshot: Path | None = None
     _shots: int = 0
     preview_scale: float = 1.0  # of the view's size the live intro renders at (PREVIEW_SCALES)
+    _live: dict[str, Value] = field(default_factory=dict)  # before-values of controller changes
     events: TimelineEditor = field(init=False)
     keys: KeyEditor = field(init=False)  # the panel's key buttons (docs/keys.md)
+    midi: MidiControls = field(init=False)
+    recording: Recording = field(init=False)  # MIDI recorded into keys
 
     def __post_init__(self) -> None:
         self.events = TimelineEditor(self)
         self.keys = KeyEditor(self)
+        self.midi = MidiControls(self.engine.project.midi_mappings, self, self.now)
+        self.recording = Recording(self)
+        self.midi.on_value = self.recording.sample
 
     # -- transport -------------------------------------------------------------------------
     # The timeline editor's keys (sandbox/live/shortcuts.py): on the editor, through the workbench.
@@ -329,6 +337,52 @@ class Workbench:
                 self._push(Step(f"set {param_id}", [(param_id, before, after)]))
         return changed
 
+    def set_live(self, param_id: str, value: Any) -> bool:
+        """A value from a controller: no undo step each time; `commit_live` makes the changes
+        since the last commit one step (the controls call it when they have been still)."""
+        before = self.registry.get(param_id)
+        changed = self.registry.set(param_id, value)
+        if changed:
+            self._live.setdefault(param_id, before)
+            self._changed()
+        return changed
+
+    def commit_live(self) -> None:
+        """The controller changes so far as one undo step; what was recorded becomes keys
+        instead (one step each, `Recording.finish`)."""
+        live, self._live = self._live, {}
+        recorded = self.recording.held
+        self.recording.finish(live)
+        changes = [
+            (pid, before, self.registry.get(pid))
+            for pid, before in live.items()
+            if pid not in recorded
+            and pid in self.registry.specs
+            and self.registry.get(pid) != before
+        ]
+        if changes:
+            self._push(Step("MIDI " + ", ".join(pid for pid, _, _ in changes), changes))
+
+    def recall_preset(self, name: str) -> bool:
+        """A pad's preset, by file name in the project's presets/ folder."""
+        return self.load(self.engine.project.presets / name)
+
+    def toggle_recording(self) -> None:
+        """Ctrl+R: arm recording (moving a mapped control while playing writes its keys)."""
+        self.recording.toggle()
+
+    def toggle_midi_learn(self) -> None:
+        """The learn key: clicking a slider then arms it for the next control that moves."""
+        self.midi.toggle_learn_mode()
+
+    def midi_frame(self, messages: Iterable[Incoming]) -> None:
+        """Once a frame, on the GL thread: the messages that arrived, then smoothing."""
+        for message in messages:
+            self.midi.feed(message)
+        self.midi.update()
+        if self.midi.notice:
+            self.notice, self.midi.notice = self.midi.notice, ""
+
     def reset_param(self, param_id: str, to_default: bool = False) -> bool:
         """Back to the loaded preset's value (or the declared default)."""
         try:
@@ -381,6 +435,7 @@ class Workbench:
 
     def undo(self) -> bool:
         self.end_edit()
+        self.commit_live()
         if not self._undo:
             return False
         step = self._undo.pop()
@@ -394,6 +449,7 @@ class Workbench:
 
     def redo(self) -> bool:
         self.end_edit()
+        self.commit_live()
         if not self._redo:
             return False
         step = self._redo.pop()
@@ -562,6 +618,9 @@ class Workbench:
         """Files the watcher reported: the timeline editor first (a scene file changed under
         unsaved edits is a conflict), then the engine reloads what reads them."""
         self.events.disk_changed(paths)
+        mappings = self.engine.project.midi_mappings
+        if mappings in paths or mappings.resolve() in paths:
+            self.midi.load()  # a bad file keeps the last good mappings, its notice says where
         reloaded = self.engine.files_changed(paths)
         self.sync_duration()
         return reloaded
@@ -569,6 +628,7 @@ class Workbench:
     def reload(self) -> None:
         """F5: rebuild everything from disk."""
         self.engine.reload_everything()
+        self.midi.load()
         self.sync_duration()
         self.notice = "reloaded every file"
 

@@ -14,10 +14,13 @@ from pathlib import Path
 from imgui_bundle import imgui
 
 from sandbox.core.params import ParamSpec, Value
+from sandbox.files.midi_map import DEFAULT_SMOOTHING_S, MODES_OF, Mapping
 from sandbox.live.key_editor import KeyState, animatable
 from sandbox.live.ui.textures_panel import elided_text
 from sandbox.live.workbench import Workbench
 
+MIDI_TYPES = ("float", "int", "bool")  # what a controller can drive
+CONTROL_MARK = imgui.ImVec4(1.0, 0.55, 0.1, 1.0)
 THRESHOLD_WORDS = ("fraction", "transition", "threshold", "edge", "sharpness", "softness")
 MODIFIED = imgui.ImVec4(1.0, 0.75, 0.2, 1.0)
 KEY_HERE = imgui.ImVec4(0.95, 0.6, 0.1, 1.0)  # the key button: a key at the playhead
@@ -84,6 +87,12 @@ class ParamsPanel:
         if imgui.button("Reroll seeds"):
             wb.reroll_all()
         imgui.set_item_tooltip("new random values for every unlocked seed")
+        imgui.same_line()
+        if imgui.checkbox("Record MIDI", wb.recording.armed)[0]:
+            wb.toggle_recording()
+        imgui.set_item_tooltip(
+            "Ctrl+R: while playing, a mapped control's moves become its parameter's keys"
+        )
         imgui.set_next_item_width(160 * imgui.get_style().font_scale_dpi)
         _, self.save_as_name = imgui.input_text("##saveas", self.save_as_name)
         imgui.same_line()
@@ -100,6 +109,15 @@ class ParamsPanel:
                 if imgui.selectable(path.name, path == wb.preset_path)[0]:
                     wb.load(path)
             imgui.end_combo()
+        if imgui.begin_popup_context_item("preset-midi"):  # a pad that recalls a preset
+            for path in presets:
+                target = f"preset:{path.name}"
+                if imgui.menu_item(f"Learn MIDI: a pad recalls {path.name}", "", False)[0]:
+                    wb.midi.arm(target)
+                forget = f"Forget {path.name}'s pad"
+                if wb.midi.mapping_for(target) and imgui.menu_item(forget, "", False)[0]:
+                    wb.midi.forget(target)
+            imgui.end_popup()
         notice_line(wb.notice)
 
 
@@ -132,6 +150,7 @@ def _param_row(wb: Workbench, spec: ParamSpec, modified: bool) -> None:
         _seed_widgets(wb, spec, value)
     else:
         alt = keyable and imgui.get_io().key_alt
+        frame = imgui.calc_item_width()  # the slider's own width, without its label
         changed, new = _widget(spec, value)
         if keyable:
             wb.keys.drawn[spec.id] = _item_rect()
@@ -141,10 +160,14 @@ def _param_row(wb: Workbench, spec: ParamSpec, modified: bool) -> None:
             # Begin before the first change, commit on release: a drag is one undo step.
             if imgui.is_item_activated():
                 wb.begin_edit(spec.id)
+                if wb.midi.learn_mode and spec.type in MIDI_TYPES:
+                    wb.midi.arm(spec.id)
             if changed:
                 wb.set_param(spec.id, new)
             if imgui.is_item_deactivated():
                 wb.end_edit()
+        if spec.type in MIDI_TYPES:
+            draw_midi(wb, spec, frame)
     imgui.set_item_tooltip(_tooltip(wb, spec))
     if modified:
         imgui.same_line()
@@ -207,6 +230,48 @@ def _animated_widget(wb: Workbench, spec: ParamSpec) -> None:
         wb.keys.drag_to(spec, new)
     if imgui.is_item_deactivated():
         wb.keys.end_drag()
+
+
+def draw_midi(wb: Workbench, spec: ParamSpec, frame_width: float) -> None:
+    """What a slider shows of its controller: where an untaken control is (a mark on the
+    slider), Learn armed, and its right-click menu (Learn MIDI, the mapping's mode, Forget)."""
+    low = imgui.get_item_rect_min()
+    height = imgui.get_item_rect_size().y
+    position = wb.midi.position(spec.id)
+    if position is not None:  # soft takeover: the control is here, the value elsewhere
+        x = low.x + max(0.0, min(1.0, position)) * frame_width
+        colour = imgui.get_color_u32(CONTROL_MARK)
+        imgui.get_window_draw_list().add_line((x, low.y), (x, low.y + height), colour, 2.0)
+    mapping = wb.midi.mapping_for(spec.id)
+    if imgui.begin_popup_context_item(f"midi-{spec.id}"):
+        if imgui.menu_item("Learn MIDI", "", wb.midi.learning == spec.id)[0]:
+            wb.midi.arm(spec.id)
+        wb.keys.drawn["menu:learn"] = _item_rect()  # for the tests, beside the sliders
+        if mapping is not None:
+            _mapping_menu(wb, mapping)
+        imgui.end_popup()
+    if wb.midi.learning == spec.id:
+        imgui.same_line()
+        imgui.text_colored(MODIFIED, "move a control...")
+    elif mapping is not None:
+        imgui.same_line()
+        imgui.text_disabled("MIDI")
+        imgui.set_item_tooltip(f"{mapping.describe()} ({mapping.mode}); right-click to change")
+
+
+def _mapping_menu(wb: Workbench, mapping: Mapping) -> None:
+    imgui.separator()
+    imgui.text_disabled(mapping.describe())
+    for mode in MODES_OF[mapping.control]:
+        if mode != "preset" and imgui.menu_item(mode, "", mapping.mode == mode)[0]:
+            wb.midi.set_mode(mapping.target, mode=mode)
+    if imgui.menu_item("soft takeover", "", mapping.takeover)[0]:
+        wb.midi.set_mode(mapping.target, takeover=not mapping.takeover)
+    smooth = mapping.smoothing > 0.0
+    if imgui.menu_item("smoothing", "", smooth)[0]:
+        wb.midi.set_mode(mapping.target, smoothing=0.0 if smooth else DEFAULT_SMOOTHING_S)
+    if imgui.menu_item("Forget MIDI", "", False)[0]:
+        wb.midi.forget(mapping.target)
 
 
 def _widget(spec: ParamSpec, value: Value) -> tuple[bool, Value]:
