@@ -63,7 +63,7 @@ GLuint program_named(const char *name) {
         if (strcmp(render_programs[i].name, name)) continue;
         if (!built[i]) {
             built[i] = program_build(name, render_programs[i].vertex, render_programs[i].fragment);
-            if (built[i]) { /* its @param values: constant in the release */
+            if (built[i]) { /* its @param values (programs_set_params: each frame) */
                 glUseProgram(built[i]);
                 uniform_params(built[i], render_programs[i].params);
             }
@@ -72,6 +72,11 @@ GLuint program_named(const char *name) {
     }
     fprintf(stderr, "intro: the release has no program %s\n", name);
     return 0;
+}
+
+void programs_set_params(void) {
+    for (int i = 0; built && i < render_program_count; ++i)
+        if (built[i]) glUseProgram(built[i]), uniform_params(built[i], render_programs[i].params);
 }
 
 void programs_free(void) {

@@ -12,6 +12,9 @@ GLuint program_build(const char *name, const char *vertex, const char *fragment)
 GLuint program_named(const char *name);
 /* Its index in render_programs, or -1 (no message: for optional programs). */
 int program_index(const char *name);
+/* Every built program's @param uniforms again: animated parameters (timeline/keys.c) move
+ * them, so they are set each frame, after calendar_evaluate, not only when built. */
+void programs_set_params(void);
 void programs_free(void);
 
 /* Setters for the program in use (glUseProgram first). */

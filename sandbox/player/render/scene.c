@@ -53,6 +53,7 @@ static int group_of(const ObjectState *o) {
 }
 
 void scene_renderer_draw(const WorldState *world, int width, int height) {
+    programs_set_params(); /* the animated ones have moved since the last frame */
     Frame frame;
     frame_of(&frame, world, width, height);
     const ObjectState *domes[MAX_OBJECTS], *planets[MAX_OBJECTS], *fleets[MAX_OBJECTS];
