@@ -95,7 +95,24 @@ class Controller:
         self.port.send(mido.Message("note_off", note=note))
 
     def close(self) -> None:
-        self.port.close()
+        if not self.port.closed:
+            self.port.close()
+
+
+@pytest.fixture
+def controllers(jack):
+    """Makes Controllers, and closes each one left open when the test ends, before its JACK
+    server goes: a port left to the garbage collector after the server has gone takes the
+    whole test run down with it (rtmidi's JACK client faults on close)."""
+    made: list[Controller] = []
+
+    def make() -> Controller:
+        made.append(Controller())
+        return made[-1]
+
+    yield make
+    for controller in made:
+        controller.close()
 
 
 @pytest.fixture
@@ -167,10 +184,10 @@ def start(launch, root: Path, at: float, env: dict, tmp_path: Path):
     return app
 
 
-def test_learn_takeover_14_bits_and_the_picture(launch, glow_intro, jack, tmp_path):
+def test_learn_takeover_14_bits_and_the_picture(launch, glow_intro, jack, controllers, tmp_path):
     root, at = glow_intro
     app = start(launch, root, at, jack, tmp_path)
-    controller = Controller()  # plugged in after the window opened: found by the rescans
+    controller = controllers()  # plugged in after the window opened: found by the rescans
     plugged = time.monotonic()
     status = app.wait_for(lambda s: PORT in midi(s)["ports"], 10, "the controller's port")
     # A rescan each 0.5 s (its thread waits for the GIL while llvmpipe draws a slow frame).
@@ -222,10 +239,12 @@ def test_learn_takeover_14_bits_and_the_picture(launch, glow_intro, jack, tmp_pa
     controller.close()
 
 
-def test_mapping_file_encoders_notes_replug_and_restart(launch, glow_intro, jack, tmp_path):
+def test_mapping_file_encoders_notes_replug_and_restart(
+    launch, glow_intro, jack, controllers, tmp_path
+):
     root, at = glow_intro
     mappings = root / "midi" / "mappings.toml"
-    controller = Controller()
+    controller = controllers()
     app = start(launch, root, at, jack, tmp_path)
     app.wait_for(lambda s: PORT in midi(s)["ports"], 10, "the controller's port")
 
@@ -254,7 +273,7 @@ def test_mapping_file_encoders_notes_replug_and_restart(launch, glow_intro, jack
     # Unplugged and plugged in again: closed, then opened again by its name.
     controller.close()
     app.wait_for(lambda s: PORT not in midi(s)["ports"], 10, "the port to go")
-    controller = Controller()
+    controller = controllers()
     app.wait_for(lambda s: PORT in midi(s)["ports"], 10, "the port to come back")
     controller.cc(20, 127)
     wait_value(app, "glow.steps", 4, "the encoder after the replug")
