@@ -188,10 +188,10 @@ def test_learn_takeover_14_bits_and_the_picture(launch, glow_intro, jack, contro
     root, at = glow_intro
     app = start(launch, root, at, jack, tmp_path)
     controller = controllers()  # plugged in after the window opened: found by the rescans
-    plugged = time.monotonic()
-    status = app.wait_for(lambda s: PORT in midi(s)["ports"], 10, "the controller's port")
-    # A rescan each 0.5 s (its thread waits for the GIL while llvmpipe draws a slow frame).
-    assert midi(status)["opened"][PORT] - plugged < 1.5
+    # Found by a rescan (each 0.5 s; tests/unit/test_midi_ports.py holds it to a second where
+    # no frame is drawn: here the rescan waits for the GIL while llvmpipe draws a slow frame,
+    # so a bound in seconds would measure the machine's load).
+    app.wait_for(lambda s: PORT in midi(s)["ports"], 10, "the controller's port")
     show_glow(app)
     dim = view_pixels(app, tmp_path / "half.png")
     assert magenta_share(dim) < 0.01  # level 0.5: (128, 0, 128)

@@ -26,7 +26,13 @@ def jack(tmp_path, monkeypatch):
         with jack_server(tmp_path / "jackd.log") as env:
             for key, value in env.items():
                 monkeypatch.setenv(key, value)
-            yield env
+            try:
+                yield env
+            finally:
+                while OPENED:
+                    port = OPENED.pop()
+                    if not port.closed:
+                        port.close()
     except RuntimeError as exc:
         pytest.fail(str(exc))
 
@@ -40,8 +46,18 @@ def until(condition, seconds: float = 5.0) -> bool:
     return False
 
 
+# Output ports a test opened: `jack` closes them at the test's end whatever happened, before
+# its server goes (a port left to the garbage collector after that faults the whole run).
+OPENED: list = []
+
+
+def output(name: str, **options):
+    OPENED.append(mido.Backend(JACK_BACKEND).open_output(name, **options))
+    return OPENED[-1]
+
+
 def controller(name: str = "knobs", client: str = "testctl"):
-    return mido.Backend(JACK_BACKEND).open_output(name, virtual=True, client_name=client)
+    return output(name, virtual=True, client_name=client)
 
 
 def test_ports_virtual_plugged_later_by_name_and_replugged(jack):
@@ -51,7 +67,7 @@ def test_ports_virtual_plugged_later_by_name_and_replugged(jack):
         assert line == f"MIDI (UNIX_JACK): 0 input port(s) and the virtual port {VIRTUAL_PORT}"
         assert midi.port_names() == [VIRTUAL_PORT]
         # Something playing into the virtual port.
-        into = mido.Backend(JACK_BACKEND).open_output(f"{VIRTUAL_PORT}:{VIRTUAL_PORT}")
+        into = output(f"{VIRTUAL_PORT}:{VIRTUAL_PORT}")
         into.send(mido.Message("control_change", control=1, value=2))
         got: list = []
         assert until(lambda: got.extend(midi.drain()) or got)
