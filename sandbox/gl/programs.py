@@ -9,6 +9,7 @@ for the console. A slot that never compiled has no program; render code then dra
 from __future__ import annotations
 
 import ctypes
+import itertools
 from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
@@ -25,11 +26,16 @@ STAGES = ("vertex_shader", "geometry_shader", "fragment_shader")
 Expander = Callable[[Path, Path, Mapping[str, str]], ExpandedSource]
 
 
+_GENERATIONS = itertools.count(1)  # every swap of every slot its own number
+
+
 class ProgramSlot:
     """One named GL program built from shader files on disk.
 
-    `generation` increases with every successful swap: caches of objects that belong to a
-    program (VAOs) key on it, never on GL ids, which GL reuses.
+    `generation` is new with every successful swap, and unique across all slots: caches of
+    objects that belong to a program (VAOs) key on the slot's name and it, never on GL ids,
+    which GL reuses, so a slot made again under the same name never meets the VAOs of the
+    released program it replaces.
     """
 
     def __init__(
@@ -118,7 +124,7 @@ class ProgramSlot:
         self._good_files = self._tried_files
         self._good_text = texts
         self.error = None
-        self.generation += 1
+        self.generation = next(_GENERATIONS)
         return True
 
     def set_uniforms(self, values: Mapping[str, Any]) -> None:

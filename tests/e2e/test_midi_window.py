@@ -171,7 +171,17 @@ def view_pixels(app, path: Path) -> np.ndarray:
 
 
 def learn_by_menu(app, param: str) -> None:
-    click(app, param, "3")
+    # In the full suite the slider's menu has, now and then, not opened on the first right-click
+    # (seen at ~3 frames a second; cause not found): the click is made again, as a person would,
+    # at most three times; Learn MIDI from the menu is what is tested.
+    for attempt in range(3):
+        click(app, param, "3")
+        try:
+            app.wait_for(lambda s: "menu:learn" in s["key_widgets"], 10, "the slider's menu")
+            break
+        except pytest.fail.Exception:
+            if attempt == 2:
+                raise
     click(app, "menu:learn")
     app.wait_for(lambda s: midi(s).get("learning") == param, 10, f"Learn MIDI armed for {param}")
 

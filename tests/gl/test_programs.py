@@ -58,13 +58,14 @@ def test_good_broken_good_keeps_last_good_program(ctx, tmp_path):
     root = project(tmp_path)
     slot = slot_for(ctx, root)
     assert slot.reload() and slot.error is None
-    first = slot.program
+    first, generation = slot.program, slot.generation
     assert (draw(ctx, slot.program)[0, 0] == [0, 255, 0]).all()
 
     lib = root / "shaders" / "lib" / "colour.glsl"
     lib.write_text("vec3 colour() {\n    return vec3(1.0, 0.0, 0.0)\n}\n")  # missing ';'
     assert not slot.reload()
     assert slot.program is first, "a failed build must keep the last good program"
+    assert slot.generation == generation  # nothing swapped
     assert (draw(ctx, slot.program)[0, 0] == [0, 255, 0]).all()
     problem = slot.problems[0]
     assert Path(problem.path) == lib.resolve()
@@ -73,7 +74,7 @@ def test_good_broken_good_keeps_last_good_program(ctx, tmp_path):
 
     lib.write_text(LIB_RED)
     assert slot.reload() and slot.error is None
-    assert slot.generation == 2
+    assert slot.generation > generation  # swapped: VAOs of the old program are not reused
     assert (draw(ctx, slot.program)[0, 0] == [255, 0, 0]).all()
 
 
@@ -183,3 +184,16 @@ def test_a_reload_builds_once_in_the_driver(ctx, tmp_path, monkeypatch):
     lib.write_text(LIB_RED)
     assert slot.reload()
     assert len(builds) == 3 == slot.compiles
+
+
+def test_a_slot_made_again_under_its_name_has_a_new_generation(ctx, tmp_path):
+    """VAO caches key on (slot name, generation): a slot removed and made again with the same
+    name (a shader object whose vertex shader was deleted) must not find the VAOs of the
+    program it replaced, which is released (GL_INVALID_VALUE at the next draw)."""
+    root = project(tmp_path)
+    first = slot_for(ctx, root)
+    assert first.reload()
+    first.release()
+    again = slot_for(ctx, root)
+    assert again.reload() and again.generation != first.generation
+    again.release()
