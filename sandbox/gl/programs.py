@@ -127,6 +127,14 @@ class ProgramSlot:
         self.generation = next(_GENERATIONS)
         return True
 
+    def adopt(self, program: moderngl.Program) -> moderngl.Program | None:
+        """Draw with `program` from now on, under a new generation; returns the program it
+        replaces, which the caller keeps (the release's frame check swaps minified programs
+        in and back)."""
+        previous, self.program = self.program, program
+        self.generation = next(_GENERATIONS)
+        return previous
+
     def set_uniforms(self, values: Mapping[str, Any]) -> None:
         """Write uniforms by name; those the compiler removed (or never existed) are skipped."""
         if self.program is None:

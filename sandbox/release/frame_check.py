@@ -64,15 +64,13 @@ def _compare(engine, objects: Programs, bakes: Programs, interface: Mapping[str,
                 vertex_shader=with_interface_names(vertex.minified, interface),
                 fragment_shader=with_interface_names(fragment.minified, interface),
             )
-            kept.append((slot, slot.program))
-            _swap(slot, minified)
+            kept.append((slot, slot.adopt(minified)))
         engine.bakes.invalidate_all()  # re-baked with the minified passes (same text: kept)
         after = [_frame(engine, t) for _, t in times]
         baked = {name: engine.bakes.read(name) for name, _, _ in bakes}
     finally:
         for slot, program in kept:
-            slot.program.release()
-            _swap(slot, program)
+            slot.adopt(program).release()
         engine.bakes.invalidate_all()
     for (name, _, fragment), old in zip(bakes, textures.values(), strict=True):
         _same(old, baked[name], f"bake pass {name} ({fragment.label}) bakes its texture")
@@ -89,11 +87,6 @@ def _same(old: np.ndarray, new: np.ndarray, what: str) -> None:
             f"minified, {what} differently from the sandbox: {int(differ.sum())} of "
             f"{differ.size} pixels differ (by up to {worst}/255); a minifier fault"
         )
-
-
-def _swap(slot, program) -> None:
-    slot.program = program
-    slot.generation += 1  # VAOs and uniform caches keyed on it are rebuilt
 
 
 def _frame(engine, t: float) -> np.ndarray:
