@@ -15,6 +15,14 @@ import sys
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from sandbox.cli.edit_words import (
+    add_words_parser,
+    read_scene,
+    report_refused,
+    scene_paths,
+    split_words,
+    tempo_map,
+)
 from sandbox.core.errors import SandboxError
 
 if TYPE_CHECKING:  # the edit layer is imported when the command runs: `sandbox -h` stays quick
@@ -50,28 +58,21 @@ examples:
 
 def add_parser(commands: Any) -> argparse.ArgumentParser:
     """Register `events` on the CLI's subcommands."""
-    parser = commands.add_parser(
+    return add_words_parser(
+        commands,
         "events",
         help="list, change, add or remove scene events (validated; comments kept)",
         description=DESCRIPTION,
         epilog=EPILOG,
-        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    parser.add_argument("words", nargs="*", metavar="ARG", help="see above")
-    parser.add_argument("--json", action="store_true", help="list as JSON")
-    return parser
 
 
 def run(args: argparse.Namespace) -> int:
     """Carry out `sandbox events ...`; the exit status."""
-    from sandbox.core.project import open_project
     from sandbox.files.scene_edit import EditError, add_event, edit_event, remove_event
 
-    words = list(args.words)
-    action = words.pop(0) if words and words[0] in ACTIONS else "list"
-    folder = words.pop(0) if words and Path(words[0]).is_dir() else None
-    project = open_project(folder)
-    tempo = _tempo(project)
+    action, project, words = split_words(args.words, ACTIONS)
+    tempo = tempo_map(project)
     if action == "list":
         if words:
             raise SandboxError(f"events: unexpected {' '.join(words)!r} (see sandbox events -h)")
@@ -96,10 +97,7 @@ def run(args: argparse.Namespace) -> int:
         event = _new_event(changes)
         return _write(project, path, lambda text: add_event(text, path, event, tempo))
     except EditError as exc:
-        for problem in getattr(exc, "problems", None) or [exc.problem]:
-            print(problem, file=sys.stderr)
-        print("nothing written", file=sys.stderr)
-        return 2
+        return report_refused(exc)
 
 
 def _warn_if_bundled(project: Any) -> None:
@@ -117,22 +115,6 @@ def _warn_if_bundled(project: Any) -> None:
           "of your own", file=sys.stderr)  # fmt: skip
 
 
-def _tempo(project: Any) -> Any:
-    from sandbox.audio.midi import load_midi
-
-    midi = project.music_file
-    return load_midi(midi).tempo_map if midi.exists() else None
-
-
-def _scene_paths(project: Any) -> list[Path]:
-    from sandbox.files.scenes import scene_files
-
-    paths = scene_files(project.scenes) if project.scenes.is_dir() else []
-    if not paths:
-        raise SandboxError("no scene files", project.scenes)
-    return paths
-
-
 def _outside(project: Any, path: Path) -> str | None:
     """`check`'s refusal of a scene file that links out of the project (None: inside)."""
     from sandbox.core.project import outside, outside_message
@@ -141,26 +123,17 @@ def _outside(project: Any, path: Path) -> str | None:
     return None if real is None else outside_message(real)
 
 
-def _read(path: Path) -> str:
-    from sandbox.files.scene_session import read_text
-
-    text = read_text(path)
-    if text is None:
-        raise SandboxError("file not found", path)
-    return text
-
-
 def _list(project: Any, tempo: Any, as_json: bool) -> int:
     from sandbox.files.scene_edit import list_events
 
     rows: list[EventRow] = []
     problems = []
-    for path in _scene_paths(project):
+    for path in scene_paths(project):
         refused = _outside(project, path)
         if refused is not None:
             problems.append(f"{path}: {refused}")
             continue
-        found, wrong = list_events(_read(path), path, tempo)
+        found, wrong = list_events(read_scene(path), path, tempo)
         rows += found
         problems += wrong
     for problem in problems:
@@ -216,7 +189,7 @@ def _scene(project: Any, name: str) -> Path:
     """A scene file by its scene name or file name (without .toml)."""
     from sandbox.core.tomlfile import parse_toml
 
-    paths = _scene_paths(project)
+    paths = scene_paths(project)
     for path in paths:
         if path.stem == name:
             return _inside(project, path)
@@ -228,7 +201,7 @@ def _scene(project: Any, name: str) -> Path:
             unread.append(f"; {path.relative_to(project.root)} was not read: {refused}")
             continue
         try:
-            data, _ = parse_toml(_read(path), path)
+            data, _ = parse_toml(read_scene(path), path)
         except SandboxError:
             continue
         header = data.get("scene")
@@ -304,7 +277,7 @@ def _write(project: Any, path: Path, edit: Callable[[str], SceneEdit]) -> int:
     through = f" (through the link {path.relative_to(project.root)})" if path.is_symlink() else ""
     for _attempt in range(EDIT_ATTEMPTS):
         stat_before, data = _snapshot(real)
-        before = _read(real)
+        before = read_scene(real)
         after = edit(before).text
         if after == before:
             print(f"{name}: nothing to change")

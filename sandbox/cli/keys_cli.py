@@ -16,6 +16,14 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
+from sandbox.cli.edit_words import (
+    add_words_parser,
+    read_scene,
+    report_refused,
+    scene_paths,
+    split_words,
+    tempo_map,
+)
 from sandbox.core.errors import SandboxError
 
 ACTIONS = ("list", "add", "set", "remove", "import", "export")
@@ -46,28 +54,22 @@ examples:
 
 def add_parser(commands: Any) -> argparse.ArgumentParser:
     """Register `keys` on the CLI's subcommands."""
-    parser = commands.add_parser(
+    parser = add_words_parser(
+        commands,
         "keys",
         help="list, add, change or remove the keys of animated parameters",
         description=DESCRIPTION,
         epilog=EPILOG,
-        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    parser.add_argument("words", nargs="*", metavar="ARG", help="see above")
-    parser.add_argument("--json", action="store_true", help="list as JSON")
     parser.add_argument("--rows-per-beat", type=int, default=4, help="Rocket rows (default 4)")
     return parser
 
 
 def run(args: argparse.Namespace) -> int:
     """Carry out `sandbox keys ...`; the exit status."""
-    from sandbox.core.project import open_project
     from sandbox.files.scene_edit import EditError
 
-    words = list(args.words)
-    action = words.pop(0) if words and words[0] in ACTIONS else "list"
-    folder = words.pop(0) if words and Path(words[0]).is_dir() else None
-    project = open_project(folder)
+    action, project, words = split_words(args.words, ACTIONS)
     files = _Files(project)
     try:
         if action == "list":
@@ -87,22 +89,17 @@ def run(args: argparse.Namespace) -> int:
             return _set(files, param_id, rest)
         return _remove(files, param_id, rest)
     except EditError as exc:
-        for problem in getattr(exc, "problems", None) or [exc.problem]:
-            print(problem, file=sys.stderr)
-        print("nothing written", file=sys.stderr)
-        return 2
+        return report_refused(exc)
 
 
 class _Files:
     """The project's scene files as the command reads and writes them."""
 
     def __init__(self, project: Any):
-        from sandbox.cli.events_cli import _scene_paths, _tempo
-
         self.project = project
-        self.tempo = _tempo(project)
-        self.paths = _scene_paths(project)
-        self.texts = {p: _read(p) for p in self.paths}
+        self.tempo = tempo_map(project)
+        self.paths = scene_paths(project)
+        self.texts = {p: read_scene(p) for p in self.paths}
 
     def scenes(self) -> list[tuple[Path, Any, list[Any]]]:
         """(path, scene, rows) of every valid file; problems of the others raise."""
@@ -179,12 +176,6 @@ def _declared_problems(project: Any, texts: dict[Path, str]) -> list[Any]:
     finally:
         engine.release()
         ctx.release()
-
-
-def _read(path: Path) -> str:
-    from sandbox.cli.events_cli import _read as read
-
-    return read(path)
 
 
 def _value(text: str) -> tuple[float, ...]:
