@@ -21,8 +21,9 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from tests.player.capture import capture, capture_library, xvfb_display
+from tests.player.capture import capture, capture_library
 from tests.player.test_player_frames import SIZE, TIMES
+from tests.xvfb import xvfb_display
 
 
 def busy(stop) -> None:

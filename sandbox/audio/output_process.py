@@ -36,6 +36,8 @@ from collections.abc import Iterator
 
 import numpy as np
 
+from sandbox.core.quiet import quiet_stderr
+
 PERIOD_MS = 10  # one device period (miniaudio asks for this much at a time)
 PERIODS = 3
 NICE = -11  # what PulseAudio gives itself: a busy machine must not starve the sound
@@ -209,19 +211,6 @@ def realtime() -> None:
     """
     with contextlib.suppress(OSError, AttributeError):  # AttributeError: not on Linux
         os.sched_setscheduler(0, os.SCHED_RR, os.sched_param(REALTIME_PRIORITY))
-
-
-@contextlib.contextmanager
-def quiet_stderr() -> Iterator[None]:
-    """ALSA prints a screenful when it finds no card; the error line says it in one sentence."""
-    saved = os.dup(2)
-    try:
-        with open(os.devnull, "wb") as null:
-            os.dup2(null.fileno(), 2)
-        yield
-    finally:
-        os.dup2(saved, 2)
-        os.close(saved)
 
 
 def open_device(stream: Stream, rate: int, channels: int) -> tuple[object, str]:

@@ -7,7 +7,6 @@ then `key` (windowactivate needs a WM). Screenshots use ImageMagick's `import -w
 
 from __future__ import annotations
 
-import contextlib
 import json
 import os
 import shutil
@@ -27,21 +26,12 @@ from PIL import Image
 
 from sandbox.core.project import Project, new_project
 from sandbox.files.presets import flatten, preset_text
+from tests.xvfb import xvfb_display
 
 TOOLS = ("Xvfb", "xdotool", "import")
 LOW_RESOLUTION = 64  # texels: bakes in milliseconds on llvmpipe
 SCREEN = "1280x800x24"
 WINDOW_TITLE = "Intro sandbox"
-
-
-def _free_display() -> int:
-    """A display number with neither a lock file nor a socket (checked from :77 up)."""
-    for number in range(77, 200):
-        if not (
-            Path(f"/tmp/.X{number}-lock").exists() or Path(f"/tmp/.X11-unix/X{number}").exists()
-        ):
-            return number
-    raise RuntimeError("no free X display number between :77 and :199")
 
 
 @pytest.fixture(scope="session")
@@ -50,27 +40,8 @@ def xvfb() -> Iterator[str]:
     missing = [tool for tool in TOOLS if shutil.which(tool) is None]
     if missing:
         pytest.fail(f"end-to-end tests need {', '.join(missing)} (apt: xvfb xdotool imagemagick)")
-    number = _free_display()
-    server = subprocess.Popen(
-        ["Xvfb", f":{number}", "-screen", "0", SCREEN, "-nolisten", "tcp"],
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.DEVNULL,
-    )
-    try:
-        socket = Path(f"/tmp/.X11-unix/X{number}")
-        deadline = time.monotonic() + 10.0
-        while not socket.exists():
-            if server.poll() is not None or time.monotonic() > deadline:
-                pytest.fail(f"Xvfb :{number} did not start")
-            time.sleep(0.05)
-        yield f":{number}"
-    finally:
-        server.terminate()
-        with contextlib.suppress(subprocess.TimeoutExpired):
-            server.wait(timeout=5)
-        if server.poll() is None:
-            server.kill()
-            server.wait()
+    with xvfb_display(SCREEN) as display:
+        yield display
 
 
 class App:

@@ -17,7 +17,8 @@ import numpy as np
 import pytest
 
 from sandbox.release.devbuild import build_unpacked
-from tests.player.capture import capture, capture_library, xvfb_display
+from tests.player.capture import capture, capture_library
+from tests.xvfb import xvfb_display
 
 # LeakSanitizer reports the driver's (Mesa's) leaks at exit too; leaks are not what these find.
 SANITIZER_ENV = {

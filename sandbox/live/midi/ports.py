@@ -22,12 +22,12 @@ import os
 import sys
 import threading
 import time
-from collections.abc import Iterator
 from typing import Any
 
 import mido
 import rtmidi
 
+from sandbox.core.quiet import quiet_stderr
 from sandbox.files.midi_map import port_key
 
 VIRTUAL_PORT = "intro-sandbox"
@@ -37,23 +37,6 @@ QUEUE_LIMIT = 1 << 16  # messages rtmidi keeps per port between two frames (a fl
 ALSA = "mido.backends.rtmidi/LINUX_ALSA"
 JACK = "mido.backends.rtmidi/UNIX_JACK"
 NO_MIDI = "MIDI: no MIDI system (no ALSA sequencer, no JACK server running): controllers are off"
-
-
-@contextlib.contextmanager
-def _quiet_stderr() -> Iterator[None]:
-    """ALSA's and JACK's C libraries print their failures to fd 2; a failed probe is not news."""
-    try:
-        saved = os.dup(2)
-    except OSError:
-        yield
-        return
-    try:
-        with open(os.devnull, "wb") as null:
-            os.dup2(null.fileno(), 2)
-            yield
-    finally:
-        os.dup2(saved, 2)
-        os.close(saved)
 
 
 def _rtapi(backend: mido.Backend) -> int:
@@ -83,7 +66,7 @@ def choose_backend(environ: dict[str, str] | None = None) -> mido.Backend | None
     for name in candidates:
         try:
             backend = mido.Backend(name, load=True)
-            with _quiet_stderr():  # listing the ports opens a client of the MIDI system
+            with quiet_stderr():  # listing the ports opens a client of the MIDI system
                 probe = _client(_rtapi(backend), f"{CLIENT_NAME}-probe")
                 probe.get_ports()
                 probe.delete()
