@@ -1,8 +1,9 @@
 """A deterministic numpy synthesiser: Song → float32 stereo PCM, and a content-hash render cache.
 
-Each note is rendered as one vectorised block (voices.py) and added into the mix; a convolution
-reverb built from seeded noise glues it together; a soft limiter keeps the result inside [-1, 1].
-The same Song, rate and seed always give the same samples.
+The song is rendered in blocks at fixed places (SongRenderer): each note's samples (voices.py)
+added into the block's mix, a convolution reverb built from seeded noise by overlap-add across
+blocks, a soft limiter keeping the result inside [-1, 1]. The same Song, rate and seed always give
+the same samples, whether the blocks are rendered from the start or from anywhere.
 """
 
 from __future__ import annotations
@@ -30,7 +31,6 @@ MASTER_GAIN = 0.32
 LIMIT_KNEE = 0.7
 _KEY_LEN = 24
 REVERB_STREAM = 0x5EB
-NOTES_SHARE = 0.8  # of a render's time, measured on the bundled theme (the reverb: the rest)
 Progress = Callable[[float], None]  # told the fraction of a render done, 0..1
 
 
@@ -43,6 +43,7 @@ class SynthSettings:
     reverb: float = 0.22  # wet level of the reverb send
     reverb_s: float = 2.4  # RT60-like length of the reverb tail
     tail_s: float = TAIL_S
+    reverb_fft: int = 0  # the reverb's FFT length (a power of two, 2 responses or more); 0: auto
 
 
 def render_length(song: Song, settings: SynthSettings = SynthSettings()) -> int:
@@ -53,47 +54,149 @@ def render_length(song: Song, settings: SynthSettings = SynthSettings()) -> int:
 def render_song(
     song: Song, settings: SynthSettings = SynthSettings(), progress: Progress | None = None
 ) -> np.ndarray:
-    """Render `song` to a (frames, 2) float32 array in [-1, 1]; `progress(fraction)` is told
-    how far it is, now and then (the notes are most of the work, the reverb the rest)."""
-    rate = settings.rate
-    frames = render_length(song, settings)
-    mix = np.zeros((frames, 2))
-    every = max(1, len(song.notes) // 100)
-    tones = _ToneCache(song)
-    for index, note in enumerate(song.notes):
-        if progress is not None and index % every == 0:
-            progress(NOTES_SHARE * index / len(song.notes))
-        start = int(note["start_s"] * rate + 0.5)
-        if start >= frames:
-            continue
-        level = (note["velocity"] / 127.0) ** 1.5 * (note["volume"] / 127.0)
-        if note["channel"] == DRUM_CHANNEL:
-            noise = voices.LcgNoise(noise_seed(settings.seed, index))
-            hit, pan = voices.drum(int(note["pitch"]), noise, rate)
-            pan = 0.5 * pan + 0.5 * (note["pan"] / 127.0)
-            left = hit * np.cos(pan * np.pi / 2)
-            right = hit * np.sin(pan * np.pi / 2)
-        else:
-            left, right = tones.take(index, rate)
-            pan = note["pan"] / 127.0
-            # Equal-power pan scaled so the centre keeps unity gain on each side.
-            left = left * np.cos(pan * np.pi / 2) * np.sqrt(2)
-            right = right * np.sin(pan * np.pi / 2) * np.sqrt(2)
-        n = min(len(left), frames - start)
-        mix[start : start + n, 0] += level * left[:n]
-        mix[start : start + n, 1] += level * right[:n]
-    if progress is not None:
-        progress(NOTES_SHARE)
-    if settings.reverb > 0 and frames:
-        wet = reverb(mix.mean(axis=1), settings)
-        # The FFT leaves ~1e-17 of round-off everywhere: keep the silence before the music exact.
-        sounding = np.flatnonzero(mix.any(axis=1))
-        wet[: sounding[0] if len(sounding) else frames] = 0.0
-        mix += settings.reverb * wet
-    pcm = soft_limit(mix * MASTER_GAIN).astype(np.float32)
+    """Render `song` to a (frames, 2) float32 array in [-1, 1]: all its blocks in order (see
+    SongRenderer); `progress(fraction)` is told how far it is after each block."""
+    renderer = SongRenderer(song, settings)
+    pcm = np.empty((renderer.frames, 2), dtype=np.float32)
+    for k in range(renderer.count):
+        if progress is not None:
+            progress(k / renderer.count)
+        start = k * renderer.block
+        pcm[start : start + renderer.block] = renderer.render_block(k)
     if progress is not None:
         progress(1.0)
     return pcm
+
+
+def reverb_fft_size(settings: SynthSettings) -> int:
+    """The reverb's FFT length: `settings.reverb_fft`, else the smallest power of two at least
+    twice the response (so a block's ringing reaches into the next block only)."""
+    if settings.reverb_fft:
+        return settings.reverb_fft
+    return 1 << int(np.ceil(np.log2(max(2 * reverb_length(settings), 2))))
+
+
+def reverb_length(settings: SynthSettings) -> int:
+    """Frames of the reverb's impulse responses."""
+    return int(settings.reverb_s * settings.rate)
+
+
+class SongRenderer:
+    """A song rendered in blocks at fixed places: block k is frames [k·block, (k+1)·block).
+
+    A block is the dry mix of the notes that reach it (each sample sums its notes in the song's
+    order, as a whole render would), plus the reverb by overlap-add: the block's send convolved
+    by one FFT of `reverb_fft_size` frames, with the ringing the previous block carried in, then
+    the soft limiter. Every step is the same computation on the same numbers whichever block is
+    asked for first, so any block, alone or in sequence, has the very samples of the whole render
+    (`render_song` is all blocks in order). Asked for out of order, a block first works out what
+    the previous one rings into it (its dry mix and FFT): the response is shorter than a block.
+    """
+
+    def __init__(self, song: Song, settings: SynthSettings = SynthSettings()):
+        self.song, self.settings = song, settings
+        self.frames = render_length(song, settings)
+        self.length = reverb_length(settings)
+        self.fft = reverb_fft_size(settings)
+        self.block = self.fft - max(self.length, 1) + 1
+        if self.block < self.length:
+            raise ValueError(f"reverb_fft {self.fft} is shorter than two responses")
+        self.count = -(-self.frames // self.block)
+        rate, notes = settings.rate, song.notes
+        self._starts = (notes["start_s"] * rate + 0.5).astype(np.int64)
+        drum_frames = int(np.ceil(voices.LONGEST_DRUM_S * rate)) + 1
+        lengths = [
+            drum_frames
+            if note["channel"] == DRUM_CHANNEL
+            else voices.tone_frames(*tone_key(note)[1:], rate)
+            for note in notes
+        ]
+        self._ends = self._starts + np.array(lengths, dtype=np.int64)
+        last_blocks = np.minimum((self._ends - 1) // self.block, self.count - 1)
+        self.tones = _ToneCache(song, last_blocks)
+        self._hits: dict[int, tuple[np.ndarray, float]] = {}  # drum hits still to be heard
+        self._response: np.ndarray | None = None  # the responses' spectra, made at first use
+        # (block k, what block k - 1 rings into it): kept for the next block in order
+        self._carry: tuple[int, np.ndarray | None] | None = None
+
+    def render_block(self, k: int) -> np.ndarray:
+        """Block `k` as (frames, 2) float32 (the last block is shorter)."""
+        mix = self.dry(k)
+        if self.settings.reverb > 0 and self.length > 0:
+            carried = self._carry[1] if self._carry and self._carry[0] == k else self._ring(k - 1)
+            own = self._wet(mix)
+            self._carry = (k + 1, None if own is None else own[self.block :])
+            wet = np.zeros_like(mix)
+            if carried is not None:
+                wet[: len(carried)] += carried[: len(mix)]
+            if own is not None:
+                wet += own[: len(mix)]
+            mix += self.settings.reverb * wet
+        self.tones.release(k)
+        for index in [i for i in self._hits if self._ends[i] <= (k + 1) * self.block]:
+            del self._hits[index]
+        return soft_limit(mix * MASTER_GAIN).astype(np.float32)
+
+    def render(self, start: int, stop: int) -> np.ndarray:
+        """Frames [start, stop) as (frames, 2) float32, from the blocks that hold them."""
+        stop = min(stop, self.frames)
+        if start >= stop:
+            return np.zeros((0, 2), dtype=np.float32)
+        first, last = start // self.block, (stop - 1) // self.block
+        parts = [self.render_block(k) for k in range(first, last + 1)]
+        offset = first * self.block
+        return np.concatenate(parts)[start - offset : stop - offset]
+
+    def dry(self, k: int) -> np.ndarray:
+        """The notes' mix over block `k`, float64 (frames, 2)."""
+        rate, seed = self.settings.rate, self.settings.seed
+        low = k * self.block
+        high = min(low + self.block, self.frames)
+        mix = np.zeros((max(high - low, 0), 2))
+        for index in np.flatnonzero((self._starts < high) & (self._ends > low)):
+            note, start = self.song.notes[index], int(self._starts[index])
+            level = (note["velocity"] / 127.0) ** 1.5 * (note["volume"] / 127.0)
+            if note["channel"] == DRUM_CHANNEL:
+                if index not in self._hits:
+                    noise = voices.LcgNoise(noise_seed(seed, int(index)))
+                    self._hits[index] = voices.drum(int(note["pitch"]), noise, rate)
+                hit, pan = self._hits[index]
+                pan = 0.5 * pan + 0.5 * (note["pan"] / 127.0)
+                gains = (np.cos(pan * np.pi / 2), np.sin(pan * np.pi / 2), 1.0)
+                left = right = hit
+            else:
+                left, right = self.tones.take(index, rate)
+                pan = note["pan"] / 127.0
+                # Equal-power pan scaled so the centre keeps unity gain on each side.
+                gains = (np.cos(pan * np.pi / 2), np.sin(pan * np.pi / 2), np.sqrt(2))
+            a, b = max(start, low), min(start + len(left), high)
+            if b <= a:
+                continue
+            part = slice(a - start, b - start)
+            mix[a - low : b - low, 0] += level * (left[part] * gains[0] * gains[2])
+            mix[a - low : b - low, 1] += level * (right[part] * gains[1] * gains[2])
+        return mix
+
+    def _ring(self, k: int) -> np.ndarray | None:
+        """What block `k`'s reverb rings into block k + 1 (None: nothing)."""
+        if k < 0:
+            return None
+        own = self._wet(self.dry(k))
+        return None if own is None else own[self.block :]
+
+    def _wet(self, mix: np.ndarray) -> np.ndarray | None:
+        """The reverb of one block's mix over `fft` frames (None where the block is silent)."""
+        send = mix.mean(axis=1)
+        sounding = np.flatnonzero(send)
+        if not len(sounding):
+            return None
+        if self._response is None:
+            self._response = np.fft.rfft(impulse_responses(self.settings), self.fft, axis=1)
+        wet = np.fft.irfft(np.fft.rfft(send, self.fft)[None, :] * self._response, self.fft, axis=1)
+        # The convolution is zero before the block's first sound: keep it exact (the FFT leaves
+        # ~1e-17 of round-off there, which would break the silence before the music).
+        wet[:, : sounding[0]] = 0.0
+        return wet.T
 
 
 ToneKey = tuple[int, float, voices.Voice]  # (pitch, gate in seconds, voice): a tone's inputs
@@ -107,17 +210,17 @@ def tone_key(note: np.void) -> ToneKey:
 
 class _ToneCache:
     """Each distinct tone of a song synthesised once (a song repeats its notes: the bundled
-    theme has 189 distinct tones in 477) and dropped after the last note that plays it, so the
+    theme has 189 distinct tones in 477) and kept until the last block that hears it, so a
     render holds only the tones still to come. The samples are the very same arrays, so the mix
     is byte-identical to synthesising every note."""
 
-    def __init__(self, song: Song):
+    def __init__(self, song: Song, last_blocks: np.ndarray):
         self._keys: dict[int, ToneKey] = {}
         self._last: dict[ToneKey, int] = {}
         for index, note in enumerate(song.notes):
             if note["channel"] != DRUM_CHANNEL:
                 key = self._keys[index] = tone_key(note)
-                self._last[key] = index
+                self._last[key] = max(self._last.get(key, 0), int(last_blocks[index]))
         self._tones: dict[ToneKey, tuple[np.ndarray, np.ndarray]] = {}
 
     def take(self, index: int, rate: int) -> tuple[np.ndarray, np.ndarray]:
@@ -125,12 +228,13 @@ class _ToneCache:
         key = self._keys[index]
         tone = self._tones.get(key)
         if tone is None:
-            tone = voices.tone(*key, rate)
-        if self._last[key] == index:
-            self._tones.pop(key, None)
-        else:
-            self._tones[key] = tone
+            tone = self._tones[key] = voices.tone(*key, rate)
         return tone
+
+    def release(self, block: int) -> None:
+        """Drop the tones no block after `block` hears (a later seek back makes them again)."""
+        for key in [key for key in self._tones if self._last[key] <= block]:
+            del self._tones[key]
 
 
 def noise_seed(seed: int, stream: int) -> int:
@@ -139,11 +243,11 @@ def noise_seed(seed: int, stream: int) -> int:
     return (seed << 16) + stream
 
 
-def reverb(send: np.ndarray, settings: SynthSettings) -> np.ndarray:
-    """Stereo wet signal: `send` convolved with two decorrelated, decaying noise responses."""
+def impulse_responses(settings: SynthSettings) -> np.ndarray:
+    """The reverb's two decorrelated, decaying noise responses, (2, reverb_length)."""
     rate = settings.rate
     noise = voices.LcgNoise(noise_seed(settings.seed, REVERB_STREAM))
-    length = int(settings.reverb_s * rate)
+    length = reverb_length(settings)
     t = np.arange(length) / rate
     decay = np.exp(-t * (6.91 / settings.reverb_s))  # -60 dB at reverb_s
     predelay = int(0.025 * rate)
@@ -153,10 +257,7 @@ def reverb(send: np.ndarray, settings: SynthSettings) -> np.ndarray:
     ir = np.stack([np.convolve(ch, kernel, mode="same") for ch in ir])
     ir[:, :predelay] = 0.0
     ir /= np.sqrt((ir**2).sum(axis=1, keepdims=True))
-    size = 1 << int(np.ceil(np.log2(len(send) + length)))
-    spectrum = np.fft.rfft(send, size)
-    wet = np.fft.irfft(spectrum[None, :] * np.fft.rfft(ir, size, axis=1), size, axis=1)
-    return wet[:, : len(send)].T
+    return ir
 
 
 def soft_limit(x: np.ndarray, knee: float = LIMIT_KNEE) -> np.ndarray:

@@ -95,11 +95,16 @@ def wavetable(harmonics: tuple[float, ...], count: int) -> np.ndarray:
     return table / peak if peak > 0 else table
 
 
+def tone_frames(gate: float, voice: Voice, rate: int) -> int:
+    """How many frames `tone` returns for a note held `gate` seconds: through its release."""
+    return int(np.ceil((gate + max(voice.release, 5e-3)) * rate)) + 1
+
+
 def adsr(gate: float, voice: Voice, rate: int) -> np.ndarray:
     """Envelope for a note held `gate` seconds: 0 → attack → decay → sustain → release → 0."""
     a, d, s, r = max(voice.attack, 1e-3), max(voice.decay, 1e-3), voice.sustain, voice.release
     r = max(r, 5e-3)
-    n = int(np.ceil((gate + r) * rate)) + 1
+    n = tone_frames(gate, voice, rate)
     t = np.arange(n) / rate
     held = np.where(t < a, t / a, s + (1.0 - s) * np.exp(-(t - a) * (3.0 / d)))
     level_at_gate = gate / a if gate < a else s + (1.0 - s) * np.exp(-(gate - a) * (3.0 / d))
@@ -213,6 +218,9 @@ def _smooth(x: np.ndarray, width: int) -> np.ndarray:
     return np.convolve(x, np.ones(width) / width, mode="same")
 
 
+LONGEST_DRUM_S = 2.6  # a crash: no hit lasts longer (a song renders in blocks: what reaches one)
+
+
 def drum(pitch: int, rng: NoiseSource, rate: int) -> tuple[np.ndarray, float]:
     """(mono samples, pan 0..1) of one percussion hit for a General MIDI drum key."""
 
@@ -241,7 +249,7 @@ def drum(pitch: int, rng: NoiseSource, rate: int) -> tuple[np.ndarray, float]:
         body = np.sin(2 * np.pi * np.cumsum(base + base * 0.6 * np.exp(-t * 18.0)) / rate) * e
         return _fade(body * 0.9, rate), 0.25 + (pitch - 41) * 0.055
     if pitch in (49, 52, 55, 57):  # crash, china, splash, crash 2
-        t, e = env(2.6 if pitch != 55 else 1.0, 0.7 if pitch != 55 else 0.25)
+        t, e = env(LONGEST_DRUM_S if pitch != 55 else 1.0, 0.7 if pitch != 55 else 0.25)
         noise = _highpass(rng.standard_normal(t.size)) * e * 0.4
         return _fade(noise, rate, fade_out=0.05), 0.35 if pitch == 49 else 0.7
     if pitch in (51, 53, 59):  # rides, bell
