@@ -158,15 +158,16 @@ static int impulse_responses(const SynthSettings *settings, int length, double *
 }
 
 /* mix += reverb * (mean(mix, channels) convolved with the responses), from the first sounding
- * frame on (synth.py zeroes the FFT's round-off before it): the same convolution as numpy's
- * one FFT over the whole song, by overlap-add of blocks. The send is real, so two blocks
- * travel as one complex signal (block a + i block b): against a real response's spectrum the
- * product's inverse holds a's wet signal in its real part and b's in its imaginary part. */
+ * frame on (synth.py zeroes the FFT's round-off before it): synth.py's SongRenderer, overlap-add
+ * of blocks at the same places (block k at k * block, n the smallest power of two of two
+ * responses), from the pair of blocks that holds the first sound. The send is real, so two
+ * blocks travel as one complex signal (block a + i block b): against a real response's spectrum
+ * the product's inverse holds a's wet signal in its real part and b's in its imaginary part. */
 static int add_reverb(double *mix, int frames, int first, const SynthSettings *settings) {
     int length = (int)(settings->reverb_s * settings->rate);
     if (length <= 0 || first >= frames) return 0;
     int n = 1;
-    while (n < 4 * length) n <<= 1;
+    while (n < 2 * length) n <<= 1;
     int block = n - length + 1, span = n + block; /* a pair of blocks rings over `span` */
     double *memory = calloc((size_t)n * 10 + (size_t)span * 2, sizeof(double));
     if (!memory) return out_of_memory();
@@ -184,9 +185,10 @@ static int add_reverb(double *mix, int frames, int first, const SynthSettings *s
             left.re[j] /= n, left.im[j] /= n, right.re[j] /= n, right.im[j] /= n;
         }
     }
-    for (int start = first; !failed && start < frames; start += 2 * block) {
-        atomic_store(&progress, NOTES_SHARE + (int)((1000LL - NOTES_SHARE) * (start - first) /
-                                                    (frames - first)));
+    for (int start = first - first % (2 * block); !failed && start < frames; start += 2 * block) {
+        int done = start > first ? start - first : 0;
+        atomic_store(&progress,
+                     NOTES_SHARE + (int)((1000LL - NOTES_SHARE) * done / (frames - first)));
         for (int j = 0; j < n; j++) {
             int a = start + j, b = start + block + j;
             send.re[j] = j < block && a < frames ? (mix[2 * a] + mix[2 * a + 1]) / 2 : 0.0;
@@ -208,7 +210,8 @@ static int add_reverb(double *mix, int frames, int first, const SynthSettings *s
             pending_right[j] += send.re[j];
             pending_right[block + j] += send.im[j];
         }
-        for (int j = 0; j < 2 * block && start + j < frames; j++) { /* these are complete */
+        for (int j = start < first ? first - start : 0; j < 2 * block && start + j < frames;
+             j++) { /* these are complete */
             mix[2 * (start + j)] += settings->reverb * pending_left[j];
             mix[2 * (start + j) + 1] += settings->reverb * pending_right[j];
         }
