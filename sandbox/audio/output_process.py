@@ -1,4 +1,4 @@
-"""The sound output's own process: it holds the whole soundtrack and plays what it is told to.
+"""The sound output's own process: it maps the soundtrack's file and plays what it is told to.
 
 Why a process of its own: moderngl holds the GIL through every GL call, and llvmpipe compiles a
 shader for up to a second inside one. miniaudio calls its stream generator from its own thread,
@@ -6,8 +6,10 @@ and that generator needs the GIL: in the app's process it would starve and the s
 out. Here no other thread competes for the interpreter, so a stalled frame loop cannot reach it.
 
 Run by `sandbox.audio.playback.ProcessBackend` as `python output_process.py PCM_FILE RATE
-CHANNELS`. PCM_FILE is raw interleaved little-endian int16; it is read once and deleted. This file
-imports nothing from the sandbox package, so it starts fast. Commands on stdin, one a line:
+CHANNELS`. PCM_FILE is raw interleaved little-endian int16 of the song's whole length, mapped
+and read as it plays: the synthesis may still be filling it (the app holds its clock before what
+is not there yet). This file imports nothing from the sandbox package, so it starts fast.
+Commands on stdin, one a line:
 
     play POSITION WALL   the PCM at POSITION seconds is heard at monotonic time WALL, and on
     pause                silence from the next buffer on
@@ -260,8 +262,10 @@ def heard_latency(backend: str) -> float:
 def main(argv: list[str]) -> int:
     """Load the PCM, open the device, follow commands until quit."""
     path, rate, channels = argv[0], int(argv[1]), int(argv[2])
-    pcm = np.fromfile(path, dtype="<i2").reshape(-1, channels)
-    os.unlink(path)
+    # Mapped, not read: the synthesis may still be filling it (what is not there yet is zeros).
+    empty = os.path.getsize(path) == 0
+    pcm = np.zeros((0, channels), "<i2") if empty else np.memmap(path, "<i2", "r")
+    pcm = pcm.reshape(-1, channels)
     os.environ.setdefault("PULSE_LATENCY_MSEC", str(PULSE_LATENCY_MS))  # read by libpulse
     stream = Stream(pcm, rate, HeardClock(rate))
     with contextlib.suppress(OSError):  # allowed for root or with RLIMIT_NICE; best effort

@@ -20,6 +20,7 @@ import sys
 import tempfile
 import time
 from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Protocol
 
@@ -31,6 +32,36 @@ DRIFT_SMOOTHING = 0.25  # weight of the newest drift sample: device positions ar
 OUTPUT_PROCESS = Path(__file__).with_name("output_process.py")
 MISSING_MINIAUDIO = "the miniaudio package is missing (`pip install miniaudio`)"
 NO_DEVICE_HINT = "on Linux it plays through PulseAudio or PipeWire (libpulse0) or ALSA (libasound2)"
+
+
+@dataclass(frozen=True)
+class PcmFile:
+    """Raw interleaved little-endian int16 PCM in a file: `frames` frames of `channels`."""
+
+    path: Path
+    frames: int
+    channels: int = 2
+
+
+def to_int16(pcm: np.ndarray) -> np.ndarray:
+    """float PCM in [-1, 1] as the int16 samples the output plays."""
+    return (np.clip(pcm, -1.0, 1.0) * 32767.0).astype("<i2")
+
+
+def write_pcm_file(pcm: np.ndarray) -> PcmFile:
+    """`pcm` in a new temporary file (the caller removes it)."""
+    handle, name = tempfile.mkstemp(prefix="sandbox-pcm-", suffix=".raw")
+    with os.fdopen(handle, "wb") as out:
+        to_int16(pcm).tofile(out)
+    return PcmFile(Path(name), len(pcm), pcm.shape[1])
+
+
+def empty_pcm_file(frames: int, channels: int = 2) -> PcmFile:
+    """A new temporary file of `frames` frames of silence, to be filled (the caller removes it)."""
+    handle, name = tempfile.mkstemp(prefix="sandbox-pcm-", suffix=".raw")
+    os.ftruncate(handle, frames * channels * 2)  # sparse: reads as zeros until written
+    os.close(handle)
+    return PcmFile(Path(name), frames, channels)
 
 
 class Backend(Protocol):
@@ -105,7 +136,7 @@ class ProcessBackend:
     """The soundtrack played by a process of its own (`output_process.py`, miniaudio).
 
     moderngl holds the GIL through GL calls, so audio fed from a thread of this process starves
-    while a frame is inside GL; the child holds the whole PCM and plays it on its own. This side
+    while a frame is inside GL; the child maps the PCM's file and plays it on its own. This side
     only sends where the clock is: `play POSITION WALL` (monotonic, the same clock in both
     processes on Linux), `pause`, `loop START END`. Its position is tracked here exactly as the
     child computes it, so it never drifts from what it was told. The child's answer (`ready` or
@@ -115,22 +146,23 @@ class ProcessBackend:
 
     name = "miniaudio"
 
-    def __init__(self, pcm: np.ndarray, rate: int, now: Callable[[], float] = time.monotonic):
+    def __init__(
+        self, pcm: np.ndarray | PcmFile, rate: int, now: Callable[[], float] = time.monotonic
+    ):
         self._now = now
         self._tracker = SilentBackend(now)
         self._playing = False
         self._failure: str | None = None
         self._reported = False
         self._answer = b""
-        ints = (np.clip(pcm, -1.0, 1.0) * 32767.0).astype("<i2")
-        # A temporary file carries the PCM once (13 MB for the intro): the child reads and deletes
-        # it; `close` deletes it too, in case the child never got that far.
-        handle, name = tempfile.mkstemp(prefix="sandbox-pcm-", suffix=".raw")
-        self._pcm_path = Path(name)
-        with os.fdopen(handle, "wb") as out:
-            ints.tofile(out)
+        # A file carries the PCM: the child maps it and plays what is there. A PcmFile is being
+        # filled by the synthesis as it plays (its owner removes it); an array is written to a
+        # temporary file of this backend's own (13 MB for the intro), removed at `close`.
+        self._pcm_path: PcmFile | None = None
+        if isinstance(pcm, np.ndarray):
+            pcm = self._pcm_path = write_pcm_file(pcm)
         self._child = subprocess.Popen(
-            [sys.executable, str(OUTPUT_PROCESS), name, str(rate), str(ints.shape[1])],
+            [sys.executable, str(OUTPUT_PROCESS), str(pcm.path), str(rate), str(pcm.channels)],
             stdin=subprocess.PIPE,
             stdout=subprocess.PIPE,
         )
@@ -183,7 +215,8 @@ class ProcessBackend:
             self._child.kill()
             self._child.wait()
         self._child.stdout.close()  # type: ignore[union-attr]
-        self._pcm_path.unlink(missing_ok=True)
+        if self._pcm_path is not None:
+            self._pcm_path.path.unlink(missing_ok=True)
 
     def _send_position(self) -> None:
         self._send(f"play {self._tracker.position()!r} {self._now()!r}")
@@ -213,7 +246,7 @@ class ProcessBackend:
             self._failure = f"audio: the sound output stopped (status {status}), playing silently"
 
 
-def open_backend(pcm: np.ndarray, rate: int) -> tuple[Backend, str | None]:
+def open_backend(pcm: np.ndarray | PcmFile, rate: int) -> tuple[Backend, str | None]:
     """The best available output and, when it is silent from the start, the reason to show.
 
     A device that turns out to be missing is reported later, by the backend's `failure()`.
@@ -232,7 +265,7 @@ class AudioPlayer:
 
     def __init__(
         self,
-        pcm: np.ndarray,
+        pcm: np.ndarray | PcmFile,
         rate: int,
         backend: Backend | None = None,
         *,
@@ -245,7 +278,7 @@ class AudioPlayer:
         else:
             self.message = None
         self.backend = backend
-        self.duration = len(pcm) / rate
+        self.duration = (pcm.frames if isinstance(pcm, PcmFile) else len(pcm)) / rate
         self.tolerance = tolerance
         self.seeks = 0  # how often the stream was moved to the clock (starts included)
         self._now = now

@@ -8,11 +8,8 @@ the same samples, whether the blocks are rendered from the start or from anywher
 
 from __future__ import annotations
 
-import contextlib
 import hashlib
 import os
-import subprocess
-import sys
 import tempfile
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -81,6 +78,11 @@ def reverb_length(settings: SynthSettings) -> int:
     return int(settings.reverb_s * settings.rate)
 
 
+def block_frames(settings: SynthSettings) -> int:
+    """Frames of one block of SongRenderer: what one FFT adds to the song beyond its response."""
+    return reverb_fft_size(settings) - max(reverb_length(settings), 1) + 1
+
+
 class SongRenderer:
     """A song rendered in blocks at fixed places: block k is frames [k·block, (k+1)·block).
 
@@ -98,7 +100,7 @@ class SongRenderer:
         self.frames = render_length(song, settings)
         self.length = reverb_length(settings)
         self.fft = reverb_fft_size(settings)
-        self.block = self.fft - max(self.length, 1) + 1
+        self.block = block_frames(settings)
         if self.block < self.length:
             raise ValueError(f"reverb_fft {self.fft} is shorter than two responses")
         self.count = -(-self.frames // self.block)
@@ -298,6 +300,49 @@ def cache_key(data: bytes, settings: SynthSettings = SynthSettings()) -> str:
     return digest.hexdigest()[:_KEY_LEN]
 
 
+def read_song(path: str | Path) -> tuple[bytes, Song]:
+    """The .mid file's bytes and its Song; MidiError (naming the file) when it cannot be."""
+    path = Path(path)
+    try:
+        data = path.read_bytes()
+    except OSError as exc:
+        raise MidiError(f"cannot read MIDI file: {exc.strerror or exc}", path) from exc
+    return data, parse_midi(data, path)
+
+
+def cache_path(path: Path, data: bytes, cache_dir: Path, settings: SynthSettings) -> Path:
+    """Where the render of `data` (the content of `path`) is kept in `cache_dir`."""
+    return cache_dir / f"{path.stem}-{cache_key(data, settings)}.npy"
+
+
+def load_cached(target: Path, song: Song, settings: SynthSettings) -> np.ndarray | None:
+    """The render kept at `target`, or None where there is none (or a damaged one)."""
+    if not target.exists():
+        return None
+    try:
+        pcm = np.load(target, allow_pickle=False)
+    except (OSError, ValueError, EOFError):
+        return None  # a damaged cache entry is rendered again
+    if pcm.dtype == np.float32 and pcm.shape == (render_length(song, settings), 2):
+        return pcm
+    return None
+
+
+def store_cached(target: Path, pcm: np.ndarray) -> None:
+    """Keep `pcm` at `target` (atomically) and remove older renders of the same file name, so
+    the cache holds one render per song."""
+    target.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=target.parent, suffix=".tmp")
+    with os.fdopen(fd, "wb") as fh:
+        np.save(fh, pcm, allow_pickle=False)
+    os.replace(tmp, target)
+    stem = target.name[: -len(".npy") - _KEY_LEN - 1]
+    for old in target.parent.glob(f"{stem}-*.npy"):
+        key = old.name[len(stem) + 1 : -len(".npy")]
+        if old != target and len(key) == _KEY_LEN and all(c in "0123456789abcdef" for c in key):
+            old.unlink(missing_ok=True)
+
+
 def render_cached(
     path: str | Path,
     cache_dir: str | Path,
@@ -305,68 +350,15 @@ def render_cached(
     progress: Progress | None = None,
 ) -> Rendered:
     """Render `path`, or load the render of identical content from `cache_dir`; `progress` as
-    for `render_song` (told 1.0 at once for a render from the cache).
-
-    Older renders of the same file name are removed so the cache holds one render per song.
-    """
+    for `render_song` (told 1.0 at once for a render from the cache)."""
     path = Path(path)
-    try:
-        data = path.read_bytes()
-    except OSError as exc:
-        raise MidiError(f"cannot read MIDI file: {exc.strerror or exc}", path) from exc
-    song = parse_midi(data, path)
-    cache_dir = Path(cache_dir)
-    target = cache_dir / f"{path.stem}-{cache_key(data, settings)}.npy"
-    if target.exists():
-        try:
-            pcm = np.load(target, allow_pickle=False)
-            if pcm.dtype == np.float32 and pcm.shape == (render_length(song, settings), 2):
-                if progress is not None:
-                    progress(1.0)
-                return Rendered(pcm, settings.rate, song, True)
-        except (OSError, ValueError, EOFError):
-            pass  # a damaged cache entry is rendered again below
+    data, song = read_song(path)
+    target = cache_path(path, data, Path(cache_dir), settings)
+    pcm = load_cached(target, song, settings)
+    if pcm is not None:
+        if progress is not None:
+            progress(1.0)
+        return Rendered(pcm, settings.rate, song, True)
     pcm = render_song(song, settings, progress)
-    cache_dir.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=cache_dir, suffix=".tmp")
-    with os.fdopen(fd, "wb") as fh:
-        np.save(fh, pcm, allow_pickle=False)
-    os.replace(tmp, target)
-    for old in cache_dir.glob(f"{path.stem}-*.npy"):
-        key = old.name[len(path.stem) + 1 : -len(".npy")]
-        if old != target and len(key) == _KEY_LEN and all(c in "0123456789abcdef" for c in key):
-            old.unlink(missing_ok=True)
+    store_cached(target, pcm)
     return Rendered(pcm, settings.rate, song, False)
-
-
-# The child renders into the cache and prints its progress, one `progress FRACTION` a line.
-_CHILD = (
-    "import sys; from sandbox.audio.synth import render_cached; "
-    "render_cached(*sys.argv[1:], progress=lambda f: print('progress', f, flush=True))"
-)
-
-
-def render_cached_in_child(
-    path: str | Path, cache_dir: str | Path, progress: Progress | None = None
-) -> Rendered:
-    """`render_cached` with the synthesis in a child process, for callers with a frame loop;
-    `progress(fraction)` is called on this thread as the child reports.
-
-    A thread is not enough: moderngl holds the GIL through its GL calls (a glFinish on a
-    software renderer lasts most of a frame), so a synthesis thread starves and the music comes
-    late. The child fills the cache and this process loads it; whatever made the child fail,
-    this call then reports it (a bad file) or does the work itself.
-    """
-    with subprocess.Popen(
-        [sys.executable, "-c", _CHILD, str(path), str(cache_dir)],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.DEVNULL,
-        text=True,
-    ) as child:
-        assert child.stdout is not None
-        for line in child.stdout:
-            word, _, value = line.partition(" ")
-            if word == "progress" and progress is not None:
-                with contextlib.suppress(ValueError):
-                    progress(float(value))
-    return render_cached(path, cache_dir)

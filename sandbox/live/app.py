@@ -1,10 +1,10 @@
 """The window: a moderngl-window WindowConfig that wires the pieces and owns the frame loop.
 
 `sandbox live` (panel=True) and `sandbox play` (panel=False: the finished intro, no panel, exits
-at the end) share it. The music is synthesised in the background from the start
-(`sandbox.audio.loader`): `play` shows a progress bar (and a line on the terminal) until it is
-ready, holding its clock before the first note (it plays the silent lead-in at once); `live`
-starts at once and says when the music is ready.
+at the end) share it. The music is synthesised in the background, block by block
+from the playhead, and plays as it comes (`sandbox.audio.loader`): `play` starts at once and shows
+a progress bar (and a line on the terminal) only where the music due next is not there yet,
+holding its clock; `live` starts at once and says when all the music is ready.
 Each frame: file changes → engine, recovery tick, clock → audio; in `play`
 the intro renders into the window; in `live` the docked panels leave a free area, the intro
 renders into a target of that area's size (`sandbox.live.ui.view`) drawn there, the panels around it
@@ -66,11 +66,10 @@ from sandbox.live.workbench import Workbench, install_recovery_hooks, preview_si
 TITLE = "Intro sandbox"
 STATUS_PERIOD_S = 0.25
 LETTERBOX_COLOUR = (0.05, 0.05, 0.05)  # around the view, where its aspect leaves bars
-# `play` holds its clock this long before the first note until the music is ready: opening the
-# sound output, starting its stream and the first frames after the wait (slow on a busy machine)
-# fit in it, so the first note is heard in step.
+# `play` holds its clock this long before music not synthesised yet: the sound output's start and
+# the first frames after the wait (slow on a busy machine) fit in it, so it is heard in step.
 MUSIC_LEAD_S = 2.0
-SYNTHESISING_NOTICE = "synthesising the music: silent until it is ready"
+SYNTHESISING_NOTICE = "synthesising the music: it plays as it comes"
 WAITING_TRACK, WAITING_BAR = (0.2, 0.2, 0.2), (0.85, 0.45, 0.2)  # `play` before its music
 
 
@@ -98,16 +97,18 @@ class IntroWindow(mglw.WindowConfig):
         super().__init__(**kwargs)
         self.wnd.exit_key = None  # Esc goes through the workbench (and not while typing)
         self.wnd.title = f"{TITLE} — {self.project.root.name}{'' if self.panel else ' (play)'}"
-        # The music first: it synthesises in a child process while the engine loads.
+        # The music first: it synthesises in a child process while the engine loads, from
+        # where the intro starts.
+        start = os.environ.get("SANDBOX_TIME")
         self.music = MusicLoader(
             self.project.music_file,
             self.project.cache / "audio",
             enabled=os.environ.get("SANDBOX_AUDIO", "1") != "0",
         )
-        self.music.start()
-        # `play` starts its clock at once, over the song's silent lead-in, and holds it (a
-        # progress bar) only where the music is due before it is ready (a clock running ahead
-        # of a song still being synthesised would skip its start); `live` never holds it.
+        self.music.start(float(start) if start is not None else 0.0)
+        # `play` starts its clock at once and holds it (a progress bar) only where the music
+        # due next is not synthesised yet (a clock running ahead of it would skip music);
+        # `live` never holds it.
         self._waiting: Progress | None = None
         preset = getattr(self.options, "preset", None)
         # The live window watches the project; its scene session tells the watcher of each
@@ -157,7 +158,6 @@ class IntroWindow(mglw.WindowConfig):
         self.audio: AudioPlayer | None = None
         stall = os.environ.get("SANDBOX_TEST_STALL")
         self._stall = tuple(float(v) for v in stall.split(":")) if stall else None
-        start = os.environ.get("SANDBOX_TIME")
         if start is not None:
             self.wb.seek(float(start))
         self._hold_for_music()
@@ -175,7 +175,8 @@ class IntroWindow(mglw.WindowConfig):
             if changed:
                 self.wb.files_changed(changed)
                 if any(p.suffix == ".mid" for p in changed):
-                    self.music.start()
+                    self._close_audio()  # before its file goes
+                    self.music.start(self.clock.time)
                     if self.music.pending:
                         self.wb.notice = SYNTHESISING_NOTICE
                 if self.ui is not None:
@@ -230,8 +231,8 @@ class IntroWindow(mglw.WindowConfig):
             self.watcher.stop()
         if self.midi is not None:
             self.midi.close()
-        if self.audio is not None:
-            self.audio.close()
+        self._close_audio()
+        self.music.close()
         if self.panel:
             self.wb.flush_recovery()
         if self.ui is not None and self.view is not None:
@@ -330,21 +331,23 @@ class IntroWindow(mglw.WindowConfig):
         }
 
     def _follow_audio(self, t: float) -> None:
-        rendered = self.music.take()
-        if rendered is not None:  # a new render (at start, or the .mid was saved)
-            if self.audio is not None:
-                self.audio.close()
-            self.audio = AudioPlayer(rendered.pcm, rendered.rate)
-            if self.panel:
-                self.wb.notice = f"music ready (synthesised in {self.music.seconds:.1f} s)"
+        pcm = self.music.take()
+        if pcm is not None:  # a new synthesis (at start, or the .mid was saved): its file plays
+            self._close_audio()  # as it fills
+            self.audio = AudioPlayer(pcm, self.music.settings.rate)
+        if self.music.take_finished() and self.panel:
+            self.wb.notice = f"music ready (synthesised in {self.music.seconds:.1f} s)"
         elif self.music.state == FAILED and self.music.message:
+            self._close_audio()
             self.wb.notice = f"music: {self.music.message}"
             print(f"warning: music: {self.music.message}; playing without it", file=sys.stderr)
             self.music.message = ""
-        if self._waiting is not None and not self.music.pending:
+        self.music.want(t)  # a seek: the music under the playhead first
+        ahead = self.music.ready_until(t) - t
+        if self._waiting is not None and ahead >= 2 * MUSIC_LEAD_S:
             self._waiting.close()
             self._waiting = None
-            self.clock.play()  # the first frame of the intro is its first sample heard
+            self.clock.play()  # the first frame after the wait is the first sample heard
         if self.audio is not None:
             loop = self.clock.loop
             region = None if loop is None else (loop.start, loop.end)
@@ -352,13 +355,18 @@ class IntroWindow(mglw.WindowConfig):
             if message:
                 self.wb.notice = message
 
+    def _close_audio(self) -> None:
+        if self.audio is not None:
+            self.audio.close()
+            self.audio = None
+
     def _hold_for_music(self) -> None:
-        """`play`: stop the clock MUSIC_LEAD_S before the music's first sound while it is still
-        being synthesised (the samples before it are silence, whatever the render gives), so
-        the sound output has started when the first note is due."""
+        """`play`: stop the clock MUSIC_LEAD_S before music that is not synthesised yet (the
+        silence before the first note always is), so that the sound output has what is due
+        when the clock gets there; it goes on once 2 MUSIC_LEAD_S are ready ahead of it."""
         if self.panel or self._waiting is not None or not self.music.pending:
             return
-        hold = max(0.0, self.music.silent_until_s - MUSIC_LEAD_S)
+        hold = max(0.0, self.music.ready_until(self.clock.time) - MUSIC_LEAD_S)
         if self.clock.time < hold:
             return
         self.clock.pause()

@@ -1,4 +1,5 @@
-"""The window's music loader: what it knows before the synthesis is done."""
+"""The window's music loader: the song synthesised block by block into the file the sound
+output plays, from the playhead, to the very bytes of the whole render (and of the cache)."""
 
 from __future__ import annotations
 
@@ -8,30 +9,74 @@ from pathlib import Path
 import numpy as np
 
 from sandbox.audio.loader import FAILED, READY, SYNTHESISING, MusicLoader
+from sandbox.audio.midi import load_midi
+from sandbox.audio.playback import to_int16
+from sandbox.audio.synth import render_cached, render_song
+from sandbox.core.project import MUSIC_FILE, bundled_project_dir
 from tests.unit.test_synth import write_song
 
+THEME = bundled_project_dir() / "music" / MUSIC_FILE
 
-def wait(loader: MusicLoader, timeout: float = 120.0) -> None:
+
+def wait(loader: MusicLoader, until=lambda: False, timeout: float = 120.0) -> None:
     deadline = time.monotonic() + timeout
-    while loader.state == SYNTHESISING and time.monotonic() < deadline:
-        time.sleep(0.05)
+    while loader.state == SYNTHESISING and not until() and time.monotonic() < deadline:
+        time.sleep(0.005)
 
 
-def test_it_knows_until_when_the_song_is_silent_before_the_render(tmp_path: Path):
+def file_pcm(loader: MusicLoader) -> np.ndarray:
+    assert loader.pcm is not None
+    return np.fromfile(loader.pcm.path, dtype="<i2").reshape(-1, 2)
+
+
+def test_the_file_fills_with_the_whole_render_and_the_cache_keeps_it(tmp_path: Path):
     midi = write_song(tmp_path / "late.mid", [(3, 1, 0, 0, 60), (4, 1, 0, 0, 64)])  # 120 bpm
     loader = MusicLoader(midi, tmp_path / "cache")
     loader.start()
     assert loader.silent_until_s == 1.5  # at once, while the child synthesises
+    assert loader.ready_until(0.0) == 1.5 or loader.state == READY  # the silence is there
+    pcm = loader.take()
+    assert pcm is not None and loader.take() is None  # once: the player opens it at once
+    wait(loader)
+    assert loader.state == READY and loader.take_finished() and not loader.take_finished()
+    assert loader.ready_until(0.0) == float("inf")
+    whole = render_song(load_midi(midi))
+    assert pcm.frames == len(whole)
+    assert file_pcm(loader).tobytes() == to_int16(whole).tobytes()
+    cached = render_cached(midi, tmp_path / "cache")
+    assert cached.from_cache and cached.pcm.tobytes() == whole.tobytes()
+    first = round(loader.silent_until_s * 44100)
+    assert not whole[:first].any() and whole[first : first + 2000].any()
+    again = MusicLoader(midi, tmp_path / "cache")  # from the cache: the same file at once
+    again.start()
+    wait(again)
+    assert again.state == READY and file_pcm(again).tobytes() == file_pcm(loader).tobytes()
+    for each in (loader, again):
+        path = each.pcm.path
+        each.close()
+        assert not path.exists()
+
+
+def test_it_starts_at_the_playhead_and_a_seek_goes_first(tmp_path: Path):
+    loader = MusicLoader(THEME, tmp_path / "cache")
+    loader.start(from_s=30.0)
+    block = loader.block_s
+    wait(loader, lambda: len(loader.arrived) > 0)
+    assert loader.arrived[0] == int(30.0 // block)  # the playhead's block first
+    assert loader.ready_until(30.0) >= (int(30.0 // block) + 1) * block
+    assert loader.ready_until(10.0) == 10.0  # not there yet: a player would hold here
+    loader.want(10.0)  # the person moved the playhead back
+    asked_after = len(loader.arrived)
     wait(loader)
     assert loader.state == READY
-    rendered = loader.take()
-    assert rendered is not None
-    first = round(loader.silent_until_s * rendered.rate)
-    assert not rendered.pcm[:first].any() and rendered.pcm[first : first + 2000].any()
-    assert np.abs(rendered.pcm).max() > 0.01
+    # Only the block under way when it was asked may come between.
+    assert loader.arrived.index(int(10.0 // block)) <= asked_after + 1, loader.arrived
+    assert sorted(loader.arrived) == list(range(len(loader.arrived)))  # each block once
+    assert file_pcm(loader).tobytes() == to_int16(render_song(load_midi(THEME))).tobytes()
+    loader.close()
 
 
-def test_a_broken_file_gives_no_silent_opening(tmp_path: Path):
+def test_a_broken_file_fails_naming_it(tmp_path: Path):
     midi = tmp_path / "bad.mid"
     midi.write_text("not midi")
     loader = MusicLoader(midi, tmp_path / "cache")
@@ -39,3 +84,4 @@ def test_a_broken_file_gives_no_silent_opening(tmp_path: Path):
     assert loader.silent_until_s == 0.0  # a player waiting for it holds at once
     wait(loader)
     assert loader.state == FAILED and "bad.mid" in loader.message
+    loader.close()
