@@ -4,9 +4,12 @@ note sounds, from a cold cache (the soundtrack synthesised while the window play
 Runs the play window (no panel) in moderngl-window's headless window (EGL) with audio on, on a
 new copy of the bundled project (nothing cached), and times from the first frame drawn:
 - the clock starts (the intro is seen to play),
-- the music is ready (the synthesis in its child process is done, the output opened),
-- the first note is due with the music playing: the clock at the song's first note and a sound
-  output running, so it is heard then (`late`: how much after its place in the intro).
+- the music of the first note is ready (the block of the synthesis that holds it is in the file
+  the sound output plays; negative: before the first frame, the synthesis starts with the app),
+- all of the music is ready (the last block written),
+- the first note is due with the music playing: the clock at the song's first note, a sound
+  output running and the note's block in its file, so it is heard then (`late`: how much after
+  its place in the intro).
 With `--busy N`, N processes spin beside it (a busy machine). On a machine without a sound card
 the output is silent, with the same timing code path (tests/e2e/test_sound.py listens through a
 real PulseAudio).
@@ -27,6 +30,7 @@ from pathlib import Path
 
 from benchlib import parse_size
 
+from sandbox.audio.loader import READY
 from sandbox.audio.midi import load_midi
 from sandbox.core.project import new_project
 from sandbox.live.app import create_window
@@ -45,28 +49,34 @@ def measure(size: tuple[int, int]) -> dict:
         launched = time.perf_counter()
         app = create_window(project, options, panel=False, window="headless")
         first_frame = clock_start = ready = note = previous = None
-        while note is None and time.perf_counter() - launched < TIMEOUT_S:
-            app.wnd.use()
+        ready = all_ready = None
+        music = app.music
+        while (note is None or all_ready is None) and time.perf_counter() - launched < TIMEOUT_S:
             now = time.perf_counter()
+            if ready is None and music.ready_until(first_note) > first_note:
+                ready = now  # before the frame: the synthesis may be there before the first one
+            app.wnd.use()
             app.on_render(now, now - (previous or now))
             app.ctx.finish()
             first_frame = first_frame or now
             if clock_start is None and app.clock.playing:
                 clock_start = now
-            if ready is None and app.audio is not None:
-                ready = now
-            if app.audio is not None and app.clock.playing and app.clock.time >= first_note:
+            if all_ready is None and music.state == READY:
+                all_ready = now
+            playing = app.audio is not None and app.clock.playing and ready is not None
+            if note is None and playing and app.clock.time >= first_note:
                 note = now
             previous = now
         state = app.music.state
         app.on_close()
         app.wnd.destroy()
-    if note is None or first_frame is None or clock_start is None or ready is None:
+    if None in (note, first_frame, clock_start, ready, all_ready):
         raise RuntimeError(f"the first note was not reached in {TIMEOUT_S:g} s (music {state})")
     return {
         "launch_to_first_frame_s": first_frame - launched,
         "clock_start_s": clock_start - first_frame,
         "music_ready_s": ready - first_frame,
+        "all_music_ready_s": all_ready - first_frame,
         "first_note_s": first_note,
         "first_note_heard_s": note - first_frame,
         "late_s": note - first_frame - first_note,
@@ -98,7 +108,8 @@ def main(argv: list[str] | None = None) -> int:
     for key, label in (
         ("launch_to_first_frame_s", "launch → first frame"),
         ("clock_start_s", "first frame → the intro plays"),
-        ("music_ready_s", "first frame → music ready"),
+        ("music_ready_s", "first frame → the first note's music ready"),
+        ("all_music_ready_s", "first frame → all the music ready"),
         ("first_note_heard_s", f"first frame → first note (due at {result['first_note_s']:g} s)"),
         ("late_s", "first note late by"),
         ("held_s", "clock held for the music"),

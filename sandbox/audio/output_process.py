@@ -259,13 +259,18 @@ def heard_latency(backend: str) -> float:
     return PERIODS * PERIOD_MS / 1000.0
 
 
+def map_pcm(path: str, channels: int) -> np.ndarray:
+    """The PCM file as (frames, channels) int16, mapped, not read: the synthesis may still be
+    filling it, and each buffer is read from it when it is played (zeros where nothing is yet)."""
+    if os.path.getsize(path) == 0:  # a song of no frames: nothing to map
+        return np.zeros((0, channels), "<i2")
+    return np.memmap(path, "<i2", "r").reshape(-1, channels)
+
+
 def main(argv: list[str]) -> int:
     """Load the PCM, open the device, follow commands until quit."""
     path, rate, channels = argv[0], int(argv[1]), int(argv[2])
-    # Mapped, not read: the synthesis may still be filling it (what is not there yet is zeros).
-    empty = os.path.getsize(path) == 0
-    pcm = np.zeros((0, channels), "<i2") if empty else np.memmap(path, "<i2", "r")
-    pcm = pcm.reshape(-1, channels)
+    pcm = map_pcm(path, channels)
     os.environ.setdefault("PULSE_LATENCY_MSEC", str(PULSE_LATENCY_MS))  # read by libpulse
     stream = Stream(pcm, rate, HeardClock(rate))
     with contextlib.suppress(OSError):  # allowed for root or with RLIMIT_NICE; best effort

@@ -26,7 +26,6 @@ import pytest
 from sandbox.audio.midi import load_midi
 from sandbox.audio.synth import render_cached
 from sandbox.audio.wav import read_wav
-from sandbox.live.app import MUSIC_LEAD_S
 
 if TYPE_CHECKING:
     from conftest import App, Recording
@@ -409,10 +408,10 @@ def busy_loops(count: int) -> list[subprocess.Popen[bytes]]:
 def test_play_on_a_fresh_project_under_load_is_heard_from_its_first_note(
     launch, small_intro, sound_server, tmp_path
 ):
-    """Nothing cached, three busy loops beside it on two cores: the song takes tens of seconds
-    to synthesise. `play` runs the intro from its first frame over the song's silent lead-in
-    and holds its clock (a progress bar) MUSIC_LEAD_S before the first note only until the
-    music is ready, so the first note is heard at the first note's time, in step."""
+    """Nothing cached, three busy loops beside it on two cores: the song takes seconds to
+    synthesise. `play` runs the intro from its first frame while the music is synthesised block
+    by block ahead of it, and holds its clock (a progress bar) MUSIC_LEAD_S before music not
+    there yet only if it comes to that, so the first note is heard at its time, in step."""
     first_note = load_midi(small_intro / "music" / "theme.mid").first_note_s
     assert not (small_intro / ".sandbox").exists(), "the project must start with no cache"
     busy = busy_loops(3)
@@ -436,8 +435,10 @@ def test_play_on_a_fresh_project_under_load_is_heard_from_its_first_note(
     drawn = [s for s in statuses if s.get("frames", 0) > 0]
     assert drawn[0]["playing"] and not drawn[0]["waiting_for_music"], log[-2000:]  # at once
     waiting = [s for s in statuses if s.get("waiting_for_music")]
-    held_at = first_note - MUSIC_LEAD_S
-    assert all(s["time"] == pytest.approx(held_at) and not s["playing"] for s in waiting), waiting
+    assert all(not s["playing"] for s in waiting), waiting
+    for a, b in itertools.pairwise(statuses):  # a hold keeps its place until the music is there
+        if a.get("waiting_for_music") and b.get("waiting_for_music"):
+            assert a["time"] == b["time"], (a, b)
     if waiting:
         assert "synthesising the music [" in log  # the progress line on the terminal
     waited = waiting[-1]["monotonic"] - waiting[0]["monotonic"] if waiting else 0.0

@@ -7,6 +7,7 @@ import itertools
 import os
 import subprocess
 import sys
+import tempfile
 import time
 
 import numpy as np
@@ -287,6 +288,28 @@ def test_the_output_process_failures_become_one_line(monkeypatch, tmp_path, scri
     assert backend.failure() is None  # once
     backend.close()
     assert not list(tmp_path.glob("sandbox-pcm-*"))
+
+
+def test_the_output_process_plays_its_file_as_it_fills(monkeypatch, tmp_path):
+    """The synthesis writes blocks into the file while it plays: each buffer reads what is there
+    when it is played (silence where nothing is yet)."""
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
+    pcm = playback.empty_pcm_file(RATE, 2)
+    assert pcm.path.parent == tmp_path and pcm.path.stat().st_size == RATE * 4
+    mapped = output_process.map_pcm(str(pcm.path), 2)
+    assert mapped.shape == (RATE, 2) and not mapped.any()
+    stream = output_process.Stream(mapped, RATE, output_process.HeardClock(RATE))
+    stream.command("play 0.0 100.0")
+    stream.render(441, 99.99)  # the pre-fill
+    assert not stream.render(441, 100.0).any()
+    block = np.full((RATE // 2, 2), 0.5, np.float32)
+    with open(pcm.path, "r+b") as out:  # as sandbox.audio.stream writes a block
+        out.seek(RATE // 4 * 4)
+        out.write(playback.to_int16(block).tobytes())
+    assert not stream.render(441, 100.01).any()  # frames 441.. of the file: before the block
+    stream.command("play 0.3 100.02")  # a seek into the block
+    assert (stream.render(441, 100.02) == 16383).all()
+    assert not output_process.map_pcm(str(playback.empty_pcm_file(0).path), 2).size
 
 
 # -- the output process's stream: what each device buffer is read from --------------------------
