@@ -1,9 +1,9 @@
 """The frame hitch when the music starts, in the real app (the thesis's intro dipped at 8 s).
 
 Plays the intro in moderngl-window's headless window (EGL) with audio on, from a fresh copy of
-the bundled project (nothing cached, so the soundtrack is synthesised on the app's background
-thread while frames are drawn). Times every frame from 5 s of intro time until 11 s and 2 s
-past the end of the synthesis, and reports:
+the bundled project (nothing cached, so the soundtrack is synthesised by the app's child process
+while frames are drawn, block by block from the playhead, playing as it comes). Times every frame
+from 5 s of intro time until 11 s and 2 s past the end of the synthesis, and reports:
 the median frame while the synthesis runs and after it, and the worst frame within ±0.5 s of
 the first note (8 s) as a ratio to the median (the target is below 2). On a machine without a
 sound card the player runs silently, with the same timing code path.
@@ -24,6 +24,7 @@ from pathlib import Path
 
 from benchlib import parse_size
 
+from sandbox.audio.loader import SYNTHESISING
 from sandbox.core.project import new_project
 from sandbox.live.app import create_window
 
@@ -44,9 +45,9 @@ def measure(size: tuple[int, int]) -> dict:
         while app.clock.time < END_S or done_at is None or app.clock.time < done_at + 2.0:
             if app.clock.time > 40.0:
                 break
-            if done_at is None and app.audio is not None:
+            synthesising = app.music.state == SYNTHESISING
+            if done_at is None and not synthesising:
                 done_at = app.clock.time
-            synthesising = app.audio is None
             started = time.perf_counter()
             app.wnd.use()
             app.on_render(started, started - last)

@@ -464,6 +464,43 @@ def test_play_on_a_fresh_project_under_load_is_heard_from_its_first_note(
 
 
 @pytest.mark.slow
+def test_play_from_the_middle_of_a_fresh_project_is_heard_from_there(
+    launch, small_intro, sound_server, tmp_path
+):
+    """Nothing cached, `play` started at 40 s: the synthesis begins with the block under the
+    playhead (the one before it worked out for its ringing), so the music there is heard within
+    the first second, in step, with the whole render's samples."""
+    assert not (small_intro / ".sandbox").exists(), "the project must start with no cache"
+    recorder = sound_server.record()
+    app = launch(
+        small_intro, "--size", "320x180", command="play",
+        env={**sound_server.env, "SANDBOX_AUDIO": "1", "SANDBOX_TIME": "40.0"},
+    )  # fmt: skip
+    statuses = collect(app, lambda s: s.get("time", 0.0) >= 44.0, timeout=240)
+    app.process.terminate()
+    app.process.wait(timeout=30)
+    time.sleep(0.3)
+    recording = recorder.stop()
+    keep(tmp_path, recording, statuses)
+    drawn = [s for s in statuses if s.get("frames", 0) > 0]
+    assert drawn[0]["playing"] and drawn[0]["time"] >= 40.0, drawn[0]
+    waiting = [s for s in statuses if s.get("waiting_for_music")]
+    pcm = reference_pcm(small_intro, tmp_path)
+    music = [w for w in windows(recording, statuses, pcm) if w.expected is not None and w.loud]
+    heard = [w for w in music if w.heard is not None and w.correlation >= 0.9]
+    offsets = offsets_ms(heard)
+    report = (
+        f"held in {len(waiting)} statuses; {len(heard)} of {len(music)} windows from 40 s heard, "
+        f"from {min((w.expected for w in heard), default=float('nan')):.2f} s, offsets "
+        f"{np.median(offsets) if len(offsets) else float('nan'):+.1f} ms median"
+    )
+    print(report)
+    assert len(music) >= 20 and len(heard) >= 0.9 * len(music), report
+    assert min(w.expected for w in heard) < 41.0, report
+    assert np.all(np.abs(offsets) <= 1000.0 * BUFFER_S), report
+
+
+@pytest.mark.slow
 def test_live_starts_at_once_and_says_when_the_music_is_ready(launch, small_intro, sound_server):
     app = launch(small_intro, env={**sound_server.env, "SANDBOX_AUDIO": "1"})
     early = app.wait_for(lambda s: s.get("frames", 0) > 0, 120, "the first frame")
