@@ -46,6 +46,7 @@ class MusicLoader:
         self.pcm: PcmFile | None = None  # the file the music is being written to
         self._fresh: PcmFile | None = None  # a new file for the player, not yet taken
         self._finished = False  # a synthesis finished, not yet told
+        self._opened = False  # the child holds the file open
         self._ready = np.zeros(0, dtype=bool)  # per block
         self.arrived: list[int] = []  # the blocks in the order they came
         self._block = block_frames(self.settings)
@@ -72,6 +73,7 @@ class MusicLoader:
         self.pcm = self._fresh = empty_pcm_file(frames)
         self._ready = np.zeros(-(-frames // self._block), dtype=bool)
         self.arrived = []
+        self._opened = False
         start = self._frame(from_s)
         self._asked = start // self._block
         paths = (self.midi, self.cache, self.pcm.path)
@@ -94,9 +96,19 @@ class MusicLoader:
         return self.state == SYNTHESISING
 
     def take(self) -> PcmFile | None:
-        """The file of a newly started synthesis, once (play it: it fills as it plays)."""
+        """The file of a newly started synthesis, once, as soon as the child holds it open
+        (play it: it fills as it plays; the player may remove its name, see `forget_name`)."""
+        if not self._opened:
+            return None
         fresh, self._fresh = self._fresh, None
         return fresh
+
+    def forget_name(self) -> None:
+        """Remove the file's name, where no player will map it: the child writes on into it,
+        and nothing is left behind if the app is killed."""
+        if self.pcm is not None and self._opened:
+            with contextlib.suppress(OSError):  # Windows keeps an open file's name
+                self.pcm.path.unlink(missing_ok=True)
 
     def take_finished(self) -> bool:
         """True once after a synthesis has put the whole song in the file."""
@@ -158,7 +170,9 @@ class MusicLoader:
             word, _, value = line.strip().partition(" ")
             if run != self._runs:
                 continue
-            if word == "ready" and value.isdigit() and int(value) < len(self._ready):
+            if word == "opened":
+                self._opened = True
+            elif word == "ready" and value.isdigit() and int(value) < len(self._ready):
                 self._ready[int(value)] = True
                 self.arrived.append(int(value))
             elif word == "progress":

@@ -7,9 +7,9 @@ out. Here no other thread competes for the interpreter, so a stalled frame loop 
 
 Run by `sandbox.audio.playback.ProcessBackend` as `python output_process.py PCM_FILE RATE
 CHANNELS`. PCM_FILE is raw interleaved little-endian int16 of the song's whole length, mapped
-and read as it plays: the synthesis may still be filling it (the app holds its clock before what
-is not there yet). This file imports nothing from the sandbox package, so it starts fast.
-Commands on stdin, one a line:
+(then its name removed) and read as it plays: the synthesis may still be filling it (the app
+holds its clock before what is not there yet). This file imports nothing from the sandbox
+package, so it starts fast. Commands on stdin, one a line:
 
     play POSITION WALL   the PCM at POSITION seconds is heard at monotonic time WALL, and on
     pause                silence from the next buffer on
@@ -271,6 +271,10 @@ def main(argv: list[str]) -> int:
     """Load the PCM, open the device, follow commands until quit."""
     path, rate, channels = argv[0], int(argv[1]), int(argv[2])
     pcm = map_pcm(path, channels)
+    # Mapped, the file needs no name: nothing is left behind if the app is killed. (The
+    # synthesis has it open already; Windows keeps an open file's name: its owner removes it.)
+    with contextlib.suppress(OSError):
+        os.unlink(path)
     os.environ.setdefault("PULSE_LATENCY_MSEC", str(PULSE_LATENCY_MS))  # read by libpulse
     stream = Stream(pcm, rate, HeardClock(rate))
     with contextlib.suppress(OSError):  # allowed for root or with RLIMIT_NICE; best effort

@@ -10,8 +10,9 @@ up holding exactly the cached render, which is then kept in CACHE_DIR; a cached 
 in at once.
 
 On stdin, one a line: `from FRAME` (the person moved the playhead: the block that holds it
-next, then on from there). On stdout, one a line: `ready K` (block K is in the file), `progress
-FRACTION`, then `done`; or `error MESSAGE` (a file that cannot be read or parsed).
+next, then on from there). On stdout, one a line: `opened` (it holds the file open: its name may
+go), `ready K` (block K is in the file), `progress FRACTION`, then `done`; or `error MESSAGE` (a
+file that cannot be read or parsed).
 """
 
 from __future__ import annotations
@@ -63,7 +64,7 @@ def write_block(out: BinaryIO, frame: int, pcm: np.ndarray) -> None:
 def synthesise(
     midi: Path,
     cache_dir: Path,
-    pcm_file: Path,
+    out: BinaryIO,
     start_frame: int,
     asked: queue.SimpleQueue[int | None],
     settings: SynthSettings | None = None,
@@ -73,27 +74,26 @@ def synthesise(
     data, song = read_song(midi)
     target = cache_path(midi, data, cache_dir, settings)
     renderer = SongRenderer(song, settings)
-    with open(pcm_file, "r+b") as out:
-        cached = load_cached(target, song, settings)
-        if cached is not None:
-            write_block(out, 0, cached)
-            for k in range(renderer.count):
-                say(f"ready {k}")
-            say("progress 1.0")
-            return
-        blocks: list[np.ndarray | None] = [None] * renderer.count
-        k = min(max(start_frame, 0) // renderer.block, max(renderer.count - 1, 0))
-        for done in range(renderer.count):
-            while not asked.empty():
-                frame = asked.get()
-                if frame is not None and 0 <= frame < renderer.frames:
-                    k = frame // renderer.block
-            while blocks[k] is not None:  # on from there, then around to the start
-                k = (k + 1) % renderer.count
-            blocks[k] = pcm = renderer.render_block(k)
-            write_block(out, k * renderer.block, pcm)
+    cached = load_cached(target, song, settings)
+    if cached is not None:
+        write_block(out, 0, cached)
+        for k in range(renderer.count):
             say(f"ready {k}")
-            say(f"progress {(done + 1) / renderer.count!r}")
+        say("progress 1.0")
+        return
+    blocks: list[np.ndarray | None] = [None] * renderer.count
+    k = min(max(start_frame, 0) // renderer.block, max(renderer.count - 1, 0))
+    for done in range(renderer.count):
+        while not asked.empty():
+            frame = asked.get()
+            if frame is not None and 0 <= frame < renderer.frames:
+                k = frame // renderer.block
+        while blocks[k] is not None:  # on from there, then around to the start
+            k = (k + 1) % renderer.count
+        blocks[k] = pcm = renderer.render_block(k)
+        write_block(out, k * renderer.block, pcm)
+        say(f"ready {k}")
+        say(f"progress {(done + 1) / renderer.count!r}")
     if renderer.count:
         store_cached(target, np.concatenate(blocks))  # type: ignore[arg-type]
 
@@ -103,11 +103,13 @@ def main(argv: list[str]) -> int:
     midi, cache_dir, pcm_file, start = Path(argv[0]), Path(argv[1]), Path(argv[2]), argv[3]
     asked: queue.SimpleQueue[int | None] = queue.SimpleQueue()
     threading.Thread(target=read_commands, args=(asked,), daemon=True).start()
-    try:
-        synthesise(midi, cache_dir, pcm_file, int(start), asked)
-    except SandboxError as exc:
-        say(f"error {exc}")
-        return 1
+    with open(pcm_file, "r+b") as out:
+        say("opened")  # the file may lose its name now (see output_process.py)
+        try:
+            synthesise(midi, cache_dir, out, int(start), asked)
+        except SandboxError as exc:
+            say(f"error {exc}")
+            return 1
     say("done")
     return 0
 

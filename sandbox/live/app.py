@@ -335,6 +335,8 @@ class IntroWindow(mglw.WindowConfig):
         if pcm is not None:  # a new synthesis (at start, or the .mid was saved): its file plays
             self._close_audio()  # as it fills
             self.audio = AudioPlayer(pcm, self.music.settings.rate)
+            if self.audio.silent:  # no output process maps it (and then removes its name)
+                self.music.forget_name()
         if self.music.take_finished() and self.panel:
             self.wb.notice = f"music ready (synthesised in {self.music.seconds:.1f} s)"
         elif self.music.state == FAILED and self.music.message:

@@ -35,8 +35,9 @@ def test_the_file_fills_with_the_whole_render_and_the_cache_keeps_it(tmp_path: P
     loader.start()
     assert loader.silent_until_s == 1.5  # at once, while the child synthesises
     assert loader.ready_until(0.0) == 1.5 or loader.state == READY  # the silence is there
-    pcm = loader.take()
-    assert pcm is not None and loader.take() is None  # once: the player opens it at once
+    wait(loader, lambda: loader._opened)
+    pcm = loader.take()  # as soon as the child holds it open: the player maps it at once
+    assert pcm is not None and loader.take() is None  # once
     wait(loader)
     assert loader.state == READY and loader.take_finished() and not loader.take_finished()
     assert loader.ready_until(0.0) == float("inf")
@@ -73,6 +74,23 @@ def test_it_starts_at_the_playhead_and_a_seek_goes_first(tmp_path: Path):
     assert loader.arrived.index(int(10.0 // block)) <= asked_after + 1, loader.arrived
     assert sorted(loader.arrived) == list(range(len(loader.arrived)))  # each block once
     assert file_pcm(loader).tobytes() == to_int16(render_song(load_midi(THEME))).tobytes()
+    loader.close()
+
+
+def test_the_file_may_lose_its_name_while_the_child_writes_on(tmp_path: Path):
+    """Where no output process maps it (and removes its name), the loader does: a killed app
+    leaves no file behind, and the synthesis goes on to the end and fills the cache."""
+    midi = write_song(tmp_path / "song.mid", [(1, 1, 0, 0, 60), (2, 1, 9, 0, 36)])
+    loader = MusicLoader(midi, tmp_path / "cache")
+    loader.start()
+    wait(loader, lambda: loader.take() is not None)
+    path = loader.pcm.path
+    loader.forget_name()
+    assert not path.exists()
+    wait(loader)
+    assert loader.state == READY
+    cached = render_cached(midi, tmp_path / "cache")
+    assert cached.from_cache and cached.pcm.tobytes() == render_song(load_midi(midi)).tobytes()
     loader.close()
 
 
