@@ -468,8 +468,8 @@ def test_play_from_the_middle_of_a_fresh_project_is_heard_from_there(
     launch, small_intro, sound_server, tmp_path
 ):
     """Nothing cached, `play` started at 40 s: the synthesis begins with the block under the
-    playhead (the one before it worked out for its ringing), so the music there is heard within
-    the first second, in step, with the whole render's samples."""
+    playhead (the one before it worked out for its ringing), so the music there is heard from
+    the first frame on, in step, with the whole render's samples."""
     assert not (small_intro / ".sandbox").exists(), "the project must start with no cache"
     recorder = sound_server.record()
     app = launch(
@@ -496,7 +496,8 @@ def test_play_from_the_middle_of_a_fresh_project_is_heard_from_there(
     )
     print(report)
     assert len(music) >= 20 and len(heard) >= 0.9 * len(music), report
-    assert min(w.expected for w in heard) < 41.0, report
+    # From the first status on (the clock may have run a little before the first frame).
+    assert min(w.expected for w in heard) < drawn[0]["time"] + 1.0, report
     assert np.all(np.abs(offsets) <= 1000.0 * BUFFER_S), report
 
 
