@@ -502,6 +502,47 @@ def test_play_from_the_middle_of_a_fresh_project_is_heard_from_there(
 
 
 @pytest.mark.slow
+def test_a_seek_in_live_on_a_fresh_project_is_heard_from_there(
+    launch, small_intro, sound_server, tmp_path
+):
+    """Nothing cached, three busy loops beside it, `live` playing from its first frame: four
+    Shift+Right (40 s ahead) while the music is being synthesised, and the music there is heard,
+    in step, from a second after the clock got there. (Here the synthesis outruns the window's
+    few frames a second, so this holds even without asking for the playhead's block first:
+    that order is tested in tests/unit/test_music_loader.py.)"""
+    assert not (small_intro / ".sandbox").exists(), "the project must start with no cache"
+    busy = busy_loops(3)
+    try:
+        recorder = sound_server.record()
+        app = launch(small_intro, env={**sound_server.env, "SANDBOX_AUDIO": "1"})
+        early = app.wait_for(lambda s: s.get("frames", 0) > 0, 240, "the first frame")
+        app.key(*["shift+Right"] * 4)
+        seeked = app.wait_for(lambda s: s.get("time", 0.0) >= 40.0, 60, "the seek")
+        until = seeked["time"] + 5.0
+        statuses = collect(app, lambda s: s.get("time", 0.0) >= until, timeout=240)
+        app.process.terminate()
+        app.process.wait(timeout=30)
+        time.sleep(0.3)
+        recording = recorder.stop()
+    finally:
+        for process in busy:
+            process.kill()
+            process.wait()
+    keep(tmp_path, recording, statuses)
+    pcm = reference_pcm(small_intro, tmp_path)
+    music = [w for w in windows(recording, statuses, pcm) if w.expected is not None and w.loud]
+    after = [w for w in music if w.expected >= seeked["time"] + 1.0]
+    heard = [w for w in after if w.heard is not None and w.correlation >= 0.9]
+    report = (
+        f"music {early['music']} at the first frame, seek to {seeked['time']:.1f} s: "
+        f"{len(heard)} of {len(after)} windows from a second after it heard"
+    )
+    print(report)
+    assert len(after) >= 20 and len(heard) >= 0.9 * len(after), report
+    assert np.all(np.abs(offsets_ms(heard)) <= 1000.0 * BUFFER_S), report
+
+
+@pytest.mark.slow
 def test_live_starts_at_once_and_says_when_the_music_is_ready(launch, small_intro, sound_server):
     app = launch(small_intro, env={**sound_server.env, "SANDBOX_AUDIO": "1"})
     early = app.wait_for(lambda s: s.get("frames", 0) > 0, 120, "the first frame")
