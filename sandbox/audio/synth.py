@@ -141,7 +141,7 @@ class SongRenderer:
 
     def render(self, start: int, stop: int) -> np.ndarray:
         """Frames [start, stop) as (frames, 2) float32, from the blocks that hold them."""
-        stop = min(stop, self.frames)
+        start, stop = max(start, 0), min(stop, self.frames)
         if start >= stop:
             return np.zeros((0, 2), dtype=np.float32)
         first, last = start // self.block, (stop - 1) // self.block
