@@ -1,4 +1,4 @@
-"""The sound output's own process: it holds the whole soundtrack and plays what it is told to.
+"""The sound output's own process: it maps the soundtrack's file and plays what it is told to.
 
 Why a process of its own: moderngl holds the GIL through every GL call, and llvmpipe compiles a
 shader for up to a second inside one. miniaudio calls its stream generator from its own thread,
@@ -6,8 +6,10 @@ and that generator needs the GIL: in the app's process it would starve and the s
 out. Here no other thread competes for the interpreter, so a stalled frame loop cannot reach it.
 
 Run by `sandbox.audio.playback.ProcessBackend` as `python output_process.py PCM_FILE RATE
-CHANNELS`. PCM_FILE is raw interleaved little-endian int16; it is read once and deleted. This file
-imports nothing from the sandbox package, so it starts fast. Commands on stdin, one a line:
+CHANNELS`. PCM_FILE is raw interleaved little-endian int16 of the song's whole length, mapped
+(then its name removed) and read as it plays: the synthesis may still be filling it (the app
+holds its clock before what is not there yet). This file imports nothing from the sandbox
+package, so it starts fast. Commands on stdin, one a line:
 
     play POSITION WALL   the PCM at POSITION seconds is heard at monotonic time WALL, and on
     pause                silence from the next buffer on
@@ -246,11 +248,22 @@ def heard_latency(backend: str) -> float:
     return PERIODS * PERIOD_MS / 1000.0
 
 
+def map_pcm(path: str, channels: int) -> np.ndarray:
+    """The PCM file as (frames, channels) int16, mapped, not read: the synthesis may still be
+    filling it, and each buffer is read from it when it is played (zeros where nothing is yet)."""
+    if os.path.getsize(path) == 0:  # a song of no frames: nothing to map
+        return np.zeros((0, channels), "<i2")
+    return np.memmap(path, "<i2", "r").reshape(-1, channels)
+
+
 def main(argv: list[str]) -> int:
     """Load the PCM, open the device, follow commands until quit."""
     path, rate, channels = argv[0], int(argv[1]), int(argv[2])
-    pcm = np.fromfile(path, dtype="<i2").reshape(-1, channels)
-    os.unlink(path)
+    pcm = map_pcm(path, channels)
+    # Mapped, the file needs no name: nothing is left behind if the app is killed. (The
+    # synthesis has it open already; Windows keeps an open file's name: its owner removes it.)
+    with contextlib.suppress(OSError):
+        os.unlink(path)
     os.environ.setdefault("PULSE_LATENCY_MSEC", str(PULSE_LATENCY_MS))  # read by libpulse
     stream = Stream(pcm, rate, HeardClock(rate))
     with contextlib.suppress(OSError):  # allowed for root or with RLIMIT_NICE; best effort

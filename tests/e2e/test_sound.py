@@ -26,7 +26,6 @@ import pytest
 from sandbox.audio.midi import load_midi
 from sandbox.audio.synth import render_cached
 from sandbox.audio.wav import read_wav
-from sandbox.live.app import MUSIC_LEAD_S
 
 if TYPE_CHECKING:
     from conftest import App, Recording
@@ -409,10 +408,10 @@ def busy_loops(count: int) -> list[subprocess.Popen[bytes]]:
 def test_play_on_a_fresh_project_under_load_is_heard_from_its_first_note(
     launch, small_intro, sound_server, tmp_path
 ):
-    """Nothing cached, three busy loops beside it on two cores: the song takes tens of seconds
-    to synthesise. `play` runs the intro from its first frame over the song's silent lead-in
-    and holds its clock (a progress bar) MUSIC_LEAD_S before the first note only until the
-    music is ready, so the first note is heard at the first note's time, in step."""
+    """Nothing cached, three busy loops beside it on two cores: the song takes seconds to
+    synthesise. `play` runs the intro from its first frame while the music is synthesised block
+    by block ahead of it, and holds its clock (a progress bar) MUSIC_LEAD_S before music not
+    there yet only if it comes to that, so the first note is heard at its time, in step."""
     first_note = load_midi(small_intro / "music" / "theme.mid").first_note_s
     assert not (small_intro / ".sandbox").exists(), "the project must start with no cache"
     busy = busy_loops(3)
@@ -436,8 +435,10 @@ def test_play_on_a_fresh_project_under_load_is_heard_from_its_first_note(
     drawn = [s for s in statuses if s.get("frames", 0) > 0]
     assert drawn[0]["playing"] and not drawn[0]["waiting_for_music"], log[-2000:]  # at once
     waiting = [s for s in statuses if s.get("waiting_for_music")]
-    held_at = first_note - MUSIC_LEAD_S
-    assert all(s["time"] == pytest.approx(held_at) and not s["playing"] for s in waiting), waiting
+    assert all(not s["playing"] for s in waiting), waiting
+    for a, b in itertools.pairwise(statuses):  # a hold keeps its place until the music is there
+        if a.get("waiting_for_music") and b.get("waiting_for_music"):
+            assert a["time"] == b["time"], (a, b)
     if waiting:
         assert "synthesising the music [" in log  # the progress line on the terminal
     waited = waiting[-1]["monotonic"] - waiting[0]["monotonic"] if waiting else 0.0
@@ -460,6 +461,85 @@ def test_play_on_a_fresh_project_under_load_is_heard_from_its_first_note(
     start = offsets_ms([w for w in heard if w.expected < first_note + 1.0])
     assert len(start) >= 5 and np.all(np.abs(start) <= 30.0), report
     assert np.all(np.abs(offsets) <= 1000.0 * BUFFER_S), report
+
+
+@pytest.mark.slow
+def test_play_from_the_middle_of_a_fresh_project_is_heard_from_there(
+    launch, small_intro, sound_server, tmp_path
+):
+    """Nothing cached, `play` started at 40 s: the synthesis begins with the block under the
+    playhead (the one before it worked out for its ringing), so the music there is heard from
+    the first frame on, in step, with the whole render's samples."""
+    assert not (small_intro / ".sandbox").exists(), "the project must start with no cache"
+    recorder = sound_server.record()
+    app = launch(
+        small_intro, "--size", "320x180", command="play",
+        env={**sound_server.env, "SANDBOX_AUDIO": "1", "SANDBOX_TIME": "40.0"},
+    )  # fmt: skip
+    statuses = collect(app, lambda s: s.get("time", 0.0) >= 44.0, timeout=240)
+    app.process.terminate()
+    app.process.wait(timeout=30)
+    time.sleep(0.3)
+    recording = recorder.stop()
+    keep(tmp_path, recording, statuses)
+    drawn = [s for s in statuses if s.get("frames", 0) > 0]
+    assert drawn[0]["playing"] and drawn[0]["time"] >= 40.0, drawn[0]
+    waiting = [s for s in statuses if s.get("waiting_for_music")]
+    pcm = reference_pcm(small_intro, tmp_path)
+    music = [w for w in windows(recording, statuses, pcm) if w.expected is not None and w.loud]
+    heard = [w for w in music if w.heard is not None and w.correlation >= 0.9]
+    offsets = offsets_ms(heard)
+    report = (
+        f"held in {len(waiting)} statuses; {len(heard)} of {len(music)} windows from 40 s heard, "
+        f"from {min((w.expected for w in heard), default=float('nan')):.2f} s, offsets "
+        f"{np.median(offsets) if len(offsets) else float('nan'):+.1f} ms median"
+    )
+    print(report)
+    assert len(music) >= 20 and len(heard) >= 0.9 * len(music), report
+    # From the first status on (the clock may have run a little before the first frame).
+    assert min(w.expected for w in heard) < drawn[0]["time"] + 1.0, report
+    assert np.all(np.abs(offsets) <= 1000.0 * BUFFER_S), report
+
+
+@pytest.mark.slow
+def test_a_seek_in_live_on_a_fresh_project_is_heard_from_there(
+    launch, small_intro, sound_server, tmp_path
+):
+    """Nothing cached, three busy loops beside it, `live` playing from its first frame: four
+    Shift+Right (40 s ahead) while the music is being synthesised, and the music there is heard,
+    in step, from a second after the clock got there. (Here the synthesis outruns the window's
+    few frames a second, so this holds even without asking for the playhead's block first:
+    that order is tested in tests/unit/test_music_loader.py.)"""
+    assert not (small_intro / ".sandbox").exists(), "the project must start with no cache"
+    busy = busy_loops(3)
+    try:
+        recorder = sound_server.record()
+        app = launch(small_intro, env={**sound_server.env, "SANDBOX_AUDIO": "1"})
+        early = app.wait_for(lambda s: s.get("frames", 0) > 0, 240, "the first frame")
+        app.key(*["shift+Right"] * 4)
+        seeked = app.wait_for(lambda s: s.get("time", 0.0) >= 40.0, 60, "the seek")
+        until = seeked["time"] + 5.0
+        statuses = collect(app, lambda s: s.get("time", 0.0) >= until, timeout=240)
+        app.process.terminate()
+        app.process.wait(timeout=30)
+        time.sleep(0.3)
+        recording = recorder.stop()
+    finally:
+        for process in busy:
+            process.kill()
+            process.wait()
+    keep(tmp_path, recording, statuses)
+    pcm = reference_pcm(small_intro, tmp_path)
+    music = [w for w in windows(recording, statuses, pcm) if w.expected is not None and w.loud]
+    after = [w for w in music if w.expected >= seeked["time"] + 1.0]
+    heard = [w for w in after if w.heard is not None and w.correlation >= 0.9]
+    report = (
+        f"music {early['music']} at the first frame, seek to {seeked['time']:.1f} s: "
+        f"{len(heard)} of {len(after)} windows from a second after it heard"
+    )
+    print(report)
+    assert len(after) >= 20 and len(heard) >= 0.9 * len(after), report
+    assert np.all(np.abs(offsets_ms(heard)) <= 1000.0 * BUFFER_S), report
 
 
 @pytest.mark.slow
