@@ -29,32 +29,10 @@ HEADERS = 64 + 2 * 56  # the ELF header and two program headers (stub.ld starts 
 TAIL = bytes(4)  # read by the decoder past the bits' end (decode.h)
 MAX_PAYLOAD = 0x400000 - 0x1000  # stub.ld puts .bss at STUB_BASE + 4 MiB
 STUB_FLAGS = (
-    "-std=c11",
-    "-Wall",
-    "-Wextra",
-    "-Werror",
-    "-Oz",  # smaller than -Os (the stub is not packed: every byte of it counts)
-    "-fno-jump-tables",
-    # Bytes of the stub each saves (measured together, gcc 12; bench/README.md size_steps):
-    "-malign-data=abi",  # tables at their type's alignment, not 32 bytes: -32
-    "-fno-inline-small-functions",  # -64
-    "-fno-move-loop-invariants",  # -16
-    "-fno-thread-jumps",  # these two: -48
-    "-fno-guess-branch-probability",
-    "-fno-tree-loop-im",  # these three: -48
-    "-fno-ipa-cp",
-    "-fno-cse-follow-jumps",
-    "-fwrapv",  # model.h's arithmetic defined on overflow, as in the encoder
-    "-ffreestanding",
     "-nostdlib",
     "-static",
-    "-fno-pie",
     "-no-pie",
-    "-fno-asynchronous-unwind-tables",
-    "-fno-unwind-tables",
-    "-fno-stack-protector",
-    "-fcf-protection=none",  # no endbr64 ahead of every function
-    "-fomit-frame-pointer",
+    "-Wa,--fatal-warnings",
     "-Wl,--build-id=none",
     "-Wl,--no-warn-rwx-segments",
 )
@@ -78,12 +56,12 @@ class StubImage:
 def stub_elf() -> Path:
     """The linked stub (an ELF file of its own, read by `stub_image`), compiled on first use."""
     gcc = find_gcc()
-    sources = [PACKER_DIR / n for n in ("model.h", "decode.h", "stub.c", "stub.ld")]
+    sources = [PACKER_DIR / n for n in ("stub.S", "stub.ld")]
     key = content_key([compiler_identity(gcc), " ".join(STUB_FLAGS), *sources])
 
     def make(path: Path) -> None:
         script = f"-Wl,-T,{PACKER_DIR / 'stub.ld'}"
-        command = [gcc, *STUB_FLAGS, script, str(PACKER_DIR / "stub.c"), "-o", str(path)]
+        command = [gcc, *STUB_FLAGS, script, str(PACKER_DIR / "stub.S"), "-o", str(path)]
         result = subprocess.run(command, capture_output=True, text=True)
         if result.returncode != 0:
             raise SandboxError(f"the packer's stub did not compile:\n{result.stderr.strip()}")

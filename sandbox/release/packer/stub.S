@@ -1,0 +1,1048 @@
+/* The self-extracting stub ahead of the packed intro, in x86-64 assembly (GNU as, built by
+ * sandbox/release/stub.py with stub.ld): it decodes the payload that follows it in the file
+ * with model.h's model, instruction for instruction what decode.h's C computes (the encoder
+ * and the Windows stub run that C; tests/unit/test_stub_asm.py holds the two to the same
+ * bytes), undoes the x86 filter, checks the FNV-1a of the result, and runs it from memory:
+ * memfd_create + execveat, so nothing is written to a path anyone could plant a symlink or a
+ * file at, and nothing is left behind however the intro ends. Where the kernel refuses memory
+ * files (memfd_create missing or blocked, or vm.memfd_noexec), it falls back to an unnamed
+ * O_TMPFILE in $XDG_RUNTIME_DIR, then in /tmp, reopened read-only through /proc by its own
+ * descriptor number (a file open for writing cannot be run; the caller's descriptors are left
+ * alone). When nothing works it says why and exits 126, having run nothing. A damaged file (a
+ * size field out of bounds, bits that run past the file's end, decoded bytes whose check
+ * differs, or a file cut short, which faults when the decoder reads past its end) says
+ * "intro: damaged file" and exits 126, having run nothing.
+ *
+ * Written by hand because the stub is not compressed: the C version of the same decoder was
+ * 4,108 bytes with gcc -Oz (every field of the model through a 32-bit absolute address);
+ * here the model's state is one block addressed from %rbp with 8-bit offsets, pointers are
+ * 32 bits (everything lives below 4 GiB), and the slot and map pointers are recomputed
+ * rather than stored. The tables are zeroed .bss at fixed addresses (stub.ld). */
+	.intel_syntax noprefix
+
+/* model.h's sizes */
+	.set CONTEXTS, 13
+	.set INPUTS, 2 * CONTEXTS + 2
+	.set TABLE_BITS, 21
+	.set MATCH_BITS, 20
+	.set X86_TABLES, 256
+
+/* The model's state (model.h's Model), as offsets from %rbp = state + 128. */
+	.set HISTORY, -128	/* the last eight bytes; then the word, the column: seen.bytes */
+	.set WORD_HASH, -120
+	.set COLUMN, -116
+	.set PARTIAL, -112
+	.set NIBBLE, -108
+	.set BIT, -104
+	.set POS, -100
+	.set CODE_LO, -96
+	.set CODE_HI, -92
+	.set X_STATE, -88
+	.set X_LEFT, -84
+	.set X_OPCODE, -80
+	.set X_MODRM, -76
+	.set X_IMM, -72
+	.set X_OP16, -68
+	.set X_REXW, -64
+	.set X_LAST, -60
+	.set X_CONTEXT, -56
+	.set MATCH_SLOT, -52
+	.set MATCH_PTR, -48
+	.set MATCH_LEN, -44
+	.set P_MIX, -40
+	.set APM_ROW, -36
+	.set APM_INDEX, -32
+	.set APM_WEIGHT, -28
+	.set BITS_LEFT, -24
+	.set END, -20		/* 8 bytes: the file's end in memory */
+	.set ARGV, -12		/* 8 */
+	.set ENVP, -4		/* 8 */
+	.set MIXED, 4		/* [4] */
+	.set WEIGHTS, 20	/* [4]: each mixer's weight set */
+	.set INPUT, 36		/* [INPUTS] */
+	.set HASH, 148		/* [CONTEXTS] */
+	.set BUCKET, 200	/* [CONTEXTS] */
+
+	.set SYS_write, 1
+	.set SYS_open, 2
+	.set SYS_close, 3
+	.set SYS_rt_sigaction, 13
+	.set SYS_exit, 60
+	.set SYS_memfd_create, 319
+	.set SYS_execveat, 322
+
+	.section .text.start, "ax"
+	.globl _start
+_start:
+	mov ebp, offset state + 128
+	lea rax, [rsp + 8]
+	mov [rbp + ARGV], rax
+	mov rcx, [rsp]
+	lea rax, [rax + rcx * 8 + 8]
+	mov [rbp + ENVP], rax
+	/* SIGXFSZ ignored (a file-size limit fails a write instead of killing us), the caller's
+	 * action kept for the intro; SIGSEGV and SIGBUS: a damaged file (exec resets them). */
+	xor eax, eax
+	push rax
+	push rax
+	push rax
+	push 1			/* SIG_IGN */
+	mov rsi, rsp
+	push rax		/* the fault action's mask, below */
+	push 25
+	pop rdi
+	mov edx, offset xfsz_action
+	call sigaction
+	push offset faulted	/* the restorer: x86-64 delivers no signal without one */
+	push 0x04000000		/* SA_RESTORER */
+	push offset faulted
+	mov rsi, rsp
+	xor edx, edx
+	push 11			/* SIGSEGV */
+	pop rdi
+	call sigaction
+	push 7			/* SIGBUS */
+	pop rdi
+	call sigaction
+	/* The file's end, from our first program header's size (stub.py): the file ends in four
+	 * zero bytes, which the decoder may read past the bits' end. */
+	mov eax, 0x400000
+	add rax, [0x400000 + 64 + 32]
+	mov [rbp + END], rax
+	call decode
+
+	mov edi, offset name
+	mov esi, 0x11		/* MFD_CLOEXEC | MFD_EXEC (kernels with vm.memfd_noexec) */
+	call memfd
+	cmp rax, -22		/* EINVAL: a kernel that knows no MFD_EXEC */
+	jne 1f
+	push 1			/* MFD_CLOEXEC */
+	pop rsi
+	call memfd
+1:	mov r13, rax		/* the error to report */
+	test rax, rax
+	js 2f
+	mov r12, rax
+	call write_all
+	mov r13, rax
+	test rax, rax
+	jnz 2f
+	mov rdi, r12
+	call run
+	mov r13, rax
+2:	mov rdx, [rbp + ENVP]	/* $XDG_RUNTIME_DIR */
+3:	mov rsi, [rdx]
+	test rsi, rsi
+	jz 4f
+	add rdx, 8
+	mov edi, offset xdg
+	push 16
+	pop rcx
+	repe cmpsb
+	jne 3b
+	mov rdi, rsi
+	call from_folder
+4:	mov edi, offset tmp
+	call from_folder
+	mov rax, r13
+	mov esi, offset no_space
+	cmp rax, -28		/* ENOSPC, EFBIG, EDQUOT */
+	je fail
+	cmp rax, -27
+	je fail
+	cmp rax, -122
+	je fail
+	mov esi, offset noexec
+	cmp rax, -13		/* EACCES, EPERM */
+	je fail
+	cmp rax, -1
+	je fail
+	mov esi, offset cannot
+	jmp fail
+
+	.text
+sigaction:			/* rt_sigaction(rdi, rsi, rdx, 8) */
+	push 8
+	pop r10
+	push SYS_rt_sigaction
+	jmp syscall_rax
+
+memfd:				/* memfd_create(rdi, rsi) */
+	mov eax, SYS_memfd_create
+	syscall
+	ret
+
+/* The ELF (after the opcode tables) into the descriptor r12: 0, or the negative errno. */
+write_all:
+	mov ebx, X86_TABLES
+1:	mov edx, [payload]
+	sub edx, ebx
+	jbe 2f
+	lea rsi, [decoded + rbx]
+	mov rdi, r12
+	push SYS_write
+	pop rax
+	syscall
+	add ebx, eax
+	test rax, rax
+	jg 1b
+	jnz 3f
+	push -28		/* no progress: as ENOSPC */
+	pop rax
+	ret
+2:	xor eax, eax
+3:	ret
+
+/* Runs the ELF in descriptor rdi (returns only on failure, the negative errno in rax). */
+run:
+	push rdi
+	push 25			/* SIGXFSZ back as the caller had it */
+	pop rdi
+	mov esi, offset xfsz_action
+	xor edx, edx
+	call sigaction
+	pop rdi
+	mov esi, offset name + 5	/* "" */
+	mov rdx, [rbp + ARGV]
+	mov r10, [rbp + ENVP]
+	mov r8d, 0x1000		/* AT_EMPTY_PATH */
+	mov eax, SYS_execveat
+	syscall
+	ret
+
+/* Runs the ELF from an unnamed file in the folder rdi; an error other than "no such folder"
+ * or "no O_TMPFILE there" becomes the one to report (r13). */
+from_folder:
+	mov esi, 020200002	/* O_TMPFILE | O_RDWR */
+	mov edx, 0700
+	push SYS_open
+	pop rax
+	syscall
+	test rax, rax
+	js 2f
+	mov r12, rax
+	call write_all
+	test rax, rax
+	jnz 1f
+	/* Reopened through its /proc path by its own number, so that no descriptor the caller
+	 * passed in is touched. */
+	sub rsp, 40
+	lea rdi, [rsp + 31]
+	mov byte ptr [rdi], 0
+	mov eax, r12d
+	push 10
+	pop rcx
+5:	xor edx, edx
+	div ecx
+	add dl, '0'
+	dec rdi
+	mov [rdi], dl
+	test eax, eax
+	jnz 5b
+	sub rdi, 14
+	push rdi
+	mov esi, offset proc
+	mov cl, 14
+	rep movsb
+	pop rdi
+	mov esi, 02000000	/* O_RDONLY | O_CLOEXEC */
+	push SYS_open
+	pop rax
+	syscall
+	add rsp, 40
+1:	push rax
+	mov rdi, r12
+	push SYS_close
+	pop rax
+	syscall
+	pop rax
+	test rax, rax
+	js 2f
+	mov rdi, rax
+	call run
+2:	cmp rax, -2		/* ENOENT, EISDIR, EOPNOTSUPP */
+	je 3f
+	cmp rax, -21
+	je 3f
+	cmp rax, -95
+	je 3f
+	mov r13, rax
+3:	ret
+
+/* A fault while decoding: the file was cut short (its pages past the end fault) or decodes to
+ * garbage the filter trips on. Never returns, so its restorer is never used. */
+faulted:
+damaged:
+	mov esi, offset damaged_file
+/* "intro: " and the message at rsi (a length byte, then its text) on stderr; status 126. */
+fail:
+	push rsi
+	mov esi, offset prefix
+	call say
+	pop rsi
+	call say
+	mov edi, 126
+	push SYS_exit
+syscall_rax:
+	pop rax
+	syscall
+	ret
+say:
+	movzx edx, byte ptr [rsi]
+	inc esi
+	push 2
+	pop rdi
+	push SYS_write
+	jmp syscall_rax
+
+/* decode.h's cm_decode of `payload` into `decoded`; a damaged payload ends in `damaged`. */
+decode:
+	/* model_init: stretch, squash's inverse; the counters' rates 2/(2n+3) */
+	mov esi, -2047
+	xor edi, edi
+1:	mov eax, esi
+	call squash
+2:	cmp edi, eax
+	jg 3f
+	mov [stretch + rdi * 2], si
+	inc edi
+	jmp 2b
+3:	inc esi
+	cmp esi, 2047
+	jle 1b			/* squash(2047) is 4095: all 4096 filled */
+	xor ecx, ecx
+4:	lea esi, [rcx * 2 + 3]
+	mov eax, 131072
+	xor edx, edx
+	div esi
+	mov [rate + rcx * 4], eax
+	inc ecx
+	cmp cl, 128
+	jb 4b
+	push 1
+	pop rax
+	mov [rbp + PARTIAL], eax
+	mov [rbp + NIBBLE], eax
+	mov eax, [payload + 4]
+	mov [rbp + CODE_LO], eax
+	mov eax, [payload + 8]
+	mov [rbp + CODE_HI], eax
+	mov eax, [payload]
+	shl eax, 3
+	mov [rbp + BITS_LEFT], eax
+	mov ebx, offset payload + 20
+	mov r15d, [rbx - 4]
+	bswap r15d		/* x: the first four bytes, the first the highest */
+	xor r13d, r13d		/* x1 */
+	or r14d, -1		/* x2 */
+5:	cmp dword ptr [rbp + BITS_LEFT], 0
+	je 8f
+	call predict
+	mov ecx, r14d
+	sub ecx, r13d
+	imul rax, rcx
+	shr rax, 12
+	add eax, r13d		/* mid */
+	xor r12d, r12d
+	cmp r15d, eax
+	ja 6f
+	inc r12d		/* y = 1 */
+	mov r14d, eax
+	jmp 7f
+6:	lea r13d, [rax + 1]
+7:	call update
+10:	mov eax, r13d
+	xor eax, r14d
+	shr eax, 24
+	jnz 9f
+	cmp rbx, [rbp + END]
+	jae damaged
+	shl r13d, 8
+	shl r14d, 8
+	or r14b, -1
+	shl r15d, 8
+	mov r15b, [rbx]
+	inc rbx
+	jmp 10b
+9:	dec dword ptr [rbp + BITS_LEFT]
+	jmp 5b
+8:	/* the x86 filter undone over [code_lo, code_hi): call and jump targets back to relative */
+	mov ecx, [rbp + CODE_LO]
+1:	lea eax, [rcx + 6]
+	cmp eax, [rbp + CODE_HI]
+	ja 4f
+	mov al, [decoded + rcx]
+	push 1
+	pop rdx
+	cmp al, 0xe8
+	je 3f
+	cmp al, 0xe9
+	je 3f
+	cmp al, 0xff
+	jne 2f
+	mov al, [decoded + 1 + rcx]
+	cmp al, 0x15
+	je 5f
+	cmp al, 0x25
+	jne 2f
+5:	inc edx
+3:	add ecx, edx
+	lea eax, [rcx + 4]
+	sub [decoded + rcx], eax
+	lea ecx, [rax - 1]
+2:	inc ecx
+	jmp 1b
+4:	/* decode.h's cm_check: FNV-1a of the decoded bytes */
+	mov eax, 2166136261
+	mov ecx, [payload]
+	mov esi, offset decoded
+	jecxz 7f
+6:	xor al, [rsi]
+	imul eax, eax, 16777619
+	inc rsi
+	loop 6b
+7:	cmp eax, [payload + 12]
+	jne damaged
+	ret
+
+/* model.h's squash: log-odds eax (1/256 units) to a 12-bit probability in eax; uses edx, r11. */
+squash:
+	mov edx, 2047
+	cmp eax, edx
+	cmovg eax, edx
+	neg edx
+	cmp eax, edx
+	cmovl eax, edx
+	mov r11d, eax
+	and r11d, 127
+	sar eax, 7
+	add eax, 16
+	movzx edx, word ptr [squash_knots + 2 + rax * 2]
+	imul edx, r11d
+	neg r11d
+	add r11d, 128
+	movzx eax, word ptr [squash_knots + rax * 2]
+	imul eax, r11d
+	lea eax, [rax + rdx + 64]
+	shr eax, 7
+	ret
+
+/* A counter eax's probability, stretched: model.h's model_stretch[probability(eax)]. */
+stretch_of:
+	shr eax, 20
+	xor ah, 8
+	movsx eax, word ptr [stretch + rax * 2]
+	ret
+
+/* Context ecx's slot (rsi) and history-map entry (rdi), as model_predict finds them. */
+slot_of:
+	mov esi, [rbp + rcx * 4 + BUCKET]
+	mov eax, [rbp + NIBBLE]
+	lea esi, [rsi + rax * 4]
+	movzx edi, byte ptr [rsi]
+	mov eax, ecx
+	shl eax, 8
+	add edi, eax
+	lea edi, [maps + rdi * 4]
+	ret
+
+/* Probability-map bin ecx (0 or 1) of model_predict's row: eax its value (apm_bin), edx its
+ * weight, rdi its address. */
+apm_bin:
+	mov esi, [rbp + APM_INDEX]
+	add esi, ecx
+	movzx eax, word ptr [squash_knots + rsi * 2]
+	shl eax, 4
+	mov edi, [rbp + APM_ROW]
+	lea rdi, [rdi + rsi * 2]
+	add ax, [rdi]
+	movzx eax, ax
+	mov edx, [rbp + APM_WEIGHT]
+	test ecx, ecx
+	jnz 1f
+	neg edx
+	add edx, 128
+1:	ret
+
+/* model_predict: the probability that the next bit is 1 in eax (1..4095). */
+predict:
+	xor ecx, ecx
+1:	test byte ptr [rbp + BIT], 3
+	jnz 2f			/* a nibble's 15 slots share one 64-byte line */
+	imul eax, [rbp + PARTIAL], 0x9E3779B1
+	add eax, [rbp + rcx * 4 + HASH]
+	imul eax, eax, 0x2545F491
+	shr eax, 32 - TABLE_BITS
+	and al, -16
+	mov edx, ecx
+	shl edx, TABLE_BITS
+	add eax, edx
+	lea eax, [tables + rax * 4]
+	mov [rbp + rcx * 4 + BUCKET], eax
+2:	call slot_of
+	mov eax, [rsi]
+	call stretch_of
+	mov [rbp + rcx * 4 + INPUT], eax
+	mov eax, [rdi]
+	call stretch_of
+	mov [rbp + rcx * 4 + INPUT + 4 * CONTEXTS], eax
+	inc ecx
+	cmp cl, CONTEXTS
+	jb 1b
+	/* the match model */
+	xor eax, eax
+	mov [rbp + MATCH_SLOT], eax
+	mov [rbp + INPUT + 4 * 2 * CONTEXTS], eax
+	mov eax, [rbp + MATCH_LEN]
+	test eax, eax
+	jz 4f
+	mov edx, [rbp + MATCH_PTR]
+	movzx edx, byte ptr [decoded + rdx]
+	inc dh			/* expected: the byte after the match, after a leading 1 */
+	mov cl, 8
+	sub cl, [rbp + BIT]
+	mov esi, edx
+	shr esi, cl
+	cmp esi, [rbp + PARTIAL]
+	jne 3f
+	cmp eax, 32
+	jb 5f
+	push 31
+	pop rax
+5:	dec cl
+	shr edx, cl
+	and edx, 1
+	lea eax, [rdx + rax * 2]
+	lea eax, [match_map + rax * 4]
+	mov [rbp + MATCH_SLOT], eax
+	mov eax, [rax]
+	call stretch_of
+	mov [rbp + INPUT + 4 * 2 * CONTEXTS], eax
+	jmp 4f
+3:	and dword ptr [rbp + MATCH_LEN], 0
+4:	mov dword ptr [rbp + INPUT + 4 * (2 * CONTEXTS + 1)], 256
+	/* the mixers' weight sets: the bits so far and the match length; the previous byte; the
+	 * byte before it; the instruction state or the position's parity, with the bit */
+	mov eax, [rbp + MATCH_LEN]
+	xor edx, edx
+	test eax, eax
+	jz 6f
+	inc edx
+	cmp eax, 16
+	jl 6f
+	inc edx
+	cmp eax, 32
+	jl 6f
+	inc edx
+6:	shl edx, 8
+	add edx, [rbp + PARTIAL]
+	mov [rbp + WEIGHTS], edx
+	movzx eax, byte ptr [rbp + HISTORY]
+	add eax, 1024
+	mov [rbp + WEIGHTS + 4], eax
+	movzx eax, byte ptr [rbp + HISTORY + 1]
+	add eax, 1280
+	mov [rbp + WEIGHTS + 8], eax
+	mov eax, [rbp + POS]
+	and eax, 1
+	cmp dword ptr [rbp + X_CONTEXT], 0
+	je 7f
+	mov eax, [rbp + X_STATE]
+	add eax, 2
+7:	shl eax, 3
+	add eax, [rbp + BIT]
+	add eax, 1536
+	mov [rbp + WEIGHTS + 12], eax
+	/* four mixers, then the final one over their log-odds */
+	xor r10d, r10d
+	xor ecx, ecx
+1:	imul esi, [rbp + rcx * 4 + WEIGHTS], 4 * INPUTS
+	add esi, offset weights
+	mov [rbp + rcx * 4 + WEIGHTS], esi
+	xor r9d, r9d
+	xor edx, edx
+2:	mov eax, [rsi + rdx * 4]
+	add eax, 1 << 14	/* WEIGHT_START */
+	cdqe
+	movsxd rdi, dword ptr [rbp + rdx * 4 + INPUT]
+	imul rax, rdi
+	add r9, rax
+	inc edx
+	cmp dl, INPUTS
+	jb 2b
+	sar r9, 16
+	mov eax, r9d
+	call squash
+	mov [rbp + rcx * 4 + MIXED], eax
+	movsx rax, word ptr [stretch + rax * 2]
+	mov edx, [final + rcx * 4]
+	add edx, 1 << 15	/* FINAL_START */
+	movsxd rdx, edx
+	imul rax, rdx
+	add r10, rax
+	inc ecx
+	cmp cl, 4
+	jb 1b
+	sar r10, 16
+	mov eax, r10d
+	call squash
+	mov [rbp + P_MIX], eax
+	/* the adaptive probability map keyed by the previous byte */
+	movsx eax, word ptr [stretch + rax * 2]
+	add eax, 2048
+	mov edx, eax
+	and edx, 127
+	mov [rbp + APM_WEIGHT], edx
+	shr eax, 7
+	mov [rbp + APM_INDEX], eax
+	movzx eax, byte ptr [rbp + HISTORY]
+	shl eax, 8
+	or eax, [rbp + PARTIAL]
+	movzx eax, ax
+	imul eax, eax, 66
+	add eax, offset apm
+	mov [rbp + APM_ROW], eax
+	xor ecx, ecx
+	call apm_bin
+	imul eax, edx
+	mov r9d, eax
+	inc ecx
+	call apm_bin
+	imul eax, edx
+	add eax, r9d
+	sar eax, 11		/* refined */
+	imul eax, eax, 3
+	add eax, [rbp + P_MIX]
+	sar eax, 2		/* 0..4095: only 0 needs clamping */
+	jnz 3f
+	inc eax
+3:	ret
+
+/* model.h's update: the counter at rsi learns y (r12d), its count up to r10d; uses eax, edx,
+ * r8, r9, r11. */
+counter:
+	mov eax, [rsi]
+	mov r11d, eax
+	shr r11d, 8
+	and r11d, 127		/* n */
+	movzx edx, al		/* the bits seen */
+	shr eax, 16
+	xor ah, 0x80		/* p */
+	mov r8d, r12d
+	neg r8d
+	movzx r8d, r8w
+	sub r8d, eax
+	movsxd r8, r8d
+	mov r9d, [rate + r11 * 4]
+	imul r8, r9
+	sar r8, 16
+	add eax, r8d
+	cmp r11d, r10d
+	adc r11d, 0
+	lea edx, [r12 + rdx * 2]
+	test dh, 1
+	jz 1f
+	and edx, 127
+	or dl, 128
+1:	shl eax, 16
+	btc eax, 31
+	shl r11d, 8
+	or eax, r11d
+	or eax, edx
+	mov [rsi], eax
+	ret
+
+/* model_update with the coded bit y (r12d). */
+update:
+	xor ecx, ecx
+1:	call slot_of
+	push 60			/* SLOT_LIMIT */
+	pop r10
+	call counter
+	mov rsi, rdi
+	mov r10b, 127		/* MAP_LIMIT */
+	call counter
+	inc ecx
+	cmp cl, CONTEXTS
+	jb 1b
+	mov esi, [rbp + MATCH_SLOT]
+	test esi, esi
+	jz 2f
+	call counter
+2:	mov eax, r12d
+	shl eax, 12
+	mov r8d, eax
+	sub r8d, [rbp + P_MIX]
+	xor ecx, ecx
+3:	mov esi, [rbp + rcx * 4 + WEIGHTS]
+	mov edi, [rbp + rcx * 4 + MIXED]
+	mov r9d, eax
+	sub r9d, edi		/* this mixer's error */
+	movsx edi, word ptr [stretch + rdi * 2]
+	imul edi, r8d
+	sar edi, 13		/* FINAL_SHIFT */
+	add [final + rcx * 4], edi
+	xor edx, edx
+4:	mov edi, [rbp + rdx * 4 + INPUT]
+	imul edi, r9d
+	sar edi, 10		/* MIXER_SHIFT */
+	add [rsi + rdx * 4], edi
+	inc edx
+	cmp dl, INPUTS
+	jb 4b
+	inc ecx
+	cmp cl, 4
+	jb 3b
+	mov r8d, r12d
+	neg r8d
+	movzx r8d, r8w		/* the target: 65535 or 0 */
+	xor ecx, ecx
+5:	call apm_bin
+	mov r9d, r8d
+	sub r9d, eax
+	imul r9d, edx
+	sar r9d, 13
+	add [rdi], r9w
+	inc ecx
+	cmp cl, 2
+	jb 5b
+	/* the bits of the byte so far */
+	mov eax, [rbp + PARTIAL]
+	add eax, eax
+	or eax, r12d
+	mov [rbp + PARTIAL], eax
+	mov edx, [rbp + NIBBLE]
+	add edx, edx
+	or edx, r12d
+	mov ecx, [rbp + BIT]
+	cmp cl, 3
+	jne 6f
+	push 1
+	pop rdx
+6:	mov [rbp + NIBBLE], edx
+	inc ecx
+	mov [rbp + BIT], ecx
+	cmp cl, 8
+	jb 9f
+	/* a whole byte: stored, and the contexts move */
+	movzx r12d, al
+	mov edx, [rbp + POS]
+	mov [decoded + rdx], al
+	inc edx
+	mov [rbp + POS], edx
+	shl qword ptr [rbp + HISTORY], 8
+	mov [rbp + HISTORY], al
+	push 1
+	pop rax
+	mov [rbp + PARTIAL], eax
+	mov [rbp + NIBBLE], eax
+	and dword ptr [rbp + BIT], 0
+	mov eax, r12d
+	or eax, 32
+	sub eax, 'a'
+	cmp eax, 'z' - 'a'
+	ja 1f
+	add eax, 'a'
+	add eax, [rbp + WORD_HASH]
+	imul eax, eax, 0x3D4D51CB
+	jmp 2f
+1:	xor eax, eax
+2:	mov [rbp + WORD_HASH], eax
+	cmp dword ptr [rbp + MATCH_LEN], 0
+	je 3f
+	inc dword ptr [rbp + MATCH_LEN]
+	inc dword ptr [rbp + MATCH_PTR]
+3:	mov rax, [rbp + HISTORY]
+	shl rax, 24
+	mov rcx, 0x9E3779B97F4A7C15
+	imul rax, rcx
+	shr rax, 64 - MATCH_BITS
+	lea esi, [match_positions + rax * 4]
+	mov eax, [rsi]		/* the last position after the same five bytes */
+	cmp dword ptr [rbp + MATCH_LEN], 0
+	jne 5f
+	test eax, eax
+	jz 5f
+	xor ecx, ecx
+4:	cmp ecx, 32		/* MATCH_VERIFY */
+	jae 6f
+	cmp eax, ecx
+	jbe 6f
+	mov edi, eax
+	sub edi, ecx
+	mov r8d, [rbp + POS]
+	sub r8d, ecx
+	mov dl, [decoded - 1 + rdi]
+	cmp dl, [decoded - 1 + r8]
+	jne 6f
+	inc ecx
+	jmp 4b
+6:	cmp ecx, 5		/* MATCH_MIN */
+	jb 5f
+	mov [rbp + MATCH_LEN], ecx
+	mov [rbp + MATCH_PTR], eax
+5:	mov eax, [rbp + POS]
+	mov [rsi], eax
+	cmp eax, [rbp + CODE_LO]
+	jbe 7f
+	cmp eax, [rbp + CODE_HI]
+	ja 7f
+	call x86_step
+	jmp 8f
+7:	and dword ptr [rbp + X_STATE], 0
+	and dword ptr [rbp + X_CONTEXT], 0
+8:	mov eax, [rbp + X_CONTEXT]
+	shl eax, 8
+	mov edx, [rbp + POS]
+	and edx, 7
+	or eax, edx
+	mov [rbp + COLUMN], eax
+	/* each context's hash of the bytes its selector picks */
+	xor ecx, ecx
+1:	mov eax, ecx
+	movzx edx, word ptr [context_bytes + rcx * 2]
+	xor esi, esi
+2:	shr edx, 1
+	jnc 3f
+	movzx edi, byte ptr [rbp + HISTORY + rsi]
+	lea eax, [rax + rdi + 1]
+	imul eax, eax, 0x2F0B3C5D
+3:	inc esi
+	test edx, edx
+	jnz 2b
+	mov edx, eax
+	shr edx, 15
+	xor eax, edx
+	mov [rbp + rcx * 4 + HASH], eax
+	inc ecx
+	cmp cl, CONTEXTS
+	jb 1b
+9:	ret
+
+/* model.h's x86_step over the byte r12d. */
+x86_step:
+	mov eax, r12d
+	mov edx, [rbp + X_MODRM]
+	shr edx, 6		/* mod */
+	mov ecx, [rbp + X_STATE]
+	jecxz 1f
+	dec ecx
+	jz 5f
+	dec ecx
+	jz 7f
+	dec ecx
+	jz 8f
+	dec ecx
+	jz 9f
+	dec dword ptr [rbp + X_LEFT]	/* a displacement's or immediate's byte */
+	jnz 10f
+	and dword ptr [rbp + X_IMM], 0
+	xor ecx, ecx
+	call after_address
+	jmp 10f
+1:	mov ecx, eax		/* prefixes, escapes, opcodes */
+	and cl, 0xf0
+	cmp cl, 0x40
+	jne 2f
+	and eax, 8
+	mov [rbp + X_REXW], eax
+	jmp 10f
+2:	cmp al, 0x66
+	jne 3f
+	mov dword ptr [rbp + X_OP16], 1
+	jmp 10f
+3:	cmp al, 0x0f
+	jne 4f
+	mov dword ptr [rbp + X_STATE], 1
+	jmp 10f
+4:	cmp al, 0xf2
+	je 10f
+	cmp al, 0xf3
+	je 10f
+	cmp al, 0x67
+	je 10f
+	cmp al, 0xf0
+	je 10f
+	cmp al, 0x64
+	je 10f
+	jmp 6f
+5:	cmp al, 0x38		/* after 0F */
+	je 11f
+	cmp al, 0x3a
+	je 11f
+	inc ah
+	jmp 6f
+11:	mov dword ptr [rbp + X_STATE], 2
+	mov [rbp + X_OPCODE], eax
+	jmp 10f
+7:	mov ah, 3		/* after 0F 38 or 0F 3A */
+	cmp dword ptr [rbp + X_OPCODE], 0x38
+	jne 6f
+	dec ah
+6:	call x86_opcode
+	jmp 10f
+8:	mov [rbp + X_MODRM], eax	/* ModRM */
+	mov edx, eax
+	shr edx, 6
+	mov ecx, [rbp + X_OPCODE]
+	or ecx, 1
+	cmp ecx, 0xf7
+	jne 12f
+	test al, 0x30		/* test r/m, imm */
+	jnz 12f
+	push 1
+	pop rcx
+	test byte ptr [rbp + X_OPCODE], 1
+	jz 13f
+	mov ecx, [rbp + X_OP16]
+	add ecx, ecx
+	neg ecx
+	add ecx, 4
+13:	mov [rbp + X_IMM], ecx
+12:	cmp edx, 3
+	je 9f
+	mov ecx, eax
+	and ecx, 7
+	cmp ecx, 4
+	jne 9f
+	mov dword ptr [rbp + X_STATE], 4
+	jmp 10f
+9:	xor ecx, ecx		/* the displacement after ModRM or SIB: by mod, and base 5 */
+	cmp edx, 1
+	jne 14f
+	inc ecx
+	jmp 15f
+14:	cmp edx, 2
+	je 16f
+	test edx, edx
+	jnz 15f
+	and al, 7
+	cmp al, 5
+	jne 15f
+16:	mov cl, 4
+15:	call after_address
+10:	mov ecx, [rbp + X_STATE]	/* the instruction context */
+	mov eax, [rbp + X_OPCODE]
+	test ecx, ecx
+	jnz 1f
+	mov eax, [rbp + X_LAST]
+1:	shl eax, 4
+	lea edx, [rcx + 1]
+	or eax, edx
+	cmp ecx, 5
+	jne 2f
+	mov edx, [rbp + X_LEFT]
+	shl edx, 14
+	or eax, edx
+2:	cmp ecx, 4
+	jb 3f
+	mov edx, [rbp + X_MODRM]
+	shr edx, 3
+	shl edx, 18
+	or eax, edx
+3:	cmp dword ptr [rbp + X_REXW], 0
+	je 4f
+	bts eax, 23
+4:	mov [rbp + X_CONTEXT], eax
+	ret
+
+/* The opcode eax (its map in bits 8-9): what follows it, from the opcode tables. */
+x86_opcode:
+	mov [rbp + X_OPCODE], eax
+	mov ecx, eax
+	shr ecx, 8
+	cmp ecx, 1
+	jbe 1f
+	xor edx, edx		/* 0F 38 and 0F 3A: ModRM; an immediate byte after 3A */
+	cmp ecx, 3
+	sete dl
+	lea edx, [rdx * 2 + 1]
+	jmp 2f
+1:	movzx edx, al
+	shr edx, 1
+	shl ecx, 7
+	add edx, ecx
+	movzx edx, byte ptr [decoded + rdx]
+	test al, 1
+	jz 2f
+	shr edx, 4
+2:	mov ecx, edx
+	shr ecx, 1
+	and ecx, 3
+	xor eax, eax
+	dec ecx
+	jnz 3f
+	inc eax			/* one byte */
+	jmp 5f
+3:	dec ecx
+	jnz 4f
+	mov eax, [rbp + X_OP16]	/* four, or two after 66 */
+	add eax, eax
+	neg eax
+	add eax, 4
+	jmp 5f
+4:	dec ecx
+	jnz 5f
+	mov eax, [rbp + X_REXW]	/* 4 + 4 * rex_w (rex_w is the REX byte's bit 3) */
+	lea eax, [rax * 4 + 4]
+5:	mov [rbp + X_IMM], eax
+	test dl, 1
+	jz 6f
+	mov dword ptr [rbp + X_STATE], 3
+	ret
+6:	xor ecx, ecx
+/* The ModRM and SIB bytes done, with ecx bytes of displacement to come. */
+after_address:
+	mov edx, [rbp + X_IMM]
+	mov eax, ecx
+	or eax, edx
+	jnz 1f
+	mov eax, [rbp + X_OPCODE]	/* the instruction is over */
+	mov [rbp + X_LAST], eax
+	and dword ptr [rbp + X_STATE], 0
+	and dword ptr [rbp + X_OP16], 0
+	and dword ptr [rbp + X_REXW], 0
+	ret
+1:	mov dword ptr [rbp + X_STATE], 5
+	add ecx, edx
+	mov [rbp + X_LEFT], ecx
+	ret
+
+	.section .rodata
+/* model.h's SQUASH_KNOTS and CONTEXT_BYTES */
+squash_knots:
+	.short 1, 2, 4, 6, 10, 17, 27, 45, 74, 120, 194
+	.short 311, 488, 747, 1102, 1546, 2048, 2550, 2994, 3349, 3608, 3785
+	.short 3902, 3976, 4022, 4051, 4069, 4079, 4086, 4090, 4092, 4094, 4095
+context_bytes:
+	.short 0x1001, 0x0f01, 0x0003, 0x0006, 0x0005, 0x0060, 0x0002, 0x000c
+	.short 0x0f00, 0x0009, 0x1008, 0xe000, 0xe001
+xdg:	.ascii "XDG_RUNTIME_DIR="
+proc:	.ascii "/proc/self/fd/"
+name:	.asciz "intro"
+tmp:	.asciz "/tmp"
+	.macro message label, text
+\label:	.byte 2f - 1f
+1:	.ascii "\text"
+2:
+	.endm
+	message prefix, "intro: "
+	message damaged_file, "damaged file\n"
+	message no_space, "no space to unpack\n"
+	message noexec, "cannot run from memory or /tmp (noexec?)\n"
+	message cannot, "cannot unpack\n"
+
+	.bss
+	.balign 64
+decoded:	.skip 64 << 20		/* model.h's MAX_INPUT */
+tables:		.skip CONTEXTS << (TABLE_BITS + 2)
+maps:		.skip CONTEXTS * 256 * 4
+match_positions: .skip 4 << MATCH_BITS
+match_map:	.skip 32 * 2 * 4
+weights:	.skip (1024 + 256 + 256 + 64) * INPUTS * 4
+final:		.skip 4 * 4
+apm:		.skip 65536 * 33 * 2
+stretch:	.skip 4096 * 2
+rate:		.skip 128 * 4
+xfsz_action:	.skip 32	/* SIGXFSZ's action as we found it, for the intro */
+state:		.skip 384
