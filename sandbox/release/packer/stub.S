@@ -825,67 +825,50 @@ x86_step:
 	mov edx, [rbp + X_MODRM]
 	shr edx, 6		/* mod */
 	mov ecx, [rbp + X_STATE]
-	jecxz 1f
-	dec ecx
-	jz 5f
-	dec ecx
-	jz 7f
-	dec ecx
-	jz 8f
-	dec ecx
-	jz 9f
-	dec dword ptr [rbp + X_LEFT]	/* a displacement's or immediate's byte */
-	jnz 10f
-	and dword ptr [rbp + X_IMM], 0
-	xor ecx, ecx
-	call after_address
-	jmp 10f
-1:	mov ecx, eax		/* prefixes, escapes, opcodes */
-	and cl, 0xf0
-	cmp cl, 0x40
-	jne 2f
-	and eax, 8
-	mov [rbp + X_REXW], eax
-	jmp 10f
-2:	cmp al, 0x66
-	jne 3f
-	mov dword ptr [rbp + X_OP16], 1
-	jmp 10f
-3:	cmp al, 0x0f
-	jne 4f
-	mov dword ptr [rbp + X_STATE], 1
-	jmp 10f
-4:	cmp al, 0xf2
-	je 10f
-	cmp al, 0xf3
-	je 10f
-	cmp al, 0x67
-	je 10f
-	cmp al, 0xf0
-	je 10f
-	cmp al, 0x64
-	je 10f
-	jmp 6f
-5:	cmp al, 0x38		/* after 0F */
+	jecxz 5f
+	loop 1f
+	cmp al, 0x38		/* after 0F */
 	je 11f
 	cmp al, 0x3a
 	je 11f
 	inc ah
 	jmp 6f
-11:	mov dword ptr [rbp + X_STATE], 2
+11:	mov byte ptr [rbp + X_STATE], 2
 	mov [rbp + X_OPCODE], eax
 	jmp 10f
-7:	mov ah, 3		/* after 0F 38 or 0F 3A */
-	cmp dword ptr [rbp + X_OPCODE], 0x38
+1:	loop 2f
+	mov ah, 3		/* after 0F 38 or 0F 3A */
+	cmp byte ptr [rbp + X_OPCODE], 0x38
 	jne 6f
 	dec ah
-6:	call x86_opcode
+	jmp 6f
+5:	mov cl, al		/* prefixes, escapes, opcodes */
+	and cl, 0xf0
+	cmp cl, 0x40
+	jne 7f
+	and al, 8
+	mov [rbp + X_REXW], eax
 	jmp 10f
-8:	mov [rbp + X_MODRM], eax	/* ModRM */
+7:	cmp al, 0x66
+	jne 8f
+	mov byte ptr [rbp + X_OP16], 1
+	jmp 10f
+8:	cmp al, 0x0f
+	jne 17f
+	mov byte ptr [rbp + X_STATE], 1
+	jmp 10f
+17:	mov edi, offset prefixes
+	push 5
+	pop rcx
+	repne scasb
+	jne 6f
+	jmp 10f
+2:	loop 3f
+	mov [rbp + X_MODRM], eax	/* ModRM */
 	mov edx, eax
 	shr edx, 6
 	mov ecx, [rbp + X_OPCODE]
-	or ecx, 1
+	or cl, 1
 	cmp ecx, 0xf7
 	jne 12f
 	test al, 0x30		/* test r/m, imm */
@@ -894,101 +877,108 @@ x86_step:
 	pop rcx
 	test byte ptr [rbp + X_OPCODE], 1
 	jz 13f
-	mov ecx, [rbp + X_OP16]
-	add ecx, ecx
-	neg ecx
-	add ecx, 4
+	call operand
 13:	mov [rbp + X_IMM], ecx
-12:	cmp edx, 3
+12:	cmp dl, 3
 	je 9f
-	mov ecx, eax
-	and ecx, 7
-	cmp ecx, 4
+	mov cl, al
+	and cl, 7
+	cmp cl, 4
 	jne 9f
-	mov dword ptr [rbp + X_STATE], 4
+	mov byte ptr [rbp + X_STATE], 4
 	jmp 10f
+3:	loop 4f
 9:	xor ecx, ecx		/* the displacement after ModRM or SIB: by mod, and base 5 */
-	cmp edx, 1
-	jne 14f
-	inc ecx
-	jmp 15f
-14:	cmp edx, 2
+	cmp dl, 2
 	je 16f
-	test edx, edx
+	cmp dl, 1
+	je 18f
+	test dl, dl
 	jnz 15f
 	and al, 7
 	cmp al, 5
 	jne 15f
 16:	mov cl, 4
+	jmp 15f
+18:	inc ecx
+	jmp 15f
+4:	dec dword ptr [rbp + X_LEFT]	/* a displacement's or immediate's byte */
+	jnz 10f
+	and dword ptr [rbp + X_IMM], 0
+	xor ecx, ecx
 15:	call after_address
+	jmp 10f
+6:	call x86_opcode
 10:	mov ecx, [rbp + X_STATE]	/* the instruction context */
 	mov eax, [rbp + X_OPCODE]
-	test ecx, ecx
-	jnz 1f
-	mov eax, [rbp + X_LAST]
-1:	shl eax, 4
+	jecxz 1f
+	jmp 2f
+1:	mov eax, [rbp + X_LAST]
+2:	shl eax, 4
 	lea edx, [rcx + 1]
 	or eax, edx
-	cmp ecx, 5
+	cmp cl, 5
 	jne 2f
 	mov edx, [rbp + X_LEFT]
 	shl edx, 14
 	or eax, edx
-2:	cmp ecx, 4
+2:	cmp cl, 4
 	jb 3f
 	mov edx, [rbp + X_MODRM]
 	shr edx, 3
 	shl edx, 18
 	or eax, edx
-3:	cmp dword ptr [rbp + X_REXW], 0
+3:	cmp [rbp + X_REXW], ch	/* ch is 0 */
 	je 4f
 	bts eax, 23
 4:	mov [rbp + X_CONTEXT], eax
 	ret
 
+/* ecx = 4 - 2 * operand16: an immediate of four bytes, two after 66. */
+operand:
+	mov ecx, [rbp + X_OP16]
+	neg ecx
+	lea ecx, [rcx * 2 + 4]
+	ret
+
 /* The opcode eax (its map in bits 8-9): what follows it, from the opcode tables. */
 x86_opcode:
 	mov [rbp + X_OPCODE], eax
-	mov ecx, eax
-	shr ecx, 8
-	cmp ecx, 1
+	movzx ecx, ah		/* the map */
+	cmp cl, 1
 	jbe 1f
 	xor edx, edx		/* 0F 38 and 0F 3A: ModRM; an immediate byte after 3A */
-	cmp ecx, 3
+	cmp cl, 3
 	sete dl
 	lea edx, [rdx * 2 + 1]
 	jmp 2f
-1:	movzx edx, al
-	shr edx, 1
-	shl ecx, 7
-	add edx, ecx
-	movzx edx, byte ptr [decoded + rdx]
+1:	shl ecx, 7
+	mov dl, al
+	shr dl, 1
+	add cl, dl
+	movzx edx, byte ptr [decoded + rcx]
 	test al, 1
 	jz 2f
 	shr edx, 4
-2:	mov ecx, edx
-	shr ecx, 1
-	and ecx, 3
-	xor eax, eax
-	dec ecx
-	jnz 3f
-	inc eax			/* one byte */
-	jmp 5f
-3:	dec ecx
-	jnz 4f
-	mov eax, [rbp + X_OP16]	/* four, or two after 66 */
-	add eax, eax
-	neg eax
-	add eax, 4
-	jmp 5f
-4:	dec ecx
-	jnz 5f
+2:	mov eax, edx
+	shr eax, 1
+	and eax, 3
+	jz 5f			/* none */
+	dec eax
+	jz 3f
+	dec eax
+	jz 4f
 	mov eax, [rbp + X_REXW]	/* 4 + 4 * rex_w (rex_w is the REX byte's bit 3) */
 	lea eax, [rax * 4 + 4]
+	jmp 5f
+4:	call operand
+	xchg eax, ecx
+	jmp 5f
+3:	inc eax			/* one byte */
 5:	mov [rbp + X_IMM], eax
 	test dl, 1
 	jz 6f
-	mov dword ptr [rbp + X_STATE], 3
+	mov byte ptr [rbp + X_STATE], 3
 	ret
 6:	xor ecx, ecx
 /* The ModRM and SIB bytes done, with ecx bytes of displacement to come. */
@@ -1003,7 +993,7 @@ after_address:
 	and dword ptr [rbp + X_OP16], 0
 	and dword ptr [rbp + X_REXW], 0
 	ret
-1:	mov dword ptr [rbp + X_STATE], 5
+1:	mov byte ptr [rbp + X_STATE], 5
 	add ecx, edx
 	mov [rbp + X_LEFT], ecx
 	ret
@@ -1014,6 +1004,8 @@ squash_knots:
 	.short 1, 2, 4, 6, 10, 17, 27, 45, 74, 120, 194
 	.short 311, 488, 747, 1102, 1546, 2048, 2550, 2994, 3349, 3608, 3785
 	.short 3902, 3976, 4022, 4051, 4069, 4079, 4086, 4090, 4092, 4094, 4095
+prefixes:
+	.byte 0xf2, 0xf3, 0x67, 0xf0, 0x64
 context_bytes:
 	.short 0x1001, 0x0f01, 0x0003, 0x0006, 0x0005, 0x0060, 0x0002, 0x000c
 	.short 0x0f00, 0x0009, 0x1008, 0xe000, 0xe001
