@@ -53,7 +53,7 @@
 	.set APM_ROW, -36
 	.set APM_INDEX, -32
 	.set APM_WEIGHT, -28
-	.set BITS_LEFT, -24
+	.set TARGET, -24	/* the coded bit's target: 65535 or 0 */
 	.set END, -20		/* 8 bytes: the file's end in memory */
 	.set ARGV, -12		/* 8 */
 	.set ENVP, -4		/* 8 */
@@ -62,6 +62,7 @@
 	.set INPUT, 36		/* [INPUTS] */
 	.set HASH, 148		/* [CONTEXTS] */
 	.set BUCKET, 200	/* [CONTEXTS] */
+	.set BITS_LEFT, 252
 
 	.set SYS_write, 1
 	.set SYS_open, 2
@@ -144,21 +145,44 @@ _start:
 	call from_folder
 4:	mov edi, offset tmp
 	call from_folder
-	mov rax, r13
-	mov esi, offset no_space
-	cmp rax, -28		/* ENOSPC, EFBIG, EDQUOT */
-	je fail
-	cmp rax, -27
-	je fail
-	cmp rax, -122
-	je fail
-	mov esi, offset noexec
-	cmp rax, -13		/* EACCES, EPERM */
-	je fail
-	cmp rax, -1
-	je fail
+	mov eax, r13d
+	neg eax
+	mov edi, offset errors
+	push 5
+	pop rcx
+	repne scasb
 	mov esi, offset cannot
-	jmp fail
+	jne fail
+	mov esi, offset noexec
+	cmp cl, 2
+	jb fail
+	mov esi, offset no_space
+
+/* A fault while decoding: the file was cut short (its pages past the end fault) or decodes to
+ * garbage the filter trips on. Never returns, so its restorer is never used. */
+faulted:
+damaged:
+	mov esi, offset damaged_file
+/* "intro: " and the message at rsi (a length byte, then its text) on stderr; status 126. */
+fail:
+	push rsi
+	mov esi, offset prefix
+	call say
+	pop rsi
+	call say
+	mov edi, 126
+	push SYS_exit
+syscall_rax:
+	pop rax
+	syscall
+	ret
+say:
+	movzx edx, byte ptr [rsi]
+	inc esi
+	push 2
+	pop rdi
+	push SYS_write
+	jmp syscall_rax
 
 	.text
 sigaction:			/* rt_sigaction(rdi, rsi, rdx, 8) */
@@ -269,32 +293,6 @@ from_folder:
 	mov r13, rax
 3:	ret
 
-/* A fault while decoding: the file was cut short (its pages past the end fault) or decodes to
- * garbage the filter trips on. Never returns, so its restorer is never used. */
-faulted:
-damaged:
-	mov esi, offset damaged_file
-/* "intro: " and the message at rsi (a length byte, then its text) on stderr; status 126. */
-fail:
-	push rsi
-	mov esi, offset prefix
-	call say
-	pop rsi
-	call say
-	mov edi, 126
-	push SYS_exit
-syscall_rax:
-	pop rax
-	syscall
-	ret
-say:
-	movzx edx, byte ptr [rsi]
-	inc esi
-	push 2
-	pop rdi
-	push SYS_write
-	jmp syscall_rax
-
 /* decode.h's cm_decode of `payload` into `decoded`; a damaged payload ends in `damaged`. */
 decode:
 	/* model_init: stretch, squash's inverse; the counters' rates 2/(2n+3) */
@@ -323,10 +321,8 @@ decode:
 	pop rax
 	mov [rbp + PARTIAL], eax
 	mov [rbp + NIBBLE], eax
-	mov eax, [payload + 4]
-	mov [rbp + CODE_LO], eax
-	mov eax, [payload + 8]
-	mov [rbp + CODE_HI], eax
+	mov rax, [payload + 4]
+	mov [rbp + CODE_LO], rax	/* and CODE_HI */
 	mov eax, [payload]
 	shl eax, 3
 	mov [rbp + BITS_LEFT], eax
@@ -439,11 +435,10 @@ slot_of:
 	mov esi, [rbp + rcx * 4 + BUCKET]
 	mov eax, [rbp + NIBBLE]
 	lea esi, [rsi + rax * 4]
-	movzx edi, byte ptr [rsi]
-	mov eax, ecx
-	shl eax, 8
-	add edi, eax
-	lea edi, [maps + rdi * 4]
+	xor eax, eax
+	mov ah, cl
+	mov al, [rsi]
+	lea edi, [maps + rax * 4]
 	ret
 
 /* Probability-map bin ecx (0 or 1) of model_predict's row: eax its value (apm_bin), edx its
@@ -472,11 +467,8 @@ predict:
 	imul eax, [rbp + PARTIAL], 0x9E3779B1
 	add eax, [rbp + rcx * 4 + HASH]
 	imul eax, eax, 0x2545F491
-	shr eax, 32 - TABLE_BITS
+	shrd eax, ecx, 32 - TABLE_BITS	/* the context in the top bits: its own table */
 	and al, -16
-	mov edx, ecx
-	shl edx, TABLE_BITS
-	add eax, edx
 	lea eax, [tables + rax * 4]
 	mov [rbp + rcx * 4 + BUCKET], eax
 2:	call slot_of
@@ -618,48 +610,48 @@ predict:
 	inc eax
 3:	ret
 
-/* model.h's update: the counter at rsi learns y (r12d), its count up to r10d; uses eax, edx,
- * r8, r9, r11. */
+/* model.h's update: the counter at rsi learns the bit (TARGET, r12d), its count up to r10d;
+ * uses eax, edx, edi. */
 counter:
-	mov eax, [rsi]
-	mov r11d, eax
-	shr r11d, 8
-	and r11d, 127		/* n */
-	movzx edx, al		/* the bits seen */
-	shr eax, 16
+	push rcx
+	movzx ecx, byte ptr [rsi + 1]	/* n (bit 15 is never set) */
+	movzx eax, word ptr [rsi + 2]
 	xor ah, 0x80		/* p */
-	mov r8d, r12d
-	neg r8d
-	movzx r8d, r8w
-	sub r8d, eax
-	movsxd r8, r8d
-	mov r9d, [rate + r11 * 4]
-	imul r8, r9
-	sar r8, 16
-	add eax, r8d
-	cmp r11d, r10d
-	adc r11d, 0
-	lea edx, [r12 + rdx * 2]
-	test dh, 1
-	jz 1f
-	and edx, 127
-	or dl, 128
-1:	shl eax, 16
+	mov edi, eax
+	neg eax
+	add eax, [rbp + TARGET]
+	imul dword ptr [rate + rcx * 4]
+	shrd eax, edx, 16	/* (target - p) * rate >> 16 */
+	add eax, edi
+	shl eax, 16
 	btc eax, 31
-	shl r11d, 8
-	or eax, r11d
-	or eax, edx
+	xchg eax, edi
+	cmp ecx, r10d
+	adc ecx, 0
+	movzx eax, byte ptr [rsi]
+	lea eax, [r12 + rax * 2]	/* the bits seen, the last seven once the top one is set */
+	test ah, 1
+	jz 1f
+	or al, 128
+1:	mov ah, cl
+	or eax, edi
 	mov [rsi], eax
+	pop rcx
 	ret
 
 /* model_update with the coded bit y (r12d). */
 update:
+	mov eax, r12d
+	neg eax
+	movzx eax, ax
+	mov [rbp + TARGET], eax
 	xor ecx, ecx
 1:	call slot_of
 	push 60			/* SLOT_LIMIT */
 	pop r10
+	push rdi
 	call counter
-	mov rsi, rdi
+	pop rsi
 	mov r10b, 127		/* MAP_LIMIT */
 	call counter
 	inc ecx
@@ -693,12 +685,9 @@ update:
 	inc ecx
 	cmp cl, 4
 	jb 3b
-	mov r8d, r12d
-	neg r8d
-	movzx r8d, r8w		/* the target: 65535 or 0 */
 	xor ecx, ecx
 5:	call apm_bin
-	mov r9d, r8d
+	mov r9d, [rbp + TARGET]
 	sub r9d, eax
 	imul r9d, edx
 	sar r9d, 13
@@ -1004,6 +993,8 @@ squash_knots:
 	.short 1, 2, 4, 6, 10, 17, 27, 45, 74, 120, 194
 	.short 311, 488, 747, 1102, 1546, 2048, 2550, 2994, 3349, 3608, 3785
 	.short 3902, 3976, 4022, 4051, 4069, 4079, 4086, 4090, 4092, 4094, 4095
+errors:	.byte 28, 27, 122	/* ENOSPC, EFBIG, EDQUOT: no space */
+	.byte 13, 1		/* EACCES, EPERM: noexec */
 prefixes:
 	.byte 0xf2, 0xf3, 0x67, 0xf0, 0x64
 context_bytes:
