@@ -21,7 +21,7 @@
 	.intel_syntax noprefix
 
 /* model.h's sizes */
-	.set CONTEXTS, 13
+	.set CONTEXTS, 17
 	.set INPUTS, 2 * CONTEXTS + 2
 	.set TABLE_BITS, 21
 	.set MATCH_BITS, 20
@@ -60,9 +60,9 @@
 	.set MIXED, 4		/* [4] */
 	.set WEIGHTS, 20	/* [4]: each mixer's weight set */
 	.set INPUT, 36		/* [INPUTS] */
-	.set HASH, 148		/* [CONTEXTS] */
-	.set BUCKET, 200	/* [CONTEXTS] */
-	.set BITS_LEFT, 252
+	.set HASH, INPUT + 4 * INPUTS	/* [CONTEXTS] */
+	.set BUCKET, HASH + 4 * CONTEXTS	/* [CONTEXTS] */
+	.set BITS_LEFT, BUCKET + 4 * CONTEXTS
 
 	.set SYS_write, 1
 	.set SYS_open, 2
@@ -999,7 +999,7 @@ prefixes:
 	.byte 0xf2, 0xf3, 0x67, 0xf0, 0x64
 context_bytes:
 	.short 0x1001, 0x0f01, 0x0003, 0x0006, 0x0005, 0x0060, 0x0002, 0x000c
-	.short 0x0f00, 0x0009, 0x1008, 0xe000, 0xe001
+	.short 0x0f00, 0x0009, 0x1008, 0xe000, 0xe001, 0x6000, 0x4000, 0x00f0, 0x8000
 xdg:	.ascii "XDG_RUNTIME_DIR="
 proc:	.ascii "/proc/self/fd/"
 name:	.asciz "intro"
@@ -1028,4 +1028,4 @@ apm:		.skip 65536 * 33 * 2
 stretch:	.skip 4096 * 2
 rate:		.skip 128 * 4
 xfsz_action:	.skip 32	/* SIGXFSZ's action as we found it, for the intro */
-state:		.skip 384
+state:		.skip 128 + BITS_LEFT + 4
