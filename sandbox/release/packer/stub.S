@@ -62,7 +62,6 @@
 	.set INPUT, 36		/* [INPUTS] */
 	.set HASH, INPUT + 4 * INPUTS	/* [CONTEXTS] */
 	.set BUCKET, HASH + 4 * CONTEXTS	/* [CONTEXTS] */
-	.set BITS_LEFT, BUCKET + 4 * CONTEXTS
 
 	.set SYS_write, 1
 	.set SYS_open, 2
@@ -323,17 +322,12 @@ decode:
 	mov [rbp + NIBBLE], eax
 	mov rax, [payload + 4]
 	mov [rbp + CODE_LO], rax	/* and CODE_HI */
-	mov eax, [payload]
-	shl eax, 3
-	mov [rbp + BITS_LEFT], eax
 	mov ebx, offset payload + 20
 	mov r15d, [rbx - 4]
 	bswap r15d		/* x: the first four bytes, the first the highest */
 	xor r13d, r13d		/* x1 */
 	or r14d, -1		/* x2 */
-5:	cmp dword ptr [rbp + BITS_LEFT], 0
-	je 8f
-	call predict
+5:	call predict
 	mov ecx, r14d
 	sub ecx, r13d
 	imul rax, rcx
@@ -360,8 +354,9 @@ decode:
 	mov r15b, [rbx]
 	inc rbx
 	jmp 10b
-9:	dec dword ptr [rbp + BITS_LEFT]
-	jmp 5b
+9:	mov eax, [rbp + POS]	/* until the size's bytes are decoded */
+	cmp eax, [payload]
+	jb 5b
 8:	/* the x86 filter undone over [code_lo, code_hi): call and jump targets back to relative */
 	mov ecx, [rbp + CODE_LO]
 1:	lea eax, [rcx + 6]
@@ -530,10 +525,10 @@ predict:
 	add edx, [rbp + PARTIAL]
 	mov [rbp + WEIGHTS], edx
 	movzx eax, byte ptr [rbp + HISTORY]
-	add eax, 1024
+	add ah, 1024 >> 8
 	mov [rbp + WEIGHTS + 4], eax
 	movzx eax, byte ptr [rbp + HISTORY + 1]
-	add eax, 1280
+	add ah, 1280 >> 8
 	mov [rbp + WEIGHTS + 8], eax
 	mov eax, [rbp + POS]
 	and eax, 1
@@ -543,7 +538,7 @@ predict:
 	add eax, 2
 7:	shl eax, 3
 	add eax, [rbp + BIT]
-	add eax, 1536
+	add ah, 1536 >> 8
 	mov [rbp + WEIGHTS + 12], eax
 	/* four mixers, then the final one over their log-odds */
 	xor r10d, r10d
@@ -1028,4 +1023,4 @@ apm:		.skip 65536 * 33 * 2
 stretch:	.skip 4096 * 2
 rate:		.skip 128 * 4
 xfsz_action:	.skip 32	/* SIGXFSZ's action as we found it, for the intro */
-state:		.skip 128 + BITS_LEFT + 4
+state:		.skip 128 + BUCKET + 4 * CONTEXTS
