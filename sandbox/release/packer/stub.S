@@ -113,12 +113,14 @@ _start:
 
 	mov edi, offset name
 	mov esi, 0x11		/* MFD_CLOEXEC | MFD_EXEC (kernels with vm.memfd_noexec) */
-	call memfd
+	mov eax, SYS_memfd_create
+	syscall
 	cmp rax, -22		/* EINVAL: a kernel that knows no MFD_EXEC */
 	jne 1f
 	push 1			/* MFD_CLOEXEC */
 	pop rsi
-	call memfd
+	mov eax, SYS_memfd_create
+	syscall
 1:	mov r13, rax		/* the error to report */
 	test rax, rax
 	js 2f
@@ -189,11 +191,6 @@ sigaction:			/* rt_sigaction(rdi, rsi, rdx, 8) */
 	pop r10
 	push SYS_rt_sigaction
 	jmp syscall_rax
-
-memfd:				/* memfd_create(rdi, rsi) */
-	mov eax, SYS_memfd_create
-	syscall
-	ret
 
 /* The ELF (after the opcode tables) into the descriptor r12: 0, or the negative errno. */
 write_all:
@@ -320,10 +317,11 @@ decode:
 	pop rax
 	mov [rbp + PARTIAL], eax
 	mov [rbp + NIBBLE], eax
+	inc byte ptr [rbp + INPUT + 4 * (2 * CONTEXTS + 1) + 1]	/* the mixers' bias input: 256 */
 	mov rax, [payload + 4]
 	mov [rbp + CODE_LO], rax	/* and CODE_HI */
-	mov ebx, offset payload + 20
-	mov r15d, [rbx - 4]
+	mov r12d, offset payload + 20
+	mov r15d, [r12 - 4]
 	bswap r15d		/* x: the first four bytes, the first the highest */
 	xor r13d, r13d		/* x1 */
 	or r14d, -1		/* x2 */
@@ -333,10 +331,10 @@ decode:
 	imul rax, rcx
 	shr rax, 12
 	add eax, r13d		/* mid */
-	xor r12d, r12d
+	xor ebx, ebx
 	cmp r15d, eax
 	ja 6f
-	inc r12d		/* y = 1 */
+	inc ebx			/* y = 1 */
 	mov r14d, eax
 	jmp 7f
 6:	lea r13d, [rax + 1]
@@ -345,14 +343,14 @@ decode:
 	xor eax, r14d
 	shr eax, 24
 	jnz 9f
-	cmp rbx, [rbp + END]
+	cmp r12, [rbp + END]
 	jae damaged
 	shl r13d, 8
 	shl r14d, 8
 	or r14b, -1
 	shl r15d, 8
-	mov r15b, [rbx]
-	inc rbx
+	mov r15b, [r12]
+	inc r12
 	jmp 10b
 9:	mov eax, [rbp + POS]	/* until the size's bytes are decoded */
 	cmp eax, [payload]
@@ -405,15 +403,14 @@ squash:
 	cmp eax, edx
 	cmovl eax, edx
 	mov r11d, eax
-	and r11d, 127
+	and r11d, 127		/* w */
 	sar eax, 7
 	add eax, 16
 	movzx edx, word ptr [squash_knots + 2 + rax * 2]
-	imul edx, r11d
-	neg r11d
-	add r11d, 128
 	movzx eax, word ptr [squash_knots + rax * 2]
-	imul eax, r11d
+	sub edx, eax		/* (K[d] * (128 - w) + K[d + 1] * w + 64) >> 7, the same sum */
+	imul edx, r11d
+	shl eax, 7
 	lea eax, [rax + rdx + 64]
 	shr eax, 7
 	ret
@@ -507,21 +504,17 @@ predict:
 	mov [rbp + INPUT + 4 * 2 * CONTEXTS], eax
 	jmp 4f
 3:	and dword ptr [rbp + MATCH_LEN], 0
-4:	mov dword ptr [rbp + INPUT + 4 * (2 * CONTEXTS + 1)], 256
+4:
 	/* the mixers' weight sets: the bits so far and the match length; the previous byte; the
 	 * byte before it; the instruction state or the position's parity, with the bit */
 	mov eax, [rbp + MATCH_LEN]
-	xor edx, edx
-	test eax, eax
-	jz 6f
-	inc edx
+	xor edx, edx		/* 256 * the length's class: none, under 16, under 32, longer */
+	cmp eax, 1
+	sbb dh, -1
 	cmp eax, 16
-	jl 6f
-	inc edx
+	sbb dh, -1
 	cmp eax, 32
-	jl 6f
-	inc edx
-6:	shl edx, 8
+	sbb dh, -1
 	add edx, [rbp + PARTIAL]
 	mov [rbp + WEIGHTS], edx
 	movzx eax, byte ptr [rbp + HISTORY]
@@ -582,10 +575,8 @@ predict:
 	mov [rbp + APM_WEIGHT], edx
 	shr eax, 7
 	mov [rbp + APM_INDEX], eax
-	movzx eax, byte ptr [rbp + HISTORY]
-	shl eax, 8
-	or eax, [rbp + PARTIAL]
-	movzx eax, ax
+	mov eax, [rbp + PARTIAL]	/* under 256 */
+	mov ah, [rbp + HISTORY]
 	imul eax, eax, 66
 	add eax, offset apm
 	mov [rbp + APM_ROW], eax
@@ -605,7 +596,7 @@ predict:
 	inc eax
 3:	ret
 
-/* model.h's update: the counter at rsi learns the bit (TARGET, r12d), its count up to r10d;
+/* model.h's update: the counter at rsi learns the bit (TARGET, ebx), its count up to r10d;
  * uses eax, edx, edi. */
 counter:
 	push rcx
@@ -624,7 +615,7 @@ counter:
 	cmp ecx, r10d
 	adc ecx, 0
 	movzx eax, byte ptr [rsi]
-	lea eax, [r12 + rax * 2]	/* the bits seen, the last seven once the top one is set */
+	lea eax, [rbx + rax * 2]	/* the bits seen, the last seven once the top one is set */
 	test ah, 1
 	jz 1f
 	or al, 128
@@ -634,9 +625,9 @@ counter:
 	pop rcx
 	ret
 
-/* model_update with the coded bit y (r12d). */
+/* model_update with the coded bit y (ebx). */
 update:
-	mov eax, r12d
+	mov eax, ebx
 	neg eax
 	movzx eax, ax
 	mov [rbp + TARGET], eax
@@ -656,7 +647,7 @@ update:
 	test esi, esi
 	jz 2f
 	call counter
-2:	mov eax, r12d
+2:	mov eax, ebx
 	shl eax, 12
 	mov r8d, eax
 	sub r8d, [rbp + P_MIX]
@@ -693,11 +684,11 @@ update:
 	/* the bits of the byte so far */
 	mov eax, [rbp + PARTIAL]
 	add eax, eax
-	or eax, r12d
+	or eax, ebx
 	mov [rbp + PARTIAL], eax
 	mov edx, [rbp + NIBBLE]
 	add edx, edx
-	or edx, r12d
+	or edx, ebx
 	mov ecx, [rbp + BIT]
 	cmp cl, 3
 	jne 6f
@@ -707,9 +698,10 @@ update:
 	inc ecx
 	mov [rbp + BIT], ecx
 	cmp cl, 8
-	jb 9f
-	/* a whole byte: stored, and the contexts move */
-	movzx r12d, al
+	jae 1f
+	ret
+1:	/* a whole byte: stored, and the contexts move */
+	movzx ebx, al
 	mov edx, [rbp + POS]
 	mov [decoded + rdx], al
 	inc edx
@@ -721,12 +713,12 @@ update:
 	mov [rbp + PARTIAL], eax
 	mov [rbp + NIBBLE], eax
 	and dword ptr [rbp + BIT], 0
-	mov eax, r12d
-	or eax, 32
-	sub eax, 'a'
-	cmp eax, 'z' - 'a'
+	mov eax, ebx
+	or al, 32
+	sub al, 'a'
+	cmp al, 'z' - 'a'
 	ja 1f
-	add eax, 'a'
+	add al, 'a'
 	add eax, [rbp + WORD_HASH]
 	imul eax, eax, 0x3D4D51CB
 	jmp 2f
@@ -777,9 +769,8 @@ update:
 	and dword ptr [rbp + X_CONTEXT], 0
 8:	mov eax, [rbp + X_CONTEXT]
 	shl eax, 8
-	mov edx, [rbp + POS]
-	and edx, 7
-	or eax, edx
+	mov al, [rbp + POS]
+	and al, 7
 	mov [rbp + COLUMN], eax
 	/* each context's hash of the bytes its selector picks */
 	xor ecx, ecx
@@ -803,9 +794,9 @@ update:
 	jb 1b
 9:	ret
 
-/* model.h's x86_step over the byte r12d. */
+/* model.h's x86_step over the byte ebx. */
 x86_step:
-	mov eax, r12d
+	mov eax, ebx
 	mov edx, [rbp + X_MODRM]
 	shr edx, 6		/* mod */
 	mov ecx, [rbp + X_STATE]
