@@ -4,7 +4,7 @@
  * compiled with -fwrapv on both sides; no libc.
  *
  * Bit by bit, each byte is predicted from:
- * - seventeen contexts of the bytes before it (selections of the last eight bytes, the
+ * - eighteen contexts of the bytes before it (selections of the last eight bytes, the
  *   letters of the current word, the position in 8-byte records, and inside the machine code
  *   where the byte is in its instruction, alone, with the byte before, and by parts of that
  *   state: see X86 below), each hashed with the bits of the byte so far into a table of its
@@ -29,7 +29,7 @@
 #define PACKER_MODEL_H
 #include <stdint.h>
 
-#define CONTEXTS 17
+#define CONTEXTS 18
 #define INPUTS (2 * CONTEXTS + 2)
 #define TABLE_BITS 21     /* slots per context table: 2^21 (8 MiB each) */
 #define SLOT_LIMIT 60     /* a slot's adaptation rate stops falling after this many updates */
@@ -51,9 +51,10 @@ static const uint16_t CONTEXT_BYTES[CONTEXTS] = {
     0x1001, 0x0f01, 0x0003, 0x0006, 0x0005, 0x0060, 0x0002, 0x000c, /* bytes (1: the latest) */
     0x0f00, 0x0009, 0x1008,                                         /* the word; columns */
     0xe000, 0xe001,                                 /* the instruction; with the last byte */
-    /* its parts (bytes 13-15: the state and opcode, the bytes left and ModRM, REX.W), a
-     * greedy search's next four over the bundled intro (bench/README.md size_steps) */
-    0x6000, 0x4000, 0x00f0, 0x8000,
+    /* then a greedy search's next five (bench/README.md size_steps): parts of the instruction
+     * context (byte 13: the state, the opcode's low bits; 14: its high bits, the bytes left;
+     * 15: ModRM's mod and reg, REX.W), the fifth to eighth bytes back, 14 with the last byte */
+    0x6000, 0x4000, 0x00f0, 0x8000, 0x4001,
 };
 
 typedef struct { /* the instruction state first: short offsets from the pointer to it */
