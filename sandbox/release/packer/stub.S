@@ -195,7 +195,7 @@ sigaction:			/* rt_sigaction(rdi, rsi, rdx, 8) */
 /* The ELF (after the opcode tables) into the descriptor r12: 0, or the negative errno. */
 write_all:
 	mov ebx, X86_TABLES
-1:	mov edx, [payload]
+1:	mov edx, [rip + payload]
 	sub edx, ebx
 	jbe 2f
 	lea rsi, [decoded + rbx]
@@ -305,7 +305,7 @@ decode:
 	cmp esi, 2047
 	jle 1b			/* squash(2047) is 4095: all 4096 filled */
 	xor ecx, ecx
-4:	lea esi, [rcx * 2 + 3]
+4:	lea esi, [rcx + rcx + 3]
 	mov eax, 131072
 	xor edx, edx
 	div esi
@@ -318,7 +318,7 @@ decode:
 	mov [rbp + PARTIAL], eax
 	mov [rbp + NIBBLE], eax
 	inc byte ptr [rbp + INPUT + 4 * (2 * CONTEXTS + 1) + 1]	/* the mixers' bias input: 256 */
-	mov rax, [payload + 4]
+	mov rax, [rip + payload + 4]
 	mov [rbp + CODE_LO], rax	/* and CODE_HI */
 	mov r12d, offset payload + 20
 	mov r15d, [r12 - 4]
@@ -353,7 +353,7 @@ decode:
 	inc r12
 	jmp 10b
 9:	mov eax, [rbp + POS]	/* until the size's bytes are decoded */
-	cmp eax, [payload]
+	cmp eax, [rip + payload]
 	jb 5b
 8:	/* the x86 filter undone over [code_lo, code_hi): call and jump targets back to relative */
 	mov ecx, [rbp + CODE_LO]
@@ -383,14 +383,14 @@ decode:
 	jmp 1b
 4:	/* decode.h's cm_check: FNV-1a of the decoded bytes */
 	mov eax, 2166136261
-	mov ecx, [payload]
+	mov ecx, [rip + payload]
 	mov esi, offset decoded
-	jecxz 7f
+	jrcxz 7f
 6:	xor al, [rsi]
 	imul eax, eax, 16777619
 	inc rsi
 	loop 6b
-7:	cmp eax, [payload + 12]
+7:	cmp eax, [rip + payload + 12]
 	jne damaged
 	ret
 
@@ -800,7 +800,7 @@ x86_step:
 	mov edx, [rbp + X_MODRM]
 	shr edx, 6		/* mod */
 	mov ecx, [rbp + X_STATE]
-	jecxz 5f
+	jrcxz 5f
 	loop 1f
 	cmp al, 0x38		/* after 0F */
 	je 11f
@@ -886,7 +886,7 @@ x86_step:
 6:	call x86_opcode
 10:	mov ecx, [rbp + X_STATE]	/* the instruction context */
 	mov eax, [rbp + X_OPCODE]
-	jecxz 1f
+	jrcxz 1f
 	jmp 2f
 1:	mov eax, [rbp + X_LAST]
 2:	shl eax, 4
@@ -913,7 +913,7 @@ x86_step:
 operand:
 	mov ecx, [rbp + X_OP16]
 	neg ecx
-	lea ecx, [rcx * 2 + 4]
+	lea ecx, [rcx + rcx + 4]
 	ret
 
 /* The opcode eax (its map in bits 8-9): what follows it, from the opcode tables. */
@@ -925,7 +925,7 @@ x86_opcode:
 	xor edx, edx		/* 0F 38 and 0F 3A: ModRM; an immediate byte after 3A */
 	cmp cl, 3
 	sete dl
-	lea edx, [rdx * 2 + 1]
+	lea edx, [rdx + rdx + 1]
 	jmp 2f
 1:	shl ecx, 7
 	mov dl, al
@@ -944,7 +944,8 @@ x86_opcode:
 	dec eax
 	jz 4f
 	mov eax, [rbp + X_REXW]	/* 4 + 4 * rex_w (rex_w is the REX byte's bit 3) */
-	lea eax, [rax * 4 + 4]
+	inc eax
+	shl eax, 2
 	jmp 5f
 4:	call operand
 	xchg eax, ecx
