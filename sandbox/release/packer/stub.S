@@ -583,11 +583,12 @@ predict:
 	xor ecx, ecx
 	call apm_bin
 	imul eax, edx
-	mov r9d, eax
+	push rax
 	inc ecx
 	call apm_bin
 	imul eax, edx
-	add eax, r9d
+	pop rdx
+	add eax, edx
 	sar eax, 11		/* refined */
 	imul eax, eax, 3
 	add eax, [rbp + P_MIX]
@@ -673,11 +674,11 @@ update:
 	jb 3b
 	xor ecx, ecx
 5:	call apm_bin
-	mov r9d, [rbp + TARGET]
-	sub r9d, eax
-	imul r9d, edx
-	sar r9d, 13
-	add [rdi], r9w
+	mov esi, [rbp + TARGET]
+	sub esi, eax
+	imul esi, edx
+	sar esi, 13
+	add [rdi], si
 	inc ecx
 	cmp cl, 2
 	jb 5b
@@ -903,10 +904,10 @@ x86_step:
 	shr edx, 3
 	shl edx, 18
 	or eax, edx
-3:	cmp [rbp + X_REXW], ch	/* ch is 0 */
-	je 4f
-	bts eax, 23
-4:	mov [rbp + X_CONTEXT], eax
+3:	mov edx, [rbp + X_REXW]	/* 0 or 8: REX.W in bit 23 */
+	shl edx, 20
+	or eax, edx
+	mov [rbp + X_CONTEXT], eax
 	ret
 
 /* ecx = 4 - 2 * operand16: an immediate of four bytes, two after 66. */
