@@ -76,7 +76,7 @@ class Coded:
 def encoder() -> Path:
     """The encoder executable, compiled on first use."""
     gcc = find_gcc()
-    sources = [PACKER_DIR / n for n in ("model.h", "decode.h", "encode.c")]
+    sources = [PACKER_DIR / n for n in ("model_constants.h", "model.h", "decode.h", "encode.c")]
     key = content_key([compiler_identity(gcc), " ".join(ENCODER_FLAGS), *sources])
 
     def make(path: Path) -> None:

@@ -56,7 +56,7 @@ class StubImage:
 def stub_elf() -> Path:
     """The linked stub (an ELF file of its own, read by `stub_image`), compiled on first use."""
     gcc = find_gcc()
-    sources = [PACKER_DIR / n for n in ("stub.S", "stub.ld")]
+    sources = [PACKER_DIR / n for n in ("model_constants.h", "stub.S", "stub.ld")]
     key = content_key([compiler_identity(gcc), " ".join(STUB_FLAGS), *sources])
 
     def make(path: Path) -> None:

@@ -29,33 +29,10 @@
 #define PACKER_MODEL_H
 #include <stdint.h>
 
-#define CONTEXTS 18
-#define INPUTS (2 * CONTEXTS + 2)
-#define TABLE_BITS 21     /* slots per context table: 2^21 (8 MiB each) */
-#define SLOT_LIMIT 60     /* a slot's adaptation rate stops falling after this many updates */
-#define MAP_LIMIT 127     /* the history maps' */
-#define MATCH_BITS 20     /* entries of the match model's hash of earlier positions */
-#define MATCH_MIN 5       /* bytes a match must have to be followed */
-#define MATCH_VERIFY 32   /* the longest match length the model tells apart */
-#define MIXERS 4
-#define MIXER_SETS (1024 + 256 + 256 + 64) /* the weight sets of the four, one after another */
-#define MIXER_SHIFT 10    /* mixer learning rate: error * input >> MIXER_SHIFT */
-#define FINAL_SHIFT 13    /* the final mixer's */
-#define MAX_INPUT (64u << 20)
+#include "model_constants.h"
 
-/* Each context is the bytes chosen by its selector out of 16: the last eight bytes (bit 0: the
- * latest), the hash of the current word's letters (bits 8-11), the position mod 8 (bit 12),
- * the instruction context (bits 13-15). */
-static const uint16_t CONTEXT_BYTES[CONTEXTS] = {
-    /* chosen by a greedy search over byte selections on the bundled intro (bench/README.md) */
-    0x1001, 0x0f01, 0x0003, 0x0006, 0x0005, 0x0060, 0x0002, 0x000c, /* bytes (1: the latest) */
-    0x0f00, 0x0009, 0x1008,                                         /* the word; columns */
-    0xe000, 0xe001,                                 /* the instruction; with the last byte */
-    /* then a greedy search's next five (bench/README.md size_steps): parts of the instruction
-     * context (byte 13: the state, the opcode's low bits; 14: its high bits, the bytes left;
-     * 15: ModRM's mod and reg, REX.W), the fifth to eighth bytes back, 14 with the last byte */
-    0x6000, 0x4000, 0x00f0, 0x8000, 0x4001,
-};
+
+static const uint16_t CONTEXT_BYTES[CONTEXTS] = {CONTEXT_SELECTORS};
 
 typedef struct { /* the instruction state first: short offsets from the pointer to it */
     uint32_t code_lo, code_hi; /* where the machine code is in the stream */
@@ -90,10 +67,7 @@ typedef struct { /* the instruction state first: short offsets from the pointer 
 } Model;
 
 /* Logistic curve 4096/(1+e^-x) at x = -8, -7.5, ..., 8 (sandbox/release/cm.py derives it). */
-static const uint16_t SQUASH_KNOTS[33] = {
-    1,    2,    4,    6,    10,   17,   27,   45,   74,   120,  194,
-    311,  488,  747,  1102, 1546, 2048, 2550, 2994, 3349, 3608, 3785,
-    3902, 3976, 4022, 4051, 4069, 4079, 4086, 4090, 4092, 4094, 4095};
+static const uint16_t SQUASH_KNOTS[33] = {SQUASH_VALUES};
 
 static uint32_t model_tables[CONTEXTS][1u << TABLE_BITS] __attribute__((aligned(64)));
 static uint32_t model_maps[CONTEXTS][256];
@@ -102,8 +76,6 @@ static uint32_t model_match_map[MATCH_VERIFY * 2];
 /* Weights and the probability map are kept as their offsets from where they start (weights
  * 1/4, final weights 1/2, each map bin at its own point of the curve), so zeroed tables start
  * there with no code to fill them. */
-#define WEIGHT_START (1 << 14)
-#define FINAL_START (1 << 15)
 static int model_weights[MIXER_SETS][INPUTS];
 static int model_final[MIXERS];
 static uint16_t model_apm[65536][33]; /* mod 2^16 */
@@ -209,7 +181,6 @@ static void update(uint32_t *counter, int y, int limit) {
  * X86_TABLES: a nibble per opcode of the one-byte map, then of the 0F map: bit 0 a ModRM
  * byte follows, bits 1-2 the immediate: none, one byte, four (two after 66), four or eight
  * (REX.W). Getting an instruction wrong costs bits, never correctness: both sides err alike. */
-#define X86_TABLES 256
 enum { X86_START, X86_ESCAPE, X86_ESCAPE2, X86_MODRM, X86_SIB, X86_FIELD };
 
 static void x86_after_address(Model *m, int displacement) {

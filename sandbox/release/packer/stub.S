@@ -20,12 +20,7 @@
  * rather than stored. The tables are zeroed .bss at fixed addresses (stub.ld). */
 	.intel_syntax noprefix
 
-/* model.h's sizes */
-	.set CONTEXTS, 18
-	.set INPUTS, 2 * CONTEXTS + 2
-	.set TABLE_BITS, 21
-	.set MATCH_BITS, 20
-	.set X86_TABLES, 256
+#include "model_constants.h"
 
 /* The model's state (model.h's Model), as offsets from %rbp = state + 128. */
 	.set HISTORY, -128	/* the last eight bytes; then the word, the column: seen.bytes */
@@ -489,9 +484,9 @@ predict:
 	shr esi, cl
 	cmp esi, [rbp + PARTIAL]
 	jne 3f
-	cmp eax, 32
+	cmp eax, MATCH_VERIFY
 	jb 5f
-	push 31
+	push MATCH_VERIFY - 1
 	pop rax
 5:	dec cl
 	shr edx, cl
@@ -542,7 +537,7 @@ predict:
 	xor r9d, r9d
 	xor edx, edx
 2:	mov eax, [rsi + rdx * 4]
-	add eax, 1 << 14	/* WEIGHT_START */
+	add eax, WEIGHT_START
 	cdqe
 	movsxd rdi, dword ptr [rbp + rdx * 4 + INPUT]
 	imul rax, rdi
@@ -556,12 +551,12 @@ predict:
 	mov [rbp + rcx * 4 + MIXED], eax
 	movsx rax, word ptr [stretch + rax * 2]
 	mov edx, [final + rcx * 4]
-	add edx, 1 << 15	/* FINAL_START */
+	add edx, FINAL_START
 	movsxd rdx, edx
 	imul rax, rdx
 	add r10, rax
 	inc ecx
-	cmp cl, 4
+	cmp cl, MIXERS
 	jb 1b
 	sar r10, 16
 	mov eax, r10d
@@ -634,12 +629,12 @@ update:
 	mov [rbp + TARGET], eax
 	xor ecx, ecx
 1:	call slot_of
-	push 60			/* SLOT_LIMIT */
+	push SLOT_LIMIT
 	pop r10
 	push rdi
 	call counter
 	pop rsi
-	mov r10b, 127		/* MAP_LIMIT */
+	mov r10b, MAP_LIMIT
 	call counter
 	inc ecx
 	cmp cl, CONTEXTS
@@ -659,18 +654,18 @@ update:
 	sub r9d, edi		/* this mixer's error */
 	movsx edi, word ptr [stretch + rdi * 2]
 	imul edi, r8d
-	sar edi, 13		/* FINAL_SHIFT */
+	sar edi, FINAL_SHIFT
 	add [final + rcx * 4], edi
 	xor edx, edx
 4:	mov edi, [rbp + rdx * 4 + INPUT]
 	imul edi, r9d
-	sar edi, 10		/* MIXER_SHIFT */
+	sar edi, MIXER_SHIFT
 	add [rsi + rdx * 4], edi
 	inc edx
 	cmp dl, INPUTS
 	jb 4b
 	inc ecx
-	cmp cl, 4
+	cmp cl, MIXERS
 	jb 3b
 	xor ecx, ecx
 5:	call apm_bin
@@ -741,7 +736,7 @@ update:
 	test eax, eax
 	jz 5f
 	xor ecx, ecx
-4:	cmp ecx, 32		/* MATCH_VERIFY */
+4:	cmp ecx, MATCH_VERIFY
 	jae 6f
 	cmp eax, ecx
 	jbe 6f
@@ -754,7 +749,7 @@ update:
 	jne 6f
 	inc ecx
 	jmp 4b
-6:	cmp ecx, 5		/* MATCH_MIN */
+6:	cmp ecx, MATCH_MIN
 	jb 5f
 	mov [rbp + MATCH_LEN], ecx
 	mov [rbp + MATCH_PTR], eax
@@ -978,16 +973,13 @@ after_address:
 	.section .rodata
 /* model.h's SQUASH_KNOTS and CONTEXT_BYTES */
 squash_knots:
-	.short 1, 2, 4, 6, 10, 17, 27, 45, 74, 120, 194
-	.short 311, 488, 747, 1102, 1546, 2048, 2550, 2994, 3349, 3608, 3785
-	.short 3902, 3976, 4022, 4051, 4069, 4079, 4086, 4090, 4092, 4094, 4095
+	.short SQUASH_VALUES
 errors:	.byte 28, 27, 122	/* ENOSPC, EFBIG, EDQUOT: no space */
 	.byte 13, 1		/* EACCES, EPERM: noexec */
 prefixes:
 	.byte 0xf2, 0xf3, 0x67, 0xf0, 0x64
 context_bytes:
-	.short 0x1001, 0x0f01, 0x0003, 0x0006, 0x0005, 0x0060, 0x0002, 0x000c
-	.short 0x0f00, 0x0009, 0x1008, 0xe000, 0xe001, 0x6000, 0x4000, 0x00f0, 0x8000, 0x4001
+	.short CONTEXT_SELECTORS
 xdg:	.ascii "XDG_RUNTIME_DIR="
 proc:	.ascii "/proc/self/fd/"
 name:	.asciz "intro"
@@ -1005,13 +997,13 @@ tmp:	.asciz "/tmp"
 
 	.bss
 	.balign 64
-decoded:	.skip 64 << 20		/* model.h's MAX_INPUT */
+decoded:	.skip MAX_INPUT
 tables:		.skip CONTEXTS << (TABLE_BITS + 2)
 maps:		.skip CONTEXTS * 256 * 4
 match_positions: .skip 4 << MATCH_BITS
-match_map:	.skip 32 * 2 * 4
-weights:	.skip (1024 + 256 + 256 + 64) * INPUTS * 4
-final:		.skip 4 * 4
+match_map:	.skip MATCH_VERIFY * 2 * 4
+weights:	.skip MIXER_SETS * INPUTS * 4
+final:		.skip MIXERS * 4
 apm:		.skip 65536 * 33 * 2
 stretch:	.skip 4096 * 2
 rate:		.skip 128 * 4
