@@ -1,5 +1,6 @@
-"""The packed intro's file: our own ELF header and one program header, the stub's code
-(sandbox/release/packer/stub.c, compiled once per source hash), then the payload.
+"""The packed intro's file: our own ELF header and two program headers, the stub's code
+(sandbox/release/packer/stub.S, x86-64 assembly of ours that decodes exactly what model.h's C
+codes; assembled and linked once per source hash), then the payload.
 
 Two loadable segments: the whole file from offset 0 at STUB_BASE (headers, code, the payload
 right after the code, where the stub's `payload` symbol points, and four zero bytes the decoder
@@ -28,7 +29,7 @@ STUB_BASE = 0x400000
 HEADERS = 64 + 2 * 56  # the ELF header and two program headers (stub.ld starts after them)
 TAIL = bytes(4)  # read by the decoder past the bits' end (decode.h)
 MAX_PAYLOAD = 0x400000 - 0x1000  # stub.ld puts .bss at STUB_BASE + 4 MiB
-STUB_FLAGS = (
+STUB_FLAGS = (  # stub.S goes through cpp (for model_constants.h), then GNU as
     "-nostdlib",
     "-static",
     "-no-pie",

@@ -16,6 +16,7 @@ import pytest
 from sandbox.release import cm
 from sandbox.release.cm import PACKER_DIR
 from sandbox.release.pack import pack
+from sandbox.release.stub import stub_image
 from tests.unit.test_packer import build_program
 
 # Writes the file it runs from (the stub's memory file: the decoded bytes) to stdout.
@@ -68,3 +69,9 @@ def test_the_stub_decodes_bytes_of_each_kind_as_the_c_model_coded_them(self_cat,
     assert result.stdout == data
     coded = cm.encode(data, code, folder)
     assert cm.decode(coded.payload, folder) == data  # the C decoder: the same bytes
+
+
+def test_the_stub_stays_as_small_as_measured():
+    """Every byte of the stub is a byte of the intro (it is not packed): 4,108 bytes as C under
+    gcc -Oz, 2,924 in assembly with its headers (bench/README.md size_steps)."""
+    assert stub_image().size <= 2924

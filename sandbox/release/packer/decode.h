@@ -1,6 +1,8 @@
-/* The payload the encoder writes (encode.c) and its decoder, shared by both stubs (stub.c
- * here for Linux, sandbox/release/packer/win32/stub.c for Windows) and the encoder's check
- * mode: the arithmetic decoder around model.h, then the x86 filter undone. */
+/* The payload the encoder writes (encode.c) and its decoder, shared by the Windows stub
+ * (sandbox/release/packer/win32/stub.c) and the encoder's check mode: the arithmetic decoder
+ * around model.h, then the x86 filter undone. The Linux stub (stub.S) is this decoder and
+ * model.h written again in assembly, for size; tests/unit/test_stub_asm.py holds the two to
+ * the same bytes. */
 #ifndef PACKER_DECODE_H
 #define PACKER_DECODE_H
 #include "model.h"

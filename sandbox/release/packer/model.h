@@ -1,7 +1,9 @@
 /* The intro packer's context-mixing model, shared word for word by the encoder
- * (encode.c, run at release time) and the decoder in the self-extracting stub (stub.c): one
- * source, so both sides predict exactly the same probabilities. Integer arithmetic only,
- * compiled with -fwrapv on both sides; no libc.
+ * (encode.c, run at release time) and the Windows stub's decoder (decode.h): one source, so
+ * both sides predict exactly the same probabilities. The Linux stub (stub.S) computes the same
+ * in assembly, reading this model's constants and tables from model_constants.h; a change
+ * here is a change there (tests/unit/test_stub_asm.py fails until both agree). Integer
+ * arithmetic only, compiled with -fwrapv on both sides; no libc.
  *
  * Bit by bit, each byte is predicted from:
  * - eighteen contexts of the bytes before it (selections of the last eight bytes, the

@@ -13,11 +13,15 @@
  * differs, or a file cut short, which faults when the decoder reads past its end) says
  * "intro: damaged file" and exits 126, having run nothing.
  *
- * Written by hand because the stub is not compressed: the C version of the same decoder was
- * 4,108 bytes with gcc -Oz (every field of the model through a 32-bit absolute address);
- * here the model's state is one block addressed from %rbp with 8-bit offsets, pointers are
- * 32 bits (everything lives below 4 GiB), and the slot and map pointers are recomputed
- * rather than stored. The tables are zeroed .bss at fixed addresses (stub.ld). */
+ * Written by hand because the stub is not compressed, so each of its bytes is a byte of the
+ * file: stub.c, the same decoder in C, was 4,108 bytes with gcc -Oz (every field of the model
+ * through a 32-bit absolute address); here the model's state is one block addressed from %rbp
+ * with 8-bit offsets, pointers are 32 bits (everything lives below 4 GiB), and the slot and
+ * map pointers are recomputed rather than stored (bench/README.md size_steps). The model's
+ * constants and tables come from model_constants.h, the file model.h reads them from; its
+ * code is transcribed, each routine named after the C function it computes. The tables are
+ * zeroed .bss at fixed addresses (stub.ld). Registers: %rbp the state, in the decoder r13-r15
+ * the coder's x1, x2, x, r12 the next payload byte, ebx the coded bit. */
 	.intel_syntax noprefix
 
 #include "model_constants.h"
