@@ -158,11 +158,6 @@ _start:
 	jb fail
 	mov esi, offset no_space
 
-/* A fault while decoding: the file was cut short (its pages past the end fault) or decodes to
- * garbage the filter trips on. Never returns, so its restorer is never used. */
-faulted:
-damaged:
-	mov esi, offset damaged_file
 /* "intro: " and the message at rsi (a length byte, then its text) on stderr; status 126. */
 fail:
 	push rsi
@@ -170,7 +165,8 @@ fail:
 	call say
 	pop rsi
 	call say
-	mov edi, 126
+	push 126
+	pop rdi
 	push SYS_exit
 syscall_rax:
 	pop rax
@@ -183,6 +179,13 @@ say:
 	pop rdi
 	push SYS_write
 	jmp syscall_rax
+
+/* A fault while decoding: the file was cut short (its pages past the end fault) or decodes to
+ * garbage the filter trips on. Never returns, so its restorer is never used. */
+faulted:
+damaged:
+	mov esi, offset damaged_file
+	jmp fail
 
 	.text
 sigaction:			/* rt_sigaction(rdi, rsi, rdx, 8) */
