@@ -6,7 +6,7 @@
  * arithmetic only, compiled with -fwrapv on both sides; no libc.
  *
  * Bit by bit, each byte is predicted from:
- * - eighteen contexts of the bytes before it (selections of the last eight bytes, the
+ * - nineteen contexts of the bytes before it (selections of the last eight bytes, the
  *   letters of the current word, the position in 8-byte records, and inside the machine code
  *   where the byte is in its instruction, alone, with the byte before, and by parts of that
  *   state: see X86 below), each hashed with the bits of the byte so far into a table of its

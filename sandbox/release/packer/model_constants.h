@@ -4,7 +4,7 @@
 #ifndef PACKER_MODEL_CONSTANTS_H
 #define PACKER_MODEL_CONSTANTS_H
 
-#define CONTEXTS 18
+#define CONTEXTS 19
 #define INPUTS (2 * CONTEXTS + 2)
 #define TABLE_BITS 21     /* slots per context table: 2^21 (8 MiB each) */
 #define SLOT_LIMIT 60     /* a slot's adaptation rate stops falling after this many updates */
@@ -30,10 +30,11 @@
     0x1001, 0x0f01, 0x0003, 0x0006, 0x0005, 0x0060, 0x0002, 0x000c, /* bytes (1: the latest) */ \
     0x0f00, 0x0009, 0x1008,                                         /* the word; columns */ \
     0xe000, 0xe001,                                 /* the instruction; with the last byte */ \
-    /* then a greedy search's next five (bench/README.md size_steps): parts of the instruction \
+    /* then a greedy search's next six (bench/README.md size_steps): parts of the instruction \
      * context (byte 13: the state, the opcode's low bits; 14: its high bits, the bytes left; \
-     * 15: ModRM's mod and reg, REX.W), the fifth to eighth bytes back, 14 with the last byte */ \
-    0x6000, 0x4000, 0x00f0, 0x8000, 0x4001
+     * 15: ModRM's mod and reg, REX.W), the fifth to eighth bytes back, 14 with the last byte, \
+     * the position mod 8 alone */ \
+    0x6000, 0x4000, 0x00f0, 0x8000, 0x4001, 0x1000
 
 /* Logistic curve 4096/(1+e^-x) at x = -8, -7.5, ..., 8 (sandbox/release/cm.py derives it). */
 #define SQUASH_VALUES \
