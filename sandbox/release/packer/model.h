@@ -1,14 +1,16 @@
 /* The intro packer's context-mixing model, shared word for word by the encoder
- * (encode.c, run at release time) and the decoder in the self-extracting stub (stub.c): one
- * source, so both sides predict exactly the same probabilities. Integer arithmetic only,
- * compiled with -fwrapv on both sides; no libc.
+ * (encode.c, run at release time) and the Windows stub's decoder (decode.h): one source, so
+ * both sides predict exactly the same probabilities. The Linux stub (stub.S) computes the same
+ * in assembly, reading this model's constants and tables from model_constants.h; a change
+ * here is a change there (tests/unit/test_stub_asm.py fails until both agree). Integer
+ * arithmetic only, compiled with -fwrapv on both sides; no libc.
  *
  * Bit by bit, each byte is predicted from:
- * - thirteen contexts of the bytes before it (selections of the last eight bytes, the letters
- *   of the current word, the position in 8-byte records, and inside the machine code where
- *   the byte is in its instruction, alone and with the byte before: see X86 below), each
- *   hashed with the bits of
- *   the byte so far into a table of its own. A slot holds a fast-adapting probability (its
+ * - nineteen contexts of the bytes before it (selections of the last eight bytes, the
+ *   letters of the current word, the position in 8-byte records, and inside the machine code
+ *   where the byte is in its instruction, alone, with the byte before, and by parts of that
+ *   state: see X86 below), each hashed with the bits of the byte so far into a table of its
+ *   own. A slot holds a fast-adapting probability (its
  *   rate falls from 1/1.5 to 1/61.5 as it is seen) and the last seven bits seen there; those
  *   bits index a slower, per-context map to a second probability ("indirect" modelling: what
  *   usually follows this recent history);
@@ -29,29 +31,10 @@
 #define PACKER_MODEL_H
 #include <stdint.h>
 
-#define CONTEXTS 13
-#define INPUTS (2 * CONTEXTS + 2)
-#define TABLE_BITS 21     /* slots per context table: 2^21 (8 MiB each) */
-#define SLOT_LIMIT 60     /* a slot's adaptation rate stops falling after this many updates */
-#define MAP_LIMIT 127     /* the history maps' */
-#define MATCH_BITS 20     /* entries of the match model's hash of earlier positions */
-#define MATCH_MIN 5       /* bytes a match must have to be followed */
-#define MATCH_VERIFY 32   /* the longest match length the model tells apart */
-#define MIXERS 4
-#define MIXER_SETS (1024 + 256 + 256 + 64) /* the weight sets of the four, one after another */
-#define MIXER_SHIFT 10    /* mixer learning rate: error * input >> MIXER_SHIFT */
-#define FINAL_SHIFT 13    /* the final mixer's */
-#define MAX_INPUT (64u << 20)
+#include "model_constants.h"
 
-/* Each context is the bytes chosen by its selector out of 16: the last eight bytes (bit 0: the
- * latest), the hash of the current word's letters (bits 8-11), the position mod 8 (bit 12),
- * the instruction context (bits 13-15). */
-static const uint16_t CONTEXT_BYTES[CONTEXTS] = {
-    /* chosen by a greedy search over byte selections on the bundled intro (bench/README.md) */
-    0x1001, 0x0f01, 0x0003, 0x0006, 0x0005, 0x0060, 0x0002, 0x000c, /* bytes (1: the latest) */
-    0x0f00, 0x0009, 0x1008,                                         /* the word; columns */
-    0xe000, 0xe001,                                 /* the instruction; with the last byte */
-};
+
+static const uint16_t CONTEXT_BYTES[CONTEXTS] = {CONTEXT_SELECTORS};
 
 typedef struct { /* the instruction state first: short offsets from the pointer to it */
     uint32_t code_lo, code_hi; /* where the machine code is in the stream */
@@ -86,10 +69,7 @@ typedef struct { /* the instruction state first: short offsets from the pointer 
 } Model;
 
 /* Logistic curve 4096/(1+e^-x) at x = -8, -7.5, ..., 8 (sandbox/release/cm.py derives it). */
-static const uint16_t SQUASH_KNOTS[33] = {
-    1,    2,    4,    6,    10,   17,   27,   45,   74,   120,  194,
-    311,  488,  747,  1102, 1546, 2048, 2550, 2994, 3349, 3608, 3785,
-    3902, 3976, 4022, 4051, 4069, 4079, 4086, 4090, 4092, 4094, 4095};
+static const uint16_t SQUASH_KNOTS[33] = {SQUASH_VALUES};
 
 static uint32_t model_tables[CONTEXTS][1u << TABLE_BITS] __attribute__((aligned(64)));
 static uint32_t model_maps[CONTEXTS][256];
@@ -98,8 +78,6 @@ static uint32_t model_match_map[MATCH_VERIFY * 2];
 /* Weights and the probability map are kept as their offsets from where they start (weights
  * 1/4, final weights 1/2, each map bin at its own point of the curve), so zeroed tables start
  * there with no code to fill them. */
-#define WEIGHT_START (1 << 14)
-#define FINAL_START (1 << 15)
 static int model_weights[MIXER_SETS][INPUTS];
 static int model_final[MIXERS];
 static uint16_t model_apm[65536][33]; /* mod 2^16 */
@@ -205,7 +183,6 @@ static void update(uint32_t *counter, int y, int limit) {
  * X86_TABLES: a nibble per opcode of the one-byte map, then of the 0F map: bit 0 a ModRM
  * byte follows, bits 1-2 the immediate: none, one byte, four (two after 66), four or eight
  * (REX.W). Getting an instruction wrong costs bits, never correctness: both sides err alike. */
-#define X86_TABLES 256
 enum { X86_START, X86_ESCAPE, X86_ESCAPE2, X86_MODRM, X86_SIB, X86_FIELD };
 
 static void x86_after_address(Model *m, int displacement) {
