@@ -74,10 +74,9 @@
 	.globl _start
 _start:
 	mov ebp, offset state + 128
-	lea rax, [rsp + 8]
-	mov [rbp + ARGV], rax
-	mov rcx, [rsp]
-	lea rax, [rax + rcx * 8 + 8]
+	pop rcx			/* argc: argv is then at rsp */
+	mov [rbp + ARGV], rsp
+	lea rax, [rsp + rcx * 8 + 8]
 	mov [rbp + ENVP], rax
 	/* SIGXFSZ ignored (a file-size limit fails a write instead of killing us), the caller's
 	 * action kept for the intro; SIGSEGV and SIGBUS: a damaged file (exec resets them). */
@@ -248,9 +247,7 @@ from_folder:
 	jnz 1f
 	/* Reopened through its /proc path by its own number, so that no descriptor the caller
 	 * passed in is touched. */
-	sub rsp, 40
-	lea rdi, [rsp + 31]
-	mov byte ptr [rdi], 0
+	mov edi, offset proc_path + 24	/* zeroed: the path's end */
 	mov eax, r12d
 	push 10
 	pop rcx
@@ -271,7 +268,6 @@ from_folder:
 	push SYS_open
 	pop rax
 	syscall
-	add rsp, 40
 1:	push rax
 	mov rdi, r12
 	push SYS_close
@@ -304,8 +300,8 @@ decode:
 	inc edi
 	jmp 2b
 3:	inc esi
-	cmp esi, 2047
-	jle 1b			/* squash(2047) is 4095: all 4096 filled */
+	bt edi, 12
+	jnc 1b			/* until all 4096 are filled (squash(2047) is 4095) */
 	xor ecx, ecx
 4:	lea esi, [rcx + rcx + 3]
 	mov eax, 131072
@@ -390,7 +386,7 @@ decode:
 	jrcxz 7f
 6:	xor al, [rsi]
 	imul eax, eax, 16777619
-	inc rsi
+	inc esi
 	loop 6b
 7:	cmp eax, [rip + payload + 12]
 	jne damaged
@@ -867,12 +863,11 @@ x86_step:
 	jmp 10f
 3:	loop 4f
 9:	xor ecx, ecx		/* the displacement after ModRM or SIB: by mod, and base 5 */
-	cmp dl, 2
-	je 16f
-	cmp dl, 1
-	je 18f
-	test dl, dl
-	jnz 15f
+	dec edx
+	jz 18f			/* mod 1 */
+	dec edx
+	jz 16f			/* mod 2 */
+	jns 15f			/* mod 3 */
 	and al, 7
 	cmp al, 5
 	jne 15f
@@ -889,10 +884,9 @@ x86_step:
 6:	call x86_opcode
 10:	mov ecx, [rbp + X_STATE]	/* the instruction context */
 	mov eax, [rbp + X_OPCODE]
-	jrcxz 1f
-	jmp 2f
-1:	mov eax, [rbp + X_LAST]
-2:	shl eax, 4
+	test ecx, ecx
+	cmovz eax, [rbp + X_LAST]
+	shl eax, 4
 	lea edx, [rcx + 1]
 	or eax, edx
 	cmp cl, 5
@@ -925,10 +919,7 @@ x86_opcode:
 	movzx ecx, ah		/* the map */
 	cmp cl, 1
 	jbe 1f
-	xor edx, edx		/* 0F 38 and 0F 3A: ModRM; an immediate byte after 3A */
-	cmp cl, 3
-	sete dl
-	lea edx, [rdx + rdx + 1]
+	lea edx, [rcx + rcx - 3]	/* 0F 38 and 0F 3A: ModRM; an immediate byte after 3A */
 	jmp 2f
 1:	shl ecx, 7
 	mov dl, al
@@ -968,9 +959,9 @@ after_address:
 	jnz 1f
 	mov eax, [rbp + X_OPCODE]	/* the instruction is over */
 	mov [rbp + X_LAST], eax
-	and dword ptr [rbp + X_STATE], 0
-	and dword ptr [rbp + X_OP16], 0
-	and dword ptr [rbp + X_REXW], 0
+	mov [rbp + X_STATE], ecx	/* ecx and edx are 0 here */
+	mov [rbp + X_OP16], ecx
+	mov [rbp + X_REXW], ecx
 	ret
 1:	mov byte ptr [rbp + X_STATE], 5
 	add ecx, edx
@@ -1015,4 +1006,5 @@ apm:		.skip 65536 * 33 * 2
 stretch:	.skip 4096 * 2
 rate:		.skip 128 * 4
 xfsz_action:	.skip 32	/* SIGXFSZ's action as we found it, for the intro */
+proc_path:	.skip 25	/* "/proc/self/fd/" and the descriptor's number */
 state:		.skip 128 + BUCKET + 4 * CONTEXTS
