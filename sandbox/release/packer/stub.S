@@ -53,7 +53,7 @@
 	.set APM_INDEX, -32
 	.set APM_WEIGHT, -28
 	.set TARGET, -24	/* the coded bit's target: 65535 or 0 */
-	.set END, -20		/* 8 bytes: the file's end in memory */
+	.set END, -20		/* 8 bytes (4 used): the file's end in memory */
 	.set ARGV, -12		/* 8 */
 	.set ENVP, -4		/* 8 */
 	.set MIXED, 4		/* [4] */
@@ -91,9 +91,10 @@ _start:
 	pop rdi
 	mov edx, offset xfsz_action
 	call sigaction
-	push offset faulted	/* the restorer: x86-64 delivers no signal without one */
+	mov edx, offset faulted
+	push rdx		/* the restorer: x86-64 delivers no signal without one */
 	push 0x04000000		/* SA_RESTORER */
-	push offset faulted
+	push rdx
 	mov rsi, rsp
 	xor edx, edx
 	push 11			/* SIGSEGV */
@@ -104,28 +105,26 @@ _start:
 	call sigaction
 	/* The file's end, from our first program header's size (stub.py): the file ends in four
 	 * zero bytes, which the decoder may read past the bits' end. */
-	mov eax, 0x400000
-	add rax, [0x400000 + 64 + 32]
-	mov [rbp + END], rax
+	mov eax, [rip + _start - 176 + 64 + 32]	/* p_filesz (stub.ld: _start at 176) */
+	bts eax, 22		/* + 0x400000: the file is under 4 MiB (at worst an end too early) */
+	mov [rbp + END], eax
 	call decode
 
 	mov edi, offset name
 	mov esi, 0x11		/* MFD_CLOEXEC | MFD_EXEC (kernels with vm.memfd_noexec) */
-	mov eax, SYS_memfd_create
+0:	mov eax, SYS_memfd_create
 	syscall
-	cmp rax, -22		/* EINVAL: a kernel that knows no MFD_EXEC */
+	cmp eax, -22		/* EINVAL: a kernel that knows no MFD_EXEC */
 	jne 1f
-	push 1			/* MFD_CLOEXEC */
-	pop rsi
-	mov eax, SYS_memfd_create
-	syscall
+	btr esi, 4		/* then MFD_CLOEXEC alone, once */
+	jc 0b
 1:	mov r13, rax		/* the error to report */
-	test rax, rax
+	test eax, eax
 	js 2f
 	mov r12, rax
 	call write_all
 	mov r13, rax
-	test rax, rax
+	test eax, eax
 	jnz 2f
 	mov rdi, r12
 	call run
@@ -186,7 +185,6 @@ damaged:
 	mov esi, offset damaged_file
 	jmp fail
 
-	.text
 sigaction:			/* rt_sigaction(rdi, rsi, rdx, 8) */
 	push 8
 	pop r10
@@ -205,7 +203,7 @@ write_all:
 	pop rax
 	syscall
 	add ebx, eax
-	test rax, rax
+	test eax, eax
 	jg 1b
 	jnz 3f
 	push -28		/* no progress: as ENOSPC */
@@ -239,11 +237,11 @@ from_folder:
 	push SYS_open
 	pop rax
 	syscall
-	test rax, rax
+	test eax, eax
 	js 2f
 	mov r12, rax
 	call write_all
-	test rax, rax
+	test eax, eax
 	jnz 1f
 	/* Reopened through its /proc path by its own number, so that no descriptor the caller
 	 * passed in is touched. */
@@ -274,15 +272,15 @@ from_folder:
 	pop rax
 	syscall
 	pop rax
-	test rax, rax
+	test eax, eax
 	js 2f
 	mov rdi, rax
 	call run
-2:	cmp rax, -2		/* ENOENT, EISDIR, EOPNOTSUPP */
+2:	cmp eax, -2		/* ENOENT, EISDIR, EOPNOTSUPP */
 	je 3f
-	cmp rax, -21
+	cmp eax, -21
 	je 3f
-	cmp rax, -95
+	cmp eax, -95
 	je 3f
 	mov r13, rax
 3:	ret
@@ -341,7 +339,7 @@ decode:
 	xor eax, r14d
 	shr eax, 24
 	jnz 9f
-	cmp r12, [rbp + END]
+	cmp r12d, [rbp + END]
 	jae damaged
 	shl r13d, 8
 	shl r14d, 8
@@ -1006,5 +1004,5 @@ apm:		.skip 65536 * 33 * 2
 stretch:	.skip 4096 * 2
 rate:		.skip 128 * 4
 xfsz_action:	.skip 32	/* SIGXFSZ's action as we found it, for the intro */
-proc_path:	.skip 25	/* "/proc/self/fd/" and the descriptor's number */
+proc_path:	.skip 32	/* "/proc/self/fd/" and the descriptor's number */
 state:		.skip 128 + BUCKET + 4 * CONTEXTS
