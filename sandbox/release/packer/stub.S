@@ -356,7 +356,7 @@ decode:
 1:	lea eax, [rcx + 6]
 	cmp eax, [rbp + CODE_HI]
 	ja 4f
-	mov al, [decoded + rcx]
+	mov eax, [decoded + rcx]	/* the opcode in al, the next byte in ah */
 	push 1
 	pop rdx
 	cmp al, 0xe8
@@ -365,10 +365,9 @@ decode:
 	je 3f
 	cmp al, 0xff
 	jne 2f
-	mov al, [decoded + 1 + rcx]
-	cmp al, 0x15
+	cmp ah, 0x15
 	je 5f
-	cmp al, 0x25
+	cmp ah, 0x25
 	jne 2f
 5:	inc edx
 3:	add ecx, edx
@@ -437,14 +436,14 @@ apm_bin:
 	movzx eax, word ptr [squash_knots + rsi * 2]
 	shl eax, 4
 	mov edi, [rbp + APM_ROW]
-	lea rdi, [rdi + rsi * 2]
+	lea edi, [rdi + rsi * 2]
 	add ax, [rdi]
 	movzx eax, ax
 	mov edx, [rbp + APM_WEIGHT]
 	test ecx, ecx
 	jnz 1f
 	neg edx
-	add edx, 128
+	sub edx, -128		/* 128 - the weight, an 8-bit immediate */
 1:	ret
 
 /* model_predict: the probability that the next bit is 1 in eax (1..4095). */
@@ -804,37 +803,38 @@ x86_step:
 	cmp al, 0x3a
 	je 11f
 	inc ah
-	jmp 6f
+	jmp 19f
 11:	mov byte ptr [rbp + X_STATE], 2
 	mov [rbp + X_OPCODE], eax
-	jmp 10f
+	jmp 20f
 1:	loop 2f
 	mov ah, 3		/* after 0F 38 or 0F 3A */
 	cmp byte ptr [rbp + X_OPCODE], 0x38
-	jne 6f
+	jne 19f
 	dec ah
-	jmp 6f
+	jmp 19f
 5:	mov cl, al		/* prefixes, escapes, opcodes */
 	and cl, 0xf0
 	cmp cl, 0x40
 	jne 7f
 	and al, 8
 	mov [rbp + X_REXW], eax
-	jmp 10f
+	jmp 20f
 7:	cmp al, 0x66
 	jne 8f
 	mov byte ptr [rbp + X_OP16], 1
-	jmp 10f
+	jmp 20f
 8:	cmp al, 0x0f
 	jne 17f
 	mov byte ptr [rbp + X_STATE], 1
-	jmp 10f
+	jmp 20f
 17:	mov edi, offset prefixes
 	push 5
 	pop rcx
 	repne scasb
-	jne 6f
-	jmp 10f
+	je 20f
+19:	jmp 6f			/* 19 and 20: within a short jump of the blocks above and of 6, 10 */
+20:	jmp 10f
 2:	loop 3f
 	mov [rbp + X_MODRM], eax	/* ModRM */
 	mov edx, eax
