@@ -623,9 +623,7 @@ counter:
 
 /* model_update with the coded bit y (ebx). */
 update:
-	mov eax, ebx
-	neg eax
-	movzx eax, ax
+	imul eax, ebx, 65535
 	mov [rbp + TARGET], eax
 	xor ecx, ecx
 1:	call slot_of
@@ -679,12 +677,10 @@ update:
 	jb 5b
 	/* the bits of the byte so far */
 	mov eax, [rbp + PARTIAL]
-	add eax, eax
-	or eax, ebx
+	lea eax, [rbx + rax * 2]
 	mov [rbp + PARTIAL], eax
 	mov edx, [rbp + NIBBLE]
-	add edx, edx
-	or edx, ebx
+	lea edx, [rbx + rdx * 2]
 	mov ecx, [rbp + BIT]
 	cmp cl, 3
 	jne 6f
@@ -700,8 +696,7 @@ update:
 	movzx ebx, al
 	mov edx, [rbp + POS]
 	mov [decoded + rdx], al
-	inc edx
-	mov [rbp + POS], edx
+	inc dword ptr [rbp + POS]
 	shl qword ptr [rbp + HISTORY], 8
 	mov [rbp + HISTORY], al
 	push 1
