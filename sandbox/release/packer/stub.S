@@ -58,7 +58,13 @@
 	.set ENVP, -4		/* 8 */
 	.set MIXED, 4		/* [4] */
 	.set WEIGHTS, 20	/* [4]: each mixer's weight set */
-	.set INPUT, 36		/* [INPUTS] */
+	.set INPUT, 36		/* [INPUTS]: model.h's inputs in another order (below) */
+	/* The match model's input and the bias first, so that both are 8-bit offsets; each input
+	 * meets only its own weight and the mixers' sums are exact, so the order is free. */
+	.set IN_MATCH, INPUT
+	.set IN_BIAS, INPUT + 4
+	.set IN_SLOTS, INPUT + 8	/* [CONTEXTS] */
+	.set IN_MAPS, IN_SLOTS + 4 * CONTEXTS	/* [CONTEXTS] */
 	.set HASH, INPUT + 4 * INPUTS	/* [CONTEXTS] */
 	.set BUCKET, HASH + 4 * CONTEXTS	/* [CONTEXTS] */
 
@@ -313,7 +319,7 @@ decode:
 	pop rax
 	mov [rbp + PARTIAL], eax
 	mov [rbp + NIBBLE], eax
-	inc byte ptr [rbp + INPUT + 4 * (2 * CONTEXTS + 1) + 1]	/* the mixers' bias input: 256 */
+	inc byte ptr [rbp + IN_BIAS + 1]	/* the mixers' bias input: 256 */
 	mov rax, [rip + payload + 4]
 	mov [rbp + CODE_LO], rax	/* and CODE_HI */
 	mov r12d, offset payload + 20
@@ -461,17 +467,17 @@ predict:
 2:	call slot_of
 	mov eax, [rsi]
 	call stretch_of
-	mov [rbp + rcx * 4 + INPUT], eax
+	mov [rbp + rcx * 4 + IN_SLOTS], eax
 	mov eax, [rdi]
 	call stretch_of
-	mov [rbp + rcx * 4 + INPUT + 4 * CONTEXTS], eax
+	mov [rbp + rcx * 4 + IN_MAPS], eax
 	inc ecx
 	cmp cl, CONTEXTS
 	jb 1b
 	/* the match model */
 	xor eax, eax
 	mov [rbp + MATCH_SLOT], eax
-	mov [rbp + INPUT + 4 * 2 * CONTEXTS], eax
+	mov [rbp + IN_MATCH], eax
 	mov eax, [rbp + MATCH_LEN]
 	test eax, eax
 	jz 4f
@@ -496,7 +502,7 @@ predict:
 	mov [rbp + MATCH_SLOT], eax
 	mov eax, [rax]
 	call stretch_of
-	mov [rbp + INPUT + 4 * 2 * CONTEXTS], eax
+	mov [rbp + IN_MATCH], eax
 	jmp 4f
 3:	and dword ptr [rbp + MATCH_LEN], 0
 4:
