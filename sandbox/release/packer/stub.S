@@ -258,11 +258,11 @@ from_folder:
 5:	xor edx, edx
 	div ecx
 	add dl, '0'
-	dec rdi
+	dec edi			/* the buffer is below 4 GiB */
 	mov [rdi], dl
 	test eax, eax
 	jnz 5b
-	sub rdi, 14
+	sub edi, 14
 	push rdi
 	mov esi, offset proc
 	mov cl, 14
@@ -850,7 +850,9 @@ x86_step:
 	pop rcx
 	test byte ptr [rbp + X_OPCODE], 1
 	jz 13f
-	call operand
+	mov ecx, [rbp + X_OP16]	/* 4 - 2 * operand16: four bytes, two after 66 */
+	neg ecx
+	lea ecx, [rcx + rcx + 4]
 13:	mov [rbp + X_IMM], ecx
 12:	cmp dl, 3
 	je 9f
@@ -905,13 +907,6 @@ x86_step:
 	mov [rbp + X_CONTEXT], eax
 	ret
 
-/* ecx = 4 - 2 * operand16: an immediate of four bytes, two after 66. */
-operand:
-	mov ecx, [rbp + X_OP16]
-	neg ecx
-	lea ecx, [rcx + rcx + 4]
-	ret
-
 /* The opcode eax (its map in bits 8-9): what follows it, from the opcode tables. */
 x86_opcode:
 	mov [rbp + X_OPCODE], eax
@@ -940,8 +935,9 @@ x86_opcode:
 	inc eax
 	shl eax, 2
 	jmp 5f
-4:	call operand
-	xchg eax, ecx
+4:	mov eax, [rbp + X_OP16]	/* 4 - 2 * operand16 */
+	neg eax
+	lea eax, [rax + rax + 4]
 	jmp 5f
 3:	inc eax			/* one byte */
 5:	mov [rbp + X_IMM], eax
