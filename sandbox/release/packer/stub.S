@@ -306,15 +306,15 @@ decode:
 3:	inc esi
 	bt edi, 12
 	jnc 1b			/* until all 4096 are filled (squash(2047) is 4095) */
-	xor ecx, ecx
+	push 127		/* the loops count down: each step is independent of the others */
+	pop rcx
 4:	lea esi, [rcx + rcx + 3]
 	mov eax, 131072
 	xor edx, edx
 	div esi
 	mov [rate + rcx * 4], eax
-	inc ecx
-	cmp cl, 128
-	jb 4b
+	dec ecx
+	jns 4b
 	push 1
 	pop rax
 	mov [rbp + PARTIAL], eax
@@ -454,7 +454,8 @@ apm_bin:
 
 /* model_predict: the probability that the next bit is 1 in eax (1..4095). */
 predict:
-	xor ecx, ecx
+	push CONTEXTS - 1	/* each context's inputs apart from the others' */
+	pop rcx
 1:	test byte ptr [rbp + BIT], 3
 	jnz 2f			/* a nibble's 15 slots share one 64-byte line */
 	imul eax, [rbp + PARTIAL], 0x9E3779B1
@@ -471,9 +472,8 @@ predict:
 	mov eax, [rdi]
 	call stretch_of
 	mov [rbp + rcx * 4 + IN_MAPS], eax
-	inc ecx
-	cmp cl, CONTEXTS
-	jb 1b
+	dec ecx
+	jns 1b
 	/* the match model */
 	xor eax, eax
 	mov [rbp + MATCH_SLOT], eax
@@ -536,21 +536,22 @@ predict:
 	mov [rbp + WEIGHTS + 12], eax
 	/* four mixers, then the final one over their log-odds */
 	xor r10d, r10d
-	xor ecx, ecx
+	push MIXERS - 1		/* the sums are exact: any order */
+	pop rcx
 1:	imul esi, [rbp + rcx * 4 + WEIGHTS], 4 * INPUTS
 	add esi, offset weights
 	mov [rbp + rcx * 4 + WEIGHTS], esi
 	xor r9d, r9d
-	xor edx, edx
+	push INPUTS - 1
+	pop rdx
 2:	mov eax, [rsi + rdx * 4]
 	add eax, WEIGHT_START
 	cdqe
 	movsxd rdi, dword ptr [rbp + rdx * 4 + INPUT]
 	imul rax, rdi
 	add r9, rax
-	inc edx
-	cmp dl, INPUTS
-	jb 2b
+	dec edx
+	jns 2b
 	sar r9, 16
 	mov eax, r9d
 	call squash
@@ -561,9 +562,8 @@ predict:
 	movsxd rdx, edx
 	imul rax, rdx
 	add r10, rax
-	inc ecx
-	cmp cl, MIXERS
-	jb 1b
+	dec ecx
+	jns 1b
 	sar r10, 16
 	mov eax, r10d
 	call squash
@@ -631,7 +631,8 @@ counter:
 update:
 	imul eax, ebx, 65535
 	mov [rbp + TARGET], eax
-	xor ecx, ecx
+	push CONTEXTS - 1	/* each context's counters apart from the others' */
+	pop rcx
 1:	call slot_of
 	push SLOT_LIMIT
 	pop r10
@@ -640,9 +641,8 @@ update:
 	pop rsi
 	mov r10b, MAP_LIMIT
 	call counter
-	inc ecx
-	cmp cl, CONTEXTS
-	jb 1b
+	dec ecx
+	jns 1b
 	mov esi, [rbp + MATCH_SLOT]
 	test esi, esi
 	jz 2f
@@ -651,7 +651,8 @@ update:
 	shl eax, 12
 	mov r8d, eax
 	sub r8d, [rbp + P_MIX]
-	xor ecx, ecx
+	push MIXERS - 1		/* the four weight sets are apart */
+	pop rcx
 3:	mov esi, [rbp + rcx * 4 + WEIGHTS]
 	mov edi, [rbp + rcx * 4 + MIXED]
 	mov r9d, eax
@@ -660,27 +661,26 @@ update:
 	imul edi, r8d
 	sar edi, FINAL_SHIFT
 	add [final + rcx * 4], edi
-	xor edx, edx
+	push INPUTS - 1
+	pop rdx
 4:	mov edi, [rbp + rdx * 4 + INPUT]
 	imul edi, r9d
 	sar edi, MIXER_SHIFT
 	add [rsi + rdx * 4], edi
-	inc edx
-	cmp dl, INPUTS
-	jb 4b
-	inc ecx
-	cmp cl, MIXERS
-	jb 3b
-	xor ecx, ecx
+	dec edx
+	jns 4b
+	dec ecx
+	jns 3b
+	push 1			/* the two bins are apart */
+	pop rcx
 5:	call apm_bin
 	mov esi, [rbp + TARGET]
 	sub esi, eax
 	imul esi, edx
 	sar esi, 13
 	add [rdi], si
-	inc ecx
-	cmp cl, 2
-	jb 5b
+	dec ecx
+	jns 5b
 	/* the bits of the byte so far */
 	mov eax, [rbp + PARTIAL]
 	lea eax, [rbx + rax * 2]
@@ -770,7 +770,8 @@ update:
 	and al, 7
 	mov [rbp + COLUMN], eax
 	/* each context's hash of the bytes its selector picks */
-	xor ecx, ecx
+	push CONTEXTS - 1
+	pop rcx
 1:	mov eax, ecx
 	movzx edx, word ptr [context_bytes + rcx * 2]
 	xor esi, esi
@@ -786,9 +787,8 @@ update:
 	shr edx, 15
 	xor eax, edx
 	mov [rbp + rcx * 4 + HASH], eax
-	inc ecx
-	cmp cl, CONTEXTS
-	jb 1b
+	dec ecx
+	jns 1b
 9:	ret
 
 /* model.h's x86_step over the byte ebx. */

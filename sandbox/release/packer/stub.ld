@@ -10,7 +10,6 @@ SECTIONS {
     *(.text*)
     *(.rodata*)
     *(.data*)
-    . = ALIGN(4);
     payload = .;
   }
   . = 0x400000 + 0x400000;
