@@ -73,5 +73,5 @@ def test_the_stub_decodes_bytes_of_each_kind_as_the_c_model_coded_them(self_cat,
 
 def test_the_stub_stays_as_small_as_measured():
     """Every byte of the stub is a byte of the intro (it is not packed): 4,108 bytes as C under
-    gcc -Oz, 2,798 in assembly with its headers (bench/README.md size_steps)."""
-    assert stub_image().size <= 2798
+    gcc -Oz, 2,794 in assembly with its headers (bench/README.md size_steps)."""
+    assert stub_image().size <= 2794

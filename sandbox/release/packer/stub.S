@@ -177,8 +177,8 @@ syscall_rax:
 	syscall
 	ret
 say:
-	movzx edx, byte ptr [rsi]
-	inc esi
+	lodsb
+	movzx edx, al
 	push 2
 	pop rdi
 	push SYS_write
@@ -203,7 +203,7 @@ write_all:
 1:	mov edx, [rip + payload]
 	sub edx, ebx
 	jbe 2f
-	lea rsi, [decoded + rbx]
+	lea esi, [decoded + rbx]
 	mov rdi, r12
 	push SYS_write
 	pop rax
@@ -618,10 +618,9 @@ counter:
 	adc ecx, 0
 	movzx eax, byte ptr [rsi]
 	lea eax, [rbx + rax * 2]	/* the bits seen, the last seven once the top one is set */
-	test ah, 1
-	jz 1f
-	or al, 128
-1:	mov ah, cl
+	shl ah, 7
+	or al, ah
+	mov ah, cl
 	or eax, edi
 	mov [rsi], eax
 	pop rcx
