@@ -53,12 +53,18 @@
 	.set APM_INDEX, -32
 	.set APM_WEIGHT, -28
 	.set TARGET, -24	/* the coded bit's target: 65535 or 0 */
-	.set END, -20		/* 8 bytes: the file's end in memory */
+	.set END, -20		/* 8 bytes (4 used): the file's end in memory */
 	.set ARGV, -12		/* 8 */
 	.set ENVP, -4		/* 8 */
 	.set MIXED, 4		/* [4] */
 	.set WEIGHTS, 20	/* [4]: each mixer's weight set */
-	.set INPUT, 36		/* [INPUTS] */
+	.set INPUT, 36		/* [INPUTS]: model.h's inputs in another order (below) */
+	/* The match model's input and the bias first, so that both are 8-bit offsets; each input
+	 * meets only its own weight and the mixers' sums are exact, so the order is free. */
+	.set IN_MATCH, INPUT
+	.set IN_BIAS, INPUT + 4
+	.set IN_SLOTS, INPUT + 8	/* [CONTEXTS] */
+	.set IN_MAPS, IN_SLOTS + 4 * CONTEXTS	/* [CONTEXTS] */
 	.set HASH, INPUT + 4 * INPUTS	/* [CONTEXTS] */
 	.set BUCKET, HASH + 4 * CONTEXTS	/* [CONTEXTS] */
 
@@ -74,10 +80,9 @@
 	.globl _start
 _start:
 	mov ebp, offset state + 128
-	lea rax, [rsp + 8]
-	mov [rbp + ARGV], rax
-	mov rcx, [rsp]
-	lea rax, [rax + rcx * 8 + 8]
+	pop rcx			/* argc: argv is then at rsp */
+	mov [rbp + ARGV], rsp
+	lea rax, [rsp + rcx * 8 + 8]
 	mov [rbp + ENVP], rax
 	/* SIGXFSZ ignored (a file-size limit fails a write instead of killing us), the caller's
 	 * action kept for the intro; SIGSEGV and SIGBUS: a damaged file (exec resets them). */
@@ -92,9 +97,10 @@ _start:
 	pop rdi
 	mov edx, offset xfsz_action
 	call sigaction
-	push offset faulted	/* the restorer: x86-64 delivers no signal without one */
+	mov edx, offset faulted
+	push rdx		/* the restorer: x86-64 delivers no signal without one */
 	push 0x04000000		/* SA_RESTORER */
-	push offset faulted
+	push rdx
 	mov rsi, rsp
 	xor edx, edx
 	push 11			/* SIGSEGV */
@@ -105,28 +111,26 @@ _start:
 	call sigaction
 	/* The file's end, from our first program header's size (stub.py): the file ends in four
 	 * zero bytes, which the decoder may read past the bits' end. */
-	mov eax, 0x400000
-	add rax, [0x400000 + 64 + 32]
-	mov [rbp + END], rax
+	mov eax, [rip + _start - 176 + 64 + 32]	/* p_filesz (stub.ld: _start at 176) */
+	bts eax, 22		/* + 0x400000: the file is under 4 MiB (at worst an end too early) */
+	mov [rbp + END], eax
 	call decode
 
 	mov edi, offset name
 	mov esi, 0x11		/* MFD_CLOEXEC | MFD_EXEC (kernels with vm.memfd_noexec) */
-	mov eax, SYS_memfd_create
+0:	mov eax, SYS_memfd_create
 	syscall
-	cmp rax, -22		/* EINVAL: a kernel that knows no MFD_EXEC */
+	cmp eax, -22		/* EINVAL: a kernel that knows no MFD_EXEC */
 	jne 1f
-	push 1			/* MFD_CLOEXEC */
-	pop rsi
-	mov eax, SYS_memfd_create
-	syscall
+	btr esi, 4		/* then MFD_CLOEXEC alone, once */
+	jc 0b
 1:	mov r13, rax		/* the error to report */
-	test rax, rax
+	test eax, eax
 	js 2f
 	mov r12, rax
 	call write_all
 	mov r13, rax
-	test rax, rax
+	test eax, eax
 	jnz 2f
 	mov rdi, r12
 	call run
@@ -173,8 +177,8 @@ syscall_rax:
 	syscall
 	ret
 say:
-	movzx edx, byte ptr [rsi]
-	inc esi
+	lodsb
+	movzx edx, al
 	push 2
 	pop rdi
 	push SYS_write
@@ -187,7 +191,6 @@ damaged:
 	mov esi, offset damaged_file
 	jmp fail
 
-	.text
 sigaction:			/* rt_sigaction(rdi, rsi, rdx, 8) */
 	push 8
 	pop r10
@@ -200,13 +203,13 @@ write_all:
 1:	mov edx, [rip + payload]
 	sub edx, ebx
 	jbe 2f
-	lea rsi, [decoded + rbx]
+	lea esi, [decoded + rbx]
 	mov rdi, r12
 	push SYS_write
 	pop rax
 	syscall
 	add ebx, eax
-	test rax, rax
+	test eax, eax
 	jg 1b
 	jnz 3f
 	push -28		/* no progress: as ENOSPC */
@@ -240,28 +243,26 @@ from_folder:
 	push SYS_open
 	pop rax
 	syscall
-	test rax, rax
+	test eax, eax
 	js 2f
 	mov r12, rax
 	call write_all
-	test rax, rax
+	test eax, eax
 	jnz 1f
 	/* Reopened through its /proc path by its own number, so that no descriptor the caller
 	 * passed in is touched. */
-	sub rsp, 40
-	lea rdi, [rsp + 31]
-	mov byte ptr [rdi], 0
+	mov edi, offset proc_path + 24	/* zeroed: the path's end */
 	mov eax, r12d
 	push 10
 	pop rcx
 5:	xor edx, edx
 	div ecx
 	add dl, '0'
-	dec rdi
+	dec edi			/* the buffer is below 4 GiB */
 	mov [rdi], dl
 	test eax, eax
 	jnz 5b
-	sub rdi, 14
+	sub edi, 14
 	push rdi
 	mov esi, offset proc
 	mov cl, 14
@@ -271,22 +272,21 @@ from_folder:
 	push SYS_open
 	pop rax
 	syscall
-	add rsp, 40
 1:	push rax
 	mov rdi, r12
 	push SYS_close
 	pop rax
 	syscall
 	pop rax
-	test rax, rax
+	test eax, eax
 	js 2f
 	mov rdi, rax
 	call run
-2:	cmp rax, -2		/* ENOENT, EISDIR, EOPNOTSUPP */
+2:	cmp eax, -2		/* ENOENT, EISDIR, EOPNOTSUPP */
 	je 3f
-	cmp rax, -21
+	cmp eax, -21
 	je 3f
-	cmp rax, -95
+	cmp eax, -95
 	je 3f
 	mov r13, rax
 3:	ret
@@ -304,22 +304,22 @@ decode:
 	inc edi
 	jmp 2b
 3:	inc esi
-	cmp esi, 2047
-	jle 1b			/* squash(2047) is 4095: all 4096 filled */
-	xor ecx, ecx
+	bt edi, 12
+	jnc 1b			/* until all 4096 are filled (squash(2047) is 4095) */
+	push 127		/* the loops count down: each step is independent of the others */
+	pop rcx
 4:	lea esi, [rcx + rcx + 3]
 	mov eax, 131072
 	xor edx, edx
 	div esi
 	mov [rate + rcx * 4], eax
-	inc ecx
-	cmp cl, 128
-	jb 4b
+	dec ecx
+	jns 4b
 	push 1
 	pop rax
 	mov [rbp + PARTIAL], eax
 	mov [rbp + NIBBLE], eax
-	inc byte ptr [rbp + INPUT + 4 * (2 * CONTEXTS + 1) + 1]	/* the mixers' bias input: 256 */
+	inc byte ptr [rbp + IN_BIAS + 1]	/* the mixers' bias input: 256 */
 	mov rax, [rip + payload + 4]
 	mov [rbp + CODE_LO], rax	/* and CODE_HI */
 	mov r12d, offset payload + 20
@@ -345,7 +345,7 @@ decode:
 	xor eax, r14d
 	shr eax, 24
 	jnz 9f
-	cmp r12, [rbp + END]
+	cmp r12d, [rbp + END]
 	jae damaged
 	shl r13d, 8
 	shl r14d, 8
@@ -362,7 +362,7 @@ decode:
 1:	lea eax, [rcx + 6]
 	cmp eax, [rbp + CODE_HI]
 	ja 4f
-	mov al, [decoded + rcx]
+	mov eax, [decoded + rcx]	/* the opcode in al, the next byte in ah */
 	push 1
 	pop rdx
 	cmp al, 0xe8
@@ -371,10 +371,9 @@ decode:
 	je 3f
 	cmp al, 0xff
 	jne 2f
-	mov al, [decoded + 1 + rcx]
-	cmp al, 0x15
+	cmp ah, 0x15
 	je 5f
-	cmp al, 0x25
+	cmp ah, 0x25
 	jne 2f
 5:	inc edx
 3:	add ecx, edx
@@ -390,7 +389,7 @@ decode:
 	jrcxz 7f
 6:	xor al, [rsi]
 	imul eax, eax, 16777619
-	inc rsi
+	inc esi
 	loop 6b
 7:	cmp eax, [rip + payload + 12]
 	jne damaged
@@ -443,19 +442,20 @@ apm_bin:
 	movzx eax, word ptr [squash_knots + rsi * 2]
 	shl eax, 4
 	mov edi, [rbp + APM_ROW]
-	lea rdi, [rdi + rsi * 2]
+	lea edi, [rdi + rsi * 2]
 	add ax, [rdi]
 	movzx eax, ax
 	mov edx, [rbp + APM_WEIGHT]
 	test ecx, ecx
 	jnz 1f
 	neg edx
-	add edx, 128
+	sub edx, -128		/* 128 - the weight, an 8-bit immediate */
 1:	ret
 
 /* model_predict: the probability that the next bit is 1 in eax (1..4095). */
 predict:
-	xor ecx, ecx
+	push CONTEXTS - 1	/* each context's inputs apart from the others' */
+	pop rcx
 1:	test byte ptr [rbp + BIT], 3
 	jnz 2f			/* a nibble's 15 slots share one 64-byte line */
 	imul eax, [rbp + PARTIAL], 0x9E3779B1
@@ -468,17 +468,16 @@ predict:
 2:	call slot_of
 	mov eax, [rsi]
 	call stretch_of
-	mov [rbp + rcx * 4 + INPUT], eax
+	mov [rbp + rcx * 4 + IN_SLOTS], eax
 	mov eax, [rdi]
 	call stretch_of
-	mov [rbp + rcx * 4 + INPUT + 4 * CONTEXTS], eax
-	inc ecx
-	cmp cl, CONTEXTS
-	jb 1b
+	mov [rbp + rcx * 4 + IN_MAPS], eax
+	dec ecx
+	jns 1b
 	/* the match model */
 	xor eax, eax
 	mov [rbp + MATCH_SLOT], eax
-	mov [rbp + INPUT + 4 * 2 * CONTEXTS], eax
+	mov [rbp + IN_MATCH], eax
 	mov eax, [rbp + MATCH_LEN]
 	test eax, eax
 	jz 4f
@@ -503,7 +502,7 @@ predict:
 	mov [rbp + MATCH_SLOT], eax
 	mov eax, [rax]
 	call stretch_of
-	mov [rbp + INPUT + 4 * 2 * CONTEXTS], eax
+	mov [rbp + IN_MATCH], eax
 	jmp 4f
 3:	and dword ptr [rbp + MATCH_LEN], 0
 4:
@@ -537,21 +536,22 @@ predict:
 	mov [rbp + WEIGHTS + 12], eax
 	/* four mixers, then the final one over their log-odds */
 	xor r10d, r10d
-	xor ecx, ecx
+	push MIXERS - 1		/* the sums are exact: any order */
+	pop rcx
 1:	imul esi, [rbp + rcx * 4 + WEIGHTS], 4 * INPUTS
 	add esi, offset weights
 	mov [rbp + rcx * 4 + WEIGHTS], esi
 	xor r9d, r9d
-	xor edx, edx
+	push INPUTS - 1
+	pop rdx
 2:	mov eax, [rsi + rdx * 4]
 	add eax, WEIGHT_START
 	cdqe
 	movsxd rdi, dword ptr [rbp + rdx * 4 + INPUT]
 	imul rax, rdi
 	add r9, rax
-	inc edx
-	cmp dl, INPUTS
-	jb 2b
+	dec edx
+	jns 2b
 	sar r9, 16
 	mov eax, r9d
 	call squash
@@ -562,9 +562,8 @@ predict:
 	movsxd rdx, edx
 	imul rax, rdx
 	add r10, rax
-	inc ecx
-	cmp cl, MIXERS
-	jb 1b
+	dec ecx
+	jns 1b
 	sar r10, 16
 	mov eax, r10d
 	call squash
@@ -619,10 +618,9 @@ counter:
 	adc ecx, 0
 	movzx eax, byte ptr [rsi]
 	lea eax, [rbx + rax * 2]	/* the bits seen, the last seven once the top one is set */
-	test ah, 1
-	jz 1f
-	or al, 128
-1:	mov ah, cl
+	shl ah, 7
+	or al, ah
+	mov ah, cl
 	or eax, edi
 	mov [rsi], eax
 	pop rcx
@@ -630,11 +628,10 @@ counter:
 
 /* model_update with the coded bit y (ebx). */
 update:
-	mov eax, ebx
-	neg eax
-	movzx eax, ax
+	imul eax, ebx, 65535
 	mov [rbp + TARGET], eax
-	xor ecx, ecx
+	push CONTEXTS - 1	/* each context's counters apart from the others' */
+	pop rcx
 1:	call slot_of
 	push SLOT_LIMIT
 	pop r10
@@ -643,9 +640,8 @@ update:
 	pop rsi
 	mov r10b, MAP_LIMIT
 	call counter
-	inc ecx
-	cmp cl, CONTEXTS
-	jb 1b
+	dec ecx
+	jns 1b
 	mov esi, [rbp + MATCH_SLOT]
 	test esi, esi
 	jz 2f
@@ -654,7 +650,8 @@ update:
 	shl eax, 12
 	mov r8d, eax
 	sub r8d, [rbp + P_MIX]
-	xor ecx, ecx
+	push MIXERS - 1		/* the four weight sets are apart */
+	pop rcx
 3:	mov esi, [rbp + rcx * 4 + WEIGHTS]
 	mov edi, [rbp + rcx * 4 + MIXED]
 	mov r9d, eax
@@ -663,35 +660,32 @@ update:
 	imul edi, r8d
 	sar edi, FINAL_SHIFT
 	add [final + rcx * 4], edi
-	xor edx, edx
+	push INPUTS - 1
+	pop rdx
 4:	mov edi, [rbp + rdx * 4 + INPUT]
 	imul edi, r9d
 	sar edi, MIXER_SHIFT
 	add [rsi + rdx * 4], edi
-	inc edx
-	cmp dl, INPUTS
-	jb 4b
-	inc ecx
-	cmp cl, MIXERS
-	jb 3b
-	xor ecx, ecx
+	dec edx
+	jns 4b
+	dec ecx
+	jns 3b
+	push 1			/* the two bins are apart */
+	pop rcx
 5:	call apm_bin
 	mov esi, [rbp + TARGET]
 	sub esi, eax
 	imul esi, edx
 	sar esi, 13
 	add [rdi], si
-	inc ecx
-	cmp cl, 2
-	jb 5b
+	dec ecx
+	jns 5b
 	/* the bits of the byte so far */
 	mov eax, [rbp + PARTIAL]
-	add eax, eax
-	or eax, ebx
+	lea eax, [rbx + rax * 2]
 	mov [rbp + PARTIAL], eax
 	mov edx, [rbp + NIBBLE]
-	add edx, edx
-	or edx, ebx
+	lea edx, [rbx + rdx * 2]
 	mov ecx, [rbp + BIT]
 	cmp cl, 3
 	jne 6f
@@ -707,8 +701,7 @@ update:
 	movzx ebx, al
 	mov edx, [rbp + POS]
 	mov [decoded + rdx], al
-	inc edx
-	mov [rbp + POS], edx
+	inc dword ptr [rbp + POS]
 	shl qword ptr [rbp + HISTORY], 8
 	mov [rbp + HISTORY], al
 	push 1
@@ -776,7 +769,8 @@ update:
 	and al, 7
 	mov [rbp + COLUMN], eax
 	/* each context's hash of the bytes its selector picks */
-	xor ecx, ecx
+	push CONTEXTS - 1
+	pop rcx
 1:	mov eax, ecx
 	movzx edx, word ptr [context_bytes + rcx * 2]
 	xor esi, esi
@@ -792,9 +786,8 @@ update:
 	shr edx, 15
 	xor eax, edx
 	mov [rbp + rcx * 4 + HASH], eax
-	inc ecx
-	cmp cl, CONTEXTS
-	jb 1b
+	dec ecx
+	jns 1b
 9:	ret
 
 /* model.h's x86_step over the byte ebx. */
@@ -810,37 +803,38 @@ x86_step:
 	cmp al, 0x3a
 	je 11f
 	inc ah
-	jmp 6f
+	jmp 19f
 11:	mov byte ptr [rbp + X_STATE], 2
 	mov [rbp + X_OPCODE], eax
-	jmp 10f
+	jmp 20f
 1:	loop 2f
 	mov ah, 3		/* after 0F 38 or 0F 3A */
 	cmp byte ptr [rbp + X_OPCODE], 0x38
-	jne 6f
+	jne 19f
 	dec ah
-	jmp 6f
+	jmp 19f
 5:	mov cl, al		/* prefixes, escapes, opcodes */
 	and cl, 0xf0
 	cmp cl, 0x40
 	jne 7f
 	and al, 8
 	mov [rbp + X_REXW], eax
-	jmp 10f
+	jmp 20f
 7:	cmp al, 0x66
 	jne 8f
 	mov byte ptr [rbp + X_OP16], 1
-	jmp 10f
+	jmp 20f
 8:	cmp al, 0x0f
 	jne 17f
 	mov byte ptr [rbp + X_STATE], 1
-	jmp 10f
+	jmp 20f
 17:	mov edi, offset prefixes
 	push 5
 	pop rcx
 	repne scasb
-	jne 6f
-	jmp 10f
+	je 20f
+19:	jmp 6f			/* 19 and 20: within a short jump of the blocks above and of 6, 10 */
+20:	jmp 10f
 2:	loop 3f
 	mov [rbp + X_MODRM], eax	/* ModRM */
 	mov edx, eax
@@ -855,7 +849,9 @@ x86_step:
 	pop rcx
 	test byte ptr [rbp + X_OPCODE], 1
 	jz 13f
-	call operand
+	mov ecx, [rbp + X_OP16]	/* 4 - 2 * operand16: four bytes, two after 66 */
+	neg ecx
+	lea ecx, [rcx + rcx + 4]
 13:	mov [rbp + X_IMM], ecx
 12:	cmp dl, 3
 	je 9f
@@ -867,12 +863,11 @@ x86_step:
 	jmp 10f
 3:	loop 4f
 9:	xor ecx, ecx		/* the displacement after ModRM or SIB: by mod, and base 5 */
-	cmp dl, 2
-	je 16f
-	cmp dl, 1
-	je 18f
-	test dl, dl
-	jnz 15f
+	dec edx
+	jz 18f			/* mod 1 */
+	dec edx
+	jz 16f			/* mod 2 */
+	jns 15f			/* mod 3 */
 	and al, 7
 	cmp al, 5
 	jne 15f
@@ -889,10 +884,9 @@ x86_step:
 6:	call x86_opcode
 10:	mov ecx, [rbp + X_STATE]	/* the instruction context */
 	mov eax, [rbp + X_OPCODE]
-	jrcxz 1f
-	jmp 2f
-1:	mov eax, [rbp + X_LAST]
-2:	shl eax, 4
+	test ecx, ecx
+	cmovz eax, [rbp + X_LAST]
+	shl eax, 4
 	lea edx, [rcx + 1]
 	or eax, edx
 	cmp cl, 5
@@ -912,23 +906,13 @@ x86_step:
 	mov [rbp + X_CONTEXT], eax
 	ret
 
-/* ecx = 4 - 2 * operand16: an immediate of four bytes, two after 66. */
-operand:
-	mov ecx, [rbp + X_OP16]
-	neg ecx
-	lea ecx, [rcx + rcx + 4]
-	ret
-
 /* The opcode eax (its map in bits 8-9): what follows it, from the opcode tables. */
 x86_opcode:
 	mov [rbp + X_OPCODE], eax
 	movzx ecx, ah		/* the map */
 	cmp cl, 1
 	jbe 1f
-	xor edx, edx		/* 0F 38 and 0F 3A: ModRM; an immediate byte after 3A */
-	cmp cl, 3
-	sete dl
-	lea edx, [rdx + rdx + 1]
+	lea edx, [rcx + rcx - 3]	/* 0F 38 and 0F 3A: ModRM; an immediate byte after 3A */
 	jmp 2f
 1:	shl ecx, 7
 	mov dl, al
@@ -950,8 +934,9 @@ x86_opcode:
 	inc eax
 	shl eax, 2
 	jmp 5f
-4:	call operand
-	xchg eax, ecx
+4:	mov eax, [rbp + X_OP16]	/* 4 - 2 * operand16 */
+	neg eax
+	lea eax, [rax + rax + 4]
 	jmp 5f
 3:	inc eax			/* one byte */
 5:	mov [rbp + X_IMM], eax
@@ -968,9 +953,9 @@ after_address:
 	jnz 1f
 	mov eax, [rbp + X_OPCODE]	/* the instruction is over */
 	mov [rbp + X_LAST], eax
-	and dword ptr [rbp + X_STATE], 0
-	and dword ptr [rbp + X_OP16], 0
-	and dword ptr [rbp + X_REXW], 0
+	mov [rbp + X_STATE], ecx	/* ecx and edx are 0 here */
+	mov [rbp + X_OP16], ecx
+	mov [rbp + X_REXW], ecx
 	ret
 1:	mov byte ptr [rbp + X_STATE], 5
 	add ecx, edx
@@ -1015,4 +1000,5 @@ apm:		.skip 65536 * 33 * 2
 stretch:	.skip 4096 * 2
 rate:		.skip 128 * 4
 xfsz_action:	.skip 32	/* SIGXFSZ's action as we found it, for the intro */
+proc_path:	.skip 32	/* "/proc/self/fd/" and the descriptor's number */
 state:		.skip 128 + BUCKET + 4 * CONTEXTS
