@@ -26,6 +26,7 @@ import statistics
 import sys
 import tempfile
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import moderngl
@@ -44,7 +45,9 @@ EDITED_VALUE = 0.25
 TAIL_FRAMES = 3  # drawn after the swap: the first frames with the new program
 
 
-MODES = ("one a frame", "all at once")  # the engine's way, and every reader in the save's frame
+# The engine's way (built on a worker first, swapped one a frame), the GL thread's own path
+# (one a frame, the fallback), and every reader built in the save's frame (before issue 27).
+MODES = ("background", "one a frame", "all at once")
 
 
 def measure(rounds: int, frames: int, size: tuple[int, int], at: float) -> dict:
@@ -69,16 +72,17 @@ def measure(rounds: int, frames: int, size: tuple[int, int], at: float) -> dict:
             ctx.finish()
             return (time.perf_counter() - started) * 1000
 
-        def save(all_at_once: bool) -> list[float]:
+        def save(mode: str) -> list[float]:
             # A value never compiled before, in code the planet runs: no driver cache (Mesa's
             # on-disk one keys on the optimised shader, so a comment or an unused constant hits)
             # serves it, and the next first draw compiles the new code, as a real edit does.
             value = EDITED_VALUE + (time.time_ns() % 999_983) * 1e-10
             shader.write_text(original.replace(EDITED, EDITED.replace("0.25", f"{value:.10f}")))
             before = {n: programs.slots[n].generation for n in readers}
+            programs.background_builds = mode == "background"
             started = time.perf_counter()
             engine.files_changed({shader})
-            while all_at_once and programs.build_next():
+            while mode == "all at once" and programs.build_next():
                 pass
             engine.render(at, size)
             ctx.finish()
@@ -98,7 +102,8 @@ def measure(rounds: int, frames: int, size: tuple[int, int], at: float) -> dict:
         for _ in range(rounds):  # the modes in turns, so that the machine's load hits both
             for mode in MODES:
                 result[mode]["quiet"].append([frame() for _ in range(frames)])
-                result[mode]["saves"].append(save(mode == "all at once"))
+                result[mode]["saves"].append(save(mode))
+        result["first draw"] = first_draw(engine, shader, original, frame)
         engine.release()
     for mode in MODES:
         figures = result[mode]
@@ -112,6 +117,27 @@ def measure(rounds: int, frames: int, size: tuple[int, int], at: float) -> dict:
             len(s) - TAIL_FRAMES for s in figures["saves"]
         )
     return result
+
+
+def first_draw(engine: Engine, shader: Path, original: str, frame: Callable[[], float]) -> dict:
+    """Where the GL thread's cost of a new planet program lies: its `ctx.program` (compile and
+    link), or the first draw with it (llvmpipe's JIT of the shader variant); medians of 3."""
+    builds, firsts, afters = [], [], []
+    for _ in range(3):
+        value = EDITED_VALUE + (time.time_ns() % 999_983) * 1e-10
+        shader.write_text(original.replace(EDITED, EDITED.replace("0.25", f"{value:.10f}")))
+        started = time.perf_counter()
+        engine.renderer.programs.reload("planet")
+        builds.append((time.perf_counter() - started) * 1000)
+        firsts.append(frame())
+        afters.append(statistics.median(frame() for _ in range(3)))
+    shader.write_text(original)
+    engine.renderer.programs.reload("planet")
+    return {
+        "build_ms": statistics.median(builds),
+        "first_frame_ms": statistics.median(firsts),
+        "later_frame_ms": statistics.median(afters),
+    }
 
 
 def link_probe(ctx: moderngl.Context, project: Project) -> dict:
@@ -188,6 +214,12 @@ def print_table(result: dict) -> None:
             f"| {f['ratio']:.2f}× | {f['save_over_median_ms']:+.1f} ms "
             f"| {f['frames_to_swap']:.0f} |"
         )
+    first = result["first draw"]
+    print(
+        f"\nA new planet program on the GL thread: ctx.program {first['build_ms']:.0f} ms; "
+        f"the first frame drawing with it {first['first_frame_ms']:.0f} ms, the frames after "
+        f"{first['later_frame_ms']:.0f} ms"
+    )
     probe = result["probe"]
     if not probe.get("extension"):
         print("\nGL_KHR_parallel_shader_compile: not offered by this driver")

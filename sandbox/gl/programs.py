@@ -11,6 +11,7 @@ from __future__ import annotations
 import ctypes
 import itertools
 from collections.abc import Callable, Mapping
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -27,6 +28,23 @@ Expander = Callable[[Path, Path, Mapping[str, str]], ExpandedSource]
 
 
 _GENERATIONS = itertools.count(1)  # every swap of every slot its own number
+
+
+@dataclass(frozen=True)
+class Prepared:
+    """A slot's stage sources as read from disk, ready to compile."""
+
+    sources: Mapping[str, ExpandedSource]
+    files: frozenset[Path]  # every file they were read from
+
+    @property
+    def stage_texts(self) -> dict[str, str]:
+        """The driver's text of each stage, by moderngl's stage name."""
+        return {stage: source.text for stage, source in self.sources.items()}
+
+    @property
+    def texts(self) -> tuple[str, ...]:
+        return tuple(source.text for source in self.sources.values())
 
 
 class ProgramSlot:
@@ -90,6 +108,13 @@ class ProgramSlot:
 
     def reload(self) -> bool:
         """Rebuild from disk. True when a new program is now in use."""
+        prepared = self.prepare()
+        return prepared is not None and self.build(prepared)
+
+    def prepare(self) -> Prepared | None:
+        """Read and expand the stage files: what `build` compiles, or None when there is
+        nothing to compile (a file could not be read, the error is in `error` now; or the text
+        is the one drawing now). A background build compiles the same texts first."""
         sources: dict[str, ExpandedSource] = {}
         try:
             for stage, path in self.stages.items():
@@ -102,27 +127,32 @@ class ProgramSlot:
                 tried |= exc.paths
             self._tried_files = frozenset(tried)
             self.error = exc
-            return False
+            return None
         self._tried_files = self._files_of(sources)
-        texts = tuple(sources[stage].text for stage in self.stages)
-        if self.program is not None and texts == self._good_text:
+        prepared = Prepared(sources, self._tried_files)
+        if self.program is not None and prepared.texts == self._good_text:
             self.error = None  # same program text as the one running: nothing to compile
-            return False
+            return None
+        return prepared
+
+    def build(self, prepared: Prepared) -> bool:
+        """Compile `prepared` and draw with it from now on; on a compile error the last good
+        program stays and `error` says where. True when the new program is in use."""
         self.compiles += 1
-        texts_by_stage = {stage: src.text for stage, src in sources.items()}
+        stages = prepared.stage_texts
         try:
             if self._leaks is not None:
-                program = self._leaks.program(self.ctx, texts_by_stage)
+                program = self._leaks.program(self.ctx, stages)
             else:
-                program = self.ctx.program(**texts_by_stage)
+                program = self.ctx.program(**stages)
         except moderngl.Error as exc:
-            self.error = _compile_error(str(exc), sources)
+            self.error = _compile_error(str(exc), prepared.sources)
             return False
         if self.program is not None:
             self.program.release()
         self.program = program
-        self._good_files = self._tried_files
-        self._good_text = texts
+        self._good_files = prepared.files
+        self._good_text = prepared.texts
         self.error = None
         self.generation = next(_GENERATIONS)
         return True

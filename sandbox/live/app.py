@@ -13,8 +13,9 @@ renders into a target of that area's size (`sandbox.live.ui.view`) drawn there, 
 Environment variables (for tests, benchmarks and scripted runs):
 - `SANDBOX_STATUS_FILE=PATH`: every ~0.25 s write a small JSON there atomically: time (and the
   `monotonic` time it was read at), playing, fps, frames drawn, the current problems as
-  `path:line: message` strings, reloads, dirty, preset, where the view is in the window (`view`:
-  x, y, width, height in pixels), `free_camera`, the sound output (`audio`: its name or null),
+  `path:line: message` strings, reloads, the program slots a save left to rebuild (`building`),
+  dirty, preset, where the view is in the window (`view`: x, y, width, height in pixels),
+  `free_camera`, the sound output (`audio`: its name or null),
   the timeline editor's event bars on screen (`event_bars`: "scene:n" -> x, y, width, height),
   the parameters panel's key buttons, sliders and group headers (`key_widgets`: "key:ID", "ID",
   "group:NAME" -> x, y, width, height), the animated parameters (`animated`),
@@ -433,6 +434,8 @@ class IntroWindow(mglw.WindowConfig):
             "frames": self._frames,
             "problems": [str(p) for p in [*self.engine.problems(), *self.engine.warnings()]],
             "reloads": list(self.engine.stats.reloads),
+            # Program slots a save made stale, not swapped yet (built in the background).
+            "building": self.engine.renderer.programs.queued,
             "params": sorted(self.engine.registry.specs),
             "dirty": self.wb.dirty,
             "preset": str(self.engine.preset_path),

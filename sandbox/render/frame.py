@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import sys
+import time
 from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -14,7 +16,8 @@ from pyglm import glm
 from sandbox.audio.music_clock import SILENCE, MusicValues, as_floats
 from sandbox.core.errors import Problem
 from sandbox.core.params import Registry
-from sandbox.gl.programs import Expander, ProgramSlot, error_program
+from sandbox.gl.background import BackgroundBuilder, Job, describe_failure
+from sandbox.gl.programs import Expander, Prepared, ProgramSlot, error_program
 from sandbox.gl.source import expand
 from sandbox.render.program_params import ProgramParams
 from sandbox.timeline.state import Vec3
@@ -24,6 +27,9 @@ from sandbox.timeline.state import Vec3
 NEAR = 0.02
 FAR = 1000.0
 SUN_DISTANCE = 0.9 * FAR
+# A swap's build on the GL thread slower than this share of the worker's, and than the floor
+# (tiny programs take a millisecond either way): the cache missed.
+CACHE_MISSED, CACHE_MISSED_FLOOR_S = 0.5, 0.02
 
 
 @dataclass(frozen=True)
@@ -63,12 +69,13 @@ class Programs:
     """The object program slots, their `@param` parameters, and the magenta stand-in for a
     slot that never compiled.
 
-    A saved file rebuilds the slots that read it one a frame (`files_changed` builds the first,
-    `start_frame` one more at the top of each following frame), the others drawing with their
-    last good program meanwhile. A driver compiles and links in the calling thread (Mesa's
-    llvmpipe does, GL_KHR_parallel_shader_compile offered or not, and moderngl cannot adopt a
-    program linked elsewhere), so building planet.frag's three programs at once stalled one
-    frame by all three builds.
+    A save rebuilds the slots that read the file without stalling the view: each one's new
+    text is compiled and linked on a worker thread first (sandbox.gl.background), the slot
+    drawing with its last good program meanwhile; at the top of the frame after the worker is
+    through, the slot builds the same text on the GL thread, which the driver's shader cache
+    serves in milliseconds, and swaps (one slot a frame). Where no worker context can be made,
+    one console line says so and the slots are built one a frame on the GL thread, as before
+    (`background_builds = False` chooses that too).
     """
 
     def __init__(self, ctx: moderngl.Context, root: Path, registry: Registry | None = None):
@@ -76,10 +83,14 @@ class Programs:
         self.root = root
         self.slots: dict[str, ProgramSlot] = {}
         self.params = ProgramParams(registry if registry is not None else Registry())
+        self.background_builds = True
         self._sets: dict[str, frozenset[str]] = {}
         self._error: moderngl.Program | None = None
         self._queued: list[str] = []  # slots a save made stale, built one a frame
+        self._pending: dict[str, tuple[Prepared, Job | None]] = {}  # their texts, their jobs
         self._built_this_frame = False  # files_changed built one before the frame's start
+        self._builder: BackgroundBuilder | None = None
+        self._said_failure = False
 
     def add(
         self,
@@ -118,33 +129,44 @@ class Programs:
         slot = self.slots.pop(name, None)
         if name in self._queued:
             self._queued.remove(name)
+        self._pending.pop(name, None)
         if slot is not None:
             self.params.forget(slot)
             slot.release()
         self._sets.pop(name, None)
 
     def reload(self, name: str) -> bool:
-        """Rebuild slot `name` from disk; a new program re-reads its `@param` lines."""
-        slot = self.slots[name]
-        generation = slot.generation
-        swapped = slot.reload()
-        if slot.generation != generation or not self.params.knows(name):
-            self.params.sync(slot, self._sets[name])
-        return swapped
+        """Rebuild slot `name` from disk now, on this thread."""
+        prepared = self.slots[name].prepare()
+        return self._build(name, prepared)
 
     def reload_all(self) -> None:
         """Compile every slot (a failing one keeps its last good program)."""
         self._queued.clear()
+        self._pending.clear()
         for name in self.slots:
             self.reload(name)
 
     def files_changed(self, paths: Iterable[Path]) -> bool:
-        """Queue the slots that read any of `paths` and build the first now; True if any
-        reads them. The rest follow one a frame (`start_frame`)."""
+        """Queue the slots that read any of `paths`; True if any reads them. Their texts go to
+        the worker now; without one, the first is built now and the rest one a frame."""
         paths = list(paths)
         stale = [n for n, s in self.slots.items() if any(s.uses(path) for path in paths)]
-        self._queued += [name for name in stale if name not in self._queued]
-        self._built_this_frame = self.build_next() is not None
+        builder = self._background()
+        for name in stale:
+            prepared = self.slots[name].prepare()
+            if prepared is None:  # nothing to compile: a read error (shown now) or no change
+                self._build(name, None)
+                if name in self._queued:
+                    self._queued.remove(name)
+                self._pending.pop(name, None)
+                continue
+            job = builder.submit(prepared.stage_texts) if builder is not None else None
+            self._pending[name] = (prepared, job)  # a newer save's texts replace the older
+            if name not in self._queued:
+                self._queued.append(name)
+        if builder is None:
+            self._built_this_frame = self.build_next() is not None
         return bool(stale)
 
     @property
@@ -153,19 +175,73 @@ class Programs:
         return list(self._queued)
 
     def start_frame(self) -> None:
-        """At the top of a frame: build the next queued slot, unless the save routed just
-        before this frame built one already."""
+        """At the top of a frame: swap in the next queued slot whose background build is
+        through (without a worker: build the next one, unless the save routed just before
+        this frame built one already)."""
         if not self._built_this_frame:
-            self.build_next()
+            ready = [n for n in self._queued if self._ready(n)]
+            if ready:
+                self._queued.remove(ready[0])
+                self._swap(ready[0])
         self._built_this_frame = False
 
     def build_next(self) -> str | None:
-        """Rebuild the next queued slot; its name, or None when none waits."""
+        """Build the next queued slot now, waiting for its background build if one is under
+        way; its name, or None when none waits."""
         if not self._queued:
             return None
         name = self._queued.pop(0)
-        self.reload(name)
+        job = self._pending[name][1]
+        if job is not None:
+            job.done.wait()
+        self._swap(name)
         return name
+
+    def _ready(self, name: str) -> bool:
+        job = self._pending[name][1]
+        return job is None or job.done.is_set()
+
+    def _swap(self, name: str) -> None:
+        prepared, job = self._pending.pop(name)
+        if job is None:
+            self._build(name, prepared)
+            return
+        started = time.perf_counter()
+        self._build(name, prepared)
+        here = time.perf_counter() - started
+        if job.linked and here > max(CACHE_MISSED * job.seconds, CACHE_MISSED_FLOOR_S):
+            self._say(  # the worker's build did not reach the driver's cache
+                f"the driver's shader cache did not serve {name}'s program built in the "
+                f"background ({here * 1000:.0f} ms on the frame, {job.seconds * 1000:.0f} ms "
+                "on the worker)"
+            )
+
+    def _build(self, name: str, prepared: Prepared | None) -> bool:
+        """Build slot `name` from `prepared` (None: nothing to compile); a new program re-reads
+        its `@param` lines."""
+        slot = self.slots[name]
+        generation = slot.generation
+        swapped = prepared is not None and slot.build(prepared)
+        if slot.generation != generation or not self.params.knows(name):
+            self.params.sync(slot, self._sets[name])
+        return swapped
+
+    def _background(self) -> BackgroundBuilder | None:
+        """The worker, started at the first save; None where builds stay on the GL thread."""
+        if not self.background_builds:
+            return None
+        if self._builder is None:
+            self._builder = BackgroundBuilder(self.ctx.info.get("GL_RENDERER", "?"))
+        if self._builder.failure is not None:
+            self._say(self._builder.failure)
+            return None
+        return self._builder
+
+    def _say(self, reason: str) -> None:
+        """One console line for the whole session: saves may stall the view here."""
+        if not self._said_failure:
+            self._said_failure = True
+            print(describe_failure(reason), file=sys.stderr)
 
     def use(self, name: str) -> tuple[moderngl.Program, str, int, bool]:
         """(program, cache key, generation, is_error) to draw slot `name` with now; its
@@ -189,6 +265,8 @@ class Programs:
         return self.params.unused(self.slots.values())
 
     def release(self) -> None:
+        if self._builder is not None:
+            self._builder.close()
         for slot in self.slots.values():
             slot.release()
         if self._error is not None:

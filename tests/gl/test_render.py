@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import shutil
 from pathlib import Path
 
@@ -149,22 +150,22 @@ def test_broken_shader_keeps_last_good_program_and_reports_file_line(ctx, target
     text = frag.read_text()
     frag.write_text(text.replace("vec3 N = normalize(v_normal);", "vec3 N = normalize(v_normal)"))
     assert renderer.files_changed({frag})
+    while renderer.programs.queued:  # built in the background, tried one a frame
+        assert np.array_equal(draw(renderer, target, world(planet())), good)
     problems = renderer.problems()
     assert problems and problems[0].path.endswith("objects/planet.frag") and problems[0].line > 0
     assert np.array_equal(draw(renderer, target, world(planet())), good)
     frag.write_text(text)
     assert renderer.files_changed({frag})
-    while renderer.programs.queued:  # planet.frag's other programs, one a frame
+    while renderer.programs.queued:
         draw(renderer, target, world(planet()))
     assert renderer.problems() == []
     renderer.release()
 
 
-def test_a_save_rebuilds_the_programs_reading_it_one_a_frame(ctx, target, tmp_path):
-    """planet.frag is three programs (planet, clouds, the shadow caster): the save builds one
-    at once, each frame one more, the others drawing with their last good program."""
-    root = copy_project(tmp_path)
-    renderer = make(ctx, root=root)
+def swaps_frame_by_frame(renderer, target, root: Path) -> tuple[list[str], list[list[str]]]:
+    """Save planet.frag (a new constant) and draw until every program reading it swapped:
+    the readers, and which of them had swapped after each frame."""
     slots = renderer.programs.slots
     readers = [name for name, slot in slots.items() if slot.uses(root / PLANET_FRAG)]
     assert len(readers) >= 2, readers
@@ -177,6 +178,29 @@ def test_a_save_rebuilds_the_programs_reading_it_one_a_frame(ctx, target, tmp_pa
     while renderer.programs.queued:
         draw(renderer, target, world(planet()))  # the next frames
         swapped.append([n for n in readers if slots[n].generation > before[n]])
+    return readers, swapped
+
+
+def test_a_save_builds_in_the_background_and_swaps_one_a_frame(ctx, target, tmp_path):
+    """planet.frag is three programs (planet, clouds, the shadow caster): the save's frame
+    draws with the last good ones (their texts are on the worker), then each frame swaps at
+    most one more, until all have."""
+    root = copy_project(tmp_path)
+    renderer = make(ctx, root=root)
+    readers, swapped = swaps_frame_by_frame(renderer, target, root)
+    counts = [len(names) for names in swapped]
+    assert counts[0] == 0 and counts[-1] == len(readers), swapped
+    assert all(0 <= b - a <= 1 for a, b in itertools.pairwise(counts)), swapped
+    assert renderer.problems() == []
+    renderer.release()
+
+
+def test_without_background_builds_a_save_rebuilds_one_a_frame(ctx, target, tmp_path):
+    """The GL thread's own path: the save builds one program at once, each frame one more."""
+    root = copy_project(tmp_path)
+    renderer = make(ctx, root=root)
+    renderer.programs.background_builds = False
+    readers, swapped = swaps_frame_by_frame(renderer, target, root)
     assert [len(names) for names in swapped] == list(range(1, len(readers) + 1)), swapped
     assert renderer.problems() == []
     renderer.release()

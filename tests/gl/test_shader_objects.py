@@ -64,6 +64,14 @@ def load(ctx, project, sets=()) -> Engine:
     return engine
 
 
+def saved(engine: Engine, *paths: Path) -> None:
+    """Route a save, and swap in every program it rebuilds (the window's next frames do, as
+    each background build is through)."""
+    engine.files_changed(set(paths))
+    while engine.renderer.programs.build_next():
+        pass
+
+
 def frame(engine: Engine, t: float = T) -> np.ndarray:
     target = Offscreen(engine.ctx, SIZE, samples=1)
     target.use()
@@ -383,11 +391,11 @@ def test_saving_a_shader_object_reloads_it_and_a_broken_save_keeps_the_last_good
         full = magenta(frame(engine)).mean()
         assert full > 0.002
         frag.write_text(FLAT_FRAG.replace("u_colour, u_opacity", "vec3(0.0, 1.0, 0.0), 1.0"))
-        engine.files_changed({frag})
+        saved(engine, frag)
         green = frame(engine)
         assert magenta(green).mean() == 0.0
         frag.write_text(FLAT_FRAG.replace("void main()", "void main() { oops; }\nvoid other()"))
-        engine.files_changed({frag})
+        saved(engine, frag)
         assert any("flat.frag" in p.path for p in engine.problems())
         assert np.array_equal(frame(engine), green), "the last good program keeps drawing"
         # A vertex shader of its own, saved later, replaces the mesh's default one.
@@ -403,11 +411,11 @@ void main() { gl_Position = u_proj * u_view * u_model * vec4(in_position * 0.3, 
 """,
         )
         frag.write_text(FLAT_FRAG)
-        engine.files_changed({frag, vert})
+        saved(engine, frag, vert)
         assert not engine.problems(), engine.problems()
         assert 0.0 < magenta(frame(engine)).mean() < 0.3 * full
         vert.unlink()  # back to the mesh's default vertex shader
-        engine.files_changed({vert})
+        saved(engine, vert)
         assert magenta(frame(engine)).mean() == pytest.approx(full)
     finally:
         engine.release()
