@@ -237,7 +237,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--rounds", type=int, default=5)
     parser.add_argument("--frames", type=int, default=30)
     parser.add_argument("--size", type=parse_size, default=(640, 360))
-    parser.add_argument("--at", type=float, default=62.0)
+    parser.add_argument("--at", type=float, default=58.0)
     parser.add_argument("--json", action="store_true")
     args = parser.parse_args(argv)
     result = measure(args.rounds, args.frames, args.size, args.at)

@@ -8,6 +8,9 @@ screenshots of the real window (panel hidden with F1) and from its status file
 from __future__ import annotations
 
 import re
+import subprocess
+import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -153,5 +156,60 @@ def test_a_shader_object_added_while_the_window_runs(launch, small_intro, tmp_pa
     assert magenta_share(app.screenshot(tmp_path / "broken.png")) > 0.2
     scene.write_text(good)
     app.wait_for(lambda s: not any(scene.name in p for p in s["problems"]), 30, "the fix")
+    app.key("Escape")
+    assert app.process.wait(timeout=20) == 0
+
+
+PLANET = Path("shaders/objects/planet.frag")
+EARTH_AT = 58.0  # the Earth scene: the planet in the middle of the view
+HEAVY_LINES = 600  # of dependent math: about a second of llvmpipe's compile on an idle core
+
+
+def heavy_magenta(source: str) -> str:
+    """`source` painting magenta after a long chain of math the compiler cannot fold away,
+    seeded with a number no earlier run used (no shader cache holds it)."""
+    output = re.search(r"^\s*out\s+vec4\s+(\w+)\s*;", source, re.M).group(1)
+    end = source.rstrip().rfind("}")
+    chain = [f"    float heavy = {time.time_ns() % 999_983}.0 * gl_FragCoord.x;"]
+    chain += [f"    heavy = sin(heavy * 1.{i:04d} + {i}.0);" for i in range(HEAVY_LINES)]
+    paint = f"    {output} = vec4(1.0, 0.0, 1.0, 1.0) * (1.0 + 1e-6 * heavy);"
+    return "\n".join([source[:end], *chain, paint, "}", ""])
+
+
+@pytest.mark.slow
+def test_a_planet_save_builds_beside_a_busy_loop_while_the_view_draws_on(
+    launch, small_intro, tmp_path
+):
+    """A save of planet.frag (a long compile) with a busy loop on the machine: the view keeps
+    drawing (with the last good programs) while they are built in the background, then shows
+    the new planet, and the console has no line saying the view builds on the frame."""
+    root = small_intro
+    env = {"SANDBOX_TIME": f"{EARTH_AT}", "XDG_CONFIG_HOME": str(tmp_path / "config")}
+    app = launch(root, "--size", "480x270", env=env)
+    app.wait_for(lambda s: s["frames"] >= 3, 90, "the first frames")
+    app.key("F1")
+    app.wait_for(lambda s: not s["panel"], 10, "F1 to hide the panel")
+    app.frames_later()
+    assert magenta_share(app.screenshot(tmp_path / "before.png")) < 0.01
+    busy = subprocess.Popen([sys.executable, "-c", "while True: pass"])
+    try:
+        planet = root / PLANET
+        planet.write_text(heavy_magenta(planet.read_text()))
+        building = app.wait_for(lambda s: "planet" in s["building"], 30, "the planet's build")
+        drawn, deadline = [building["frames"]], time.monotonic() + 120
+        while (status := app.status()).get("building") and time.monotonic() < deadline:
+            if "planet" in status["building"]:
+                drawn.append(status["frames"])
+            time.sleep(0.05)
+        assert not app.status()["building"], "the background builds did not finish in 120 s"
+    finally:
+        busy.kill()
+        busy.wait()
+    assert max(drawn) - min(drawn) >= 2, f"frames drawn while the planet was building: {drawn}"
+    app.frames_later()
+    after = app.screenshot(tmp_path / "after.png")
+    assert magenta_share(after) > 0.02, "the new planet program should draw"
+    assert not any("planet.frag" in p for p in app.status()["problems"])
+    assert "built on the frame" not in app.log.read_text(), app.log.read_text()[-2000:]
     app.key("Escape")
     assert app.process.wait(timeout=20) == 0
