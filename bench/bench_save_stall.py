@@ -2,7 +2,10 @@
 frame with no save, in one run.
 
 Headless (EGL), on a copy of the bundled project, a frame loop at intro time `--at` (the Earth
-scene: the planet, its clouds and their shadow casters are drawn). Each round draws `--frames`
+scene: the planet, its clouds and their shadow casters are drawn; at 62 s, the default before,
+the planet is off screen). The rebuild modes, in turns in each round: `background` (the
+engine's: built on a worker first, swapped one a frame), `one a frame` (the GL thread's own
+path, the fallback) and `all at once` (before issue 27). Each round draws `--frames`
 frames with nothing changed, then saves shaders/objects/planet.frag with a constant of the
 planet's code changed to a value never compiled before, routes it through the engine at the top
 of the next frame as the window does, and goes on drawing until every program reading the file
@@ -10,7 +13,9 @@ has swapped to the new text, and a few frames more. Every frame is timed to `ctx
 
 Reported: the longest quiet frame and the longest frame of each save (medians over the rounds)
 and their ratio; the save frames' cost over the median quiet frame; the frames a save took to
-reach every program; and whether the driver links in the background
+reach every program and the time from the save to the last swap; where the GL thread's cost of
+a new program lies (its `ctx.program`, or the first frame drawing with it: llvmpipe compiles
+the shader variant for the draw's state then); and whether the driver links in the background
 (GL_KHR_parallel_shader_compile: is GL_COMPLETION_STATUS_KHR still false when glLinkProgram
 returns, and how long that call took).
 
@@ -116,6 +121,9 @@ def measure(rounds: int, frames: int, size: tuple[int, int], at: float) -> dict:
         figures["frames_to_swap"] = statistics.median(
             len(s) - TAIL_FRAMES for s in figures["saves"]
         )
+        figures["seconds_to_swap"] = statistics.median(
+            sum(s[:-TAIL_FRAMES]) / 1000 for s in figures["saves"]
+        )
     return result
 
 
@@ -205,14 +213,15 @@ def print_table(result: dict) -> None:
         "\n"
     )
     print("| rebuild | longest frame, no save | longest frame, a save | ratio "
-          "| save over the median frame | frames to the last swap |")  # fmt: skip
-    print("|---|---:|---:|---:|---:|---:|")
+          "| save over the median frame | frames to the last swap "
+          "| save to the last swap |")  # fmt: skip
+    print("|---|---:|---:|---:|---:|---:|---:|")
     for mode in MODES:
         f = result[mode]
         print(
             f"| {mode} | {f['quiet_max_ms']:.1f} ms | {f['save_max_ms']:.1f} ms "
             f"| {f['ratio']:.2f}× | {f['save_over_median_ms']:+.1f} ms "
-            f"| {f['frames_to_swap']:.0f} |"
+            f"| {f['frames_to_swap']:.0f} | {f['seconds_to_swap']:.1f} s |"
         )
     first = result["first draw"]
     print(

@@ -206,6 +206,8 @@ class Programs:
         if job is None:
             self._build(name, prepared)
             return
+        if self._builder is not None and self._builder.failure is not None:
+            self._say(self._builder.failure)  # found on the worker: this job was not built
         started = time.perf_counter()
         self._build(name, prepared)
         here = time.perf_counter() - started

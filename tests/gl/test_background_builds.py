@@ -11,6 +11,7 @@ import moderngl
 import pytest
 
 from sandbox.gl.background import BackgroundBuilder
+from sandbox.render import frame
 from sandbox.render.frame import Programs
 from tests.gl.test_programs import FRAG, LIB_GOOD, VERT, draw
 
@@ -131,6 +132,21 @@ def test_with_the_shader_cache_off_one_console_line_and_builds_on_the_frame(
     lines = capsys.readouterr().err.splitlines()
     assert len(lines) == 1 and "MESA_SHADER_CACHE_DISABLE" in lines[0], lines
     assert "a save may stall the view" in lines[0]
+
+
+def test_a_worker_that_cannot_start_says_so_at_the_first_swap(ctx, quad, monkeypatch, capsys):
+    """The worker finds it has no usable context only on its thread: the first save is built
+    on the frame, with the console line, and so are the next."""
+    programs, lib = quad
+    monkeypatch.setattr(frame, "BackgroundBuilder", lambda _: BackgroundBuilder("no such GL"))
+    for rgb in (RED, BLUE):
+        lib.write_text(colour_lib(rgb))
+        assert programs.files_changed({lib})
+        while programs.queued:
+            programs.start_frame()
+        assert centre(ctx, programs) == rgb
+    lines = capsys.readouterr().err.splitlines()
+    assert len(lines) == 1 and "no such GL" in lines[0], lines
 
 
 def test_release_stops_the_worker(ctx, quad):
