@@ -26,6 +26,7 @@ import time
 from collections.abc import Mapping
 from typing import Any
 
+from sandbox.gl.draw_state import DrawState, replay
 from sandbox.gl.raw import gl_function
 
 # moderngl strips these two stages' text before compiling them; the shader cache keys on the
@@ -38,15 +39,20 @@ _KINDS = {
 }
 _LINK_STATUS, _RENDERER = 0x8B82, 0x1F01
 GL_VERSION = 330
-# The worker gives way to the frame loop (Linux: a thread's own nice value).
-_WORKER_NICE = 10
+# How long the worker waits for the draw states after a link (the GL thread gives them a frame
+# after the save; a frame loop that stopped gives none).
+STATES_WAIT_S = 30.0
 # Mesa's switches that turn its shader cache off: the background build would then buy nothing.
 _CACHE_OFF = ("MESA_SHADER_CACHE_DISABLE", "MESA_GLSL_CACHE_DISABLE")
 
 
 class Job:
     """One program built in the background; `done` is set when the worker is through with it
-    (built, failed, or skipped because the worker has no context)."""
+    (built, failed, or skipped because the worker has no context).
+
+    After the link the worker waits for `give_states`: the states the view drew the slot's
+    last good program with (sandbox.gl.draw_state), which it draws the new program with once,
+    so that the driver's per-state shader variants are compiled there too."""
 
     def __init__(self, stages: Mapping[str, str]):
         self.stages = {
@@ -55,6 +61,19 @@ class Job:
         self.done = threading.Event()
         self.linked = False  # whether the driver linked it (a broken text does not)
         self.seconds = 0.0  # the worker's compile and link
+        self.replayed = 0  # draw states the worker drew it with (without a GL error)
+        self.states: tuple[DrawState, ...] = ()
+        self._given = threading.Event()
+
+    def give_states(self, states: tuple[DrawState, ...]) -> None:
+        """Hand the worker the states to draw with (once; later calls change nothing)."""
+        if not self._given.is_set():
+            self.states = states
+            self._given.set()
+
+    def wait_for_states(self) -> tuple[DrawState, ...]:
+        """On the worker: the states given, or none after STATES_WAIT_S."""
+        return self.states if self._given.wait(STATES_WAIT_S) else ()
 
 
 class BackgroundBuilder:
@@ -71,6 +90,7 @@ class BackgroundBuilder:
         self._jobs: queue.Queue[Job | None] = queue.Queue()
         self._thread = threading.Thread(target=self._run, name="background-gl", daemon=True)
         self._closed = False
+        self._current: Job | None = None
         if self.failure is None:
             self._thread.start()
 
@@ -89,6 +109,9 @@ class BackgroundBuilder:
             return
         self._closed = True
         if self._thread.is_alive():
+            current = self._current
+            if current is not None:
+                current.give_states(())  # it may be waiting for them
             self._jobs.put(None)
             self._thread.join()
 
@@ -101,11 +124,11 @@ class BackgroundBuilder:
             return
         try:
             while (job := self._jobs.get()) is not None:
+                self._current = job
                 try:
-                    started = time.perf_counter()
-                    job.linked = gl.build(job.stages)
-                    job.seconds = time.perf_counter() - started
+                    gl.build(job, closing=lambda: self._closed)
                 finally:
+                    self._current = None
                     job.done.set()
         finally:
             context.__exit__(None, None, None)
@@ -114,8 +137,6 @@ class BackgroundBuilder:
 
     def _open(self) -> tuple[Any, _RawGL]:
         """The worker's context, current on this thread, on the view's driver."""
-        if sys.platform.startswith("linux"):
-            os.setpriority(os.PRIO_PROCESS, threading.get_native_id(), _WORKER_NICE)
         context = _backend()(mode="standalone", glversion=GL_VERSION)
         gl = _RawGL(context.load_opengl_function)
         renderer = gl.renderer()
@@ -175,16 +196,19 @@ class _RawGL:
         self.delete_shader = gl_function(load, "glDeleteShader", None, u)
         self.delete_program = gl_function(load, "glDeleteProgram", None, u)
         self.get_string = gl_function(load, "glGetString", ctypes.c_char_p, u)
+        self.load = load
 
     def renderer(self) -> str:
         return (self.get_string(_RENDERER) or b"?").decode()
 
-    def build(self, stages: Mapping[str, str]) -> bool:
-        """Compile, attach and link `stages`, then delete it all; whether it linked."""
+    def build(self, job: Job, closing: Any) -> None:
+        """Compile, attach and link the job's stages, draw them with the states the GL thread
+        gives, then delete it all."""
+        started = time.perf_counter()
         program = self.create_program()
         shaders = []
         try:
-            for stage, text in stages.items():
+            for stage, text in job.stages.items():
                 shader = self.create_shader(_KINDS[stage])
                 shaders.append(shader)
                 buffer = ctypes.c_char_p(text.encode())
@@ -194,7 +218,12 @@ class _RawGL:
             self.link(program)
             status = ctypes.c_int()
             self.get_program(program, _LINK_STATUS, ctypes.byref(status))
-            return bool(status.value)
+            job.linked = bool(status.value)
+            job.seconds = time.perf_counter() - started
+            if job.linked:
+                states = job.wait_for_states()
+                if states and not closing():
+                    job.replayed = replay(self.load, program, states)
         finally:
             for shader in shaders:
                 self.delete_shader(shader)

@@ -179,7 +179,9 @@ class FleetRenderer:
             else:
                 batch.instances.write(data)
                 extra = [(batch.instances.buffer, *INSTANCE_LAYOUT)]
-                batch.mesh.vao(key, generation, program, extra).render(instances=len(data))
+                vao = batch.mesh.vao(key, generation, program, extra)
+                self.programs.drawing(key, vao)
+                vao.render(instances=len(data))
             calls += 1
             self.instances += len(data)
             self.triangles += batch.mesh.triangle_count * len(data)

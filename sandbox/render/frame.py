@@ -5,7 +5,7 @@ from __future__ import annotations
 import sys
 import time
 from collections.abc import Callable, Iterable, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -17,7 +17,9 @@ from sandbox.audio.music_clock import SILENCE, MusicValues, as_floats
 from sandbox.core.errors import Problem
 from sandbox.core.params import Registry
 from sandbox.gl.background import BackgroundBuilder, Job, describe_failure
+from sandbox.gl.draw_state import DrawState, Recorder
 from sandbox.gl.programs import Expander, Prepared, ProgramSlot, error_program
+from sandbox.gl.raw import context_loader
 from sandbox.gl.source import expand
 from sandbox.render.program_params import ProgramParams
 from sandbox.timeline.state import Vec3
@@ -65,6 +67,18 @@ class Frame:
         }
 
 
+@dataclass
+class _Recording:
+    """A slot's draws recorded for its background build: in the frame after the save's."""
+
+    job: Job
+    armed: bool = False  # recording (from the first frame start after the save)
+    states: set[DrawState] = field(default_factory=set)
+
+    def give(self) -> None:
+        self.job.give_states(tuple(self.states))
+
+
 class Programs:
     """The object program slots, their `@param` parameters, and the magenta stand-in for a
     slot that never compiled.
@@ -73,7 +87,10 @@ class Programs:
     text is compiled and linked on a worker thread first (sandbox.gl.background), the slot
     drawing with its last good program meanwhile; at the top of the frame after the worker is
     through, the slot builds the same text on the GL thread, which the driver's shader cache
-    serves in milliseconds, and swaps (one slot a frame). Where no worker context can be made,
+    serves in milliseconds, and swaps (one slot a frame). The draws of the last good program in
+    the frame after the save are recorded (`drawing`, sandbox.gl.draw_state), and the worker
+    draws the new program with those states too, so that a driver compiling shader variants at
+    the first draw (llvmpipe) does that there as well. Where no worker context can be made,
     one console line says so and the slots are built one a frame on the GL thread, as before
     (`background_builds = False` chooses that too).
     """
@@ -90,7 +107,11 @@ class Programs:
         self._pending: dict[str, tuple[Prepared, Job | None]] = {}  # their texts, their jobs
         self._built_this_frame = False  # files_changed built one before the frame's start
         self._builder: BackgroundBuilder | None = None
+        self._recorder: Recorder | None = None
+        self._recording: dict[str, _Recording] = {}
         self._said_failure = False
+        # Per slot, the draw states the worker drew its program with before its last swap.
+        self.warmed: dict[str, int] = {}
 
     def add(
         self,
@@ -129,7 +150,7 @@ class Programs:
         slot = self.slots.pop(name, None)
         if name in self._queued:
             self._queued.remove(name)
-        self._pending.pop(name, None)
+        self._drop(name)
         if slot is not None:
             self.params.forget(slot)
             slot.release()
@@ -143,7 +164,8 @@ class Programs:
     def reload_all(self) -> None:
         """Compile every slot (a failing one keeps its last good program)."""
         self._queued.clear()
-        self._pending.clear()
+        for name in list(self._pending):
+            self._drop(name)
         for name in self.slots:
             self.reload(name)
 
@@ -159,10 +181,13 @@ class Programs:
                 self._build(name, None)
                 if name in self._queued:
                     self._queued.remove(name)
-                self._pending.pop(name, None)
+                self._drop(name)
                 continue
+            self._drop(name)  # a newer save's texts replace the older
             job = builder.submit(prepared.stage_texts) if builder is not None else None
-            self._pending[name] = (prepared, job)  # a newer save's texts replace the older
+            self._pending[name] = (prepared, job)
+            if job is not None:
+                self._recording[name] = _Recording(job)
             if name not in self._queued:
                 self._queued.append(name)
         if builder is None:
@@ -178,6 +203,12 @@ class Programs:
         """At the top of a frame: swap in the next queued slot whose background build is
         through (without a worker: build the next one, unless the save routed just before
         this frame built one already)."""
+        for name, recording in list(self._recording.items()):
+            if recording.armed:  # the frame after the save's: its draws are recorded
+                recording.give()
+                del self._recording[name]
+            else:
+                recording.armed = True
         if not self._built_this_frame:
             ready = [n for n in self._queued if self._ready(n)]
             if ready:
@@ -193,9 +224,32 @@ class Programs:
         name = self._queued.pop(0)
         job = self._pending[name][1]
         if job is not None:
+            recording = self._recording.pop(name, None)
+            if recording is not None:
+                recording.give()  # what was recorded so far: the worker waits for it
             job.done.wait()
         self._swap(name)
         return name
+
+    def drawing(self, name: str, vao: moderngl.VertexArray, mode: int | None = None) -> None:
+        """Just before slot `name` draws with `vao` (`mode`: the draw's, else the VAO's): in
+        the frame after a save, the draw's state is recorded for the worker."""
+        recording = self._recording.get(name)
+        if recording is None or not recording.armed or self._recorder is None:
+            return
+        program = self.slots[name].program
+        if program is None:
+            return
+        state = self._recorder.record(program.glo, vao.glo, vao.mode if mode is None else mode)
+        if state is not None:
+            recording.states.add(state)
+
+    def _drop(self, name: str) -> None:
+        """Forget slot `name`'s pending build (its worker job waits for no states)."""
+        self._pending.pop(name, None)
+        recording = self._recording.pop(name, None)
+        if recording is not None:
+            recording.job.give_states(())
 
     def _ready(self, name: str) -> bool:
         job = self._pending[name][1]
@@ -203,6 +257,7 @@ class Programs:
 
     def _swap(self, name: str) -> None:
         prepared, job = self._pending.pop(name)
+        self._recording.pop(name, None)
         if job is None:
             self._build(name, prepared)
             return
@@ -211,6 +266,7 @@ class Programs:
         started = time.perf_counter()
         self._build(name, prepared)
         here = time.perf_counter() - started
+        self.warmed[name] = job.replayed
         if job.linked and here > max(CACHE_MISSED * job.seconds, CACHE_MISSED_FLOOR_S):
             self._say(  # the worker's build did not reach the driver's cache
                 f"the driver's shader cache did not serve {name}'s program built in the "
@@ -234,6 +290,7 @@ class Programs:
             return None
         if self._builder is None:
             self._builder = BackgroundBuilder(self.ctx.info.get("GL_RENDERER", "?"))
+            self._recorder = Recorder.of(context_loader(self.ctx))
         if self._builder.failure is not None:
             self._say(self._builder.failure)
             return None
@@ -267,6 +324,8 @@ class Programs:
         return self.params.unused(self.slots.values())
 
     def release(self) -> None:
+        for name in list(self._pending):
+            self._drop(name)
         if self._builder is not None:
             self._builder.close()
         for slot in self.slots.values():

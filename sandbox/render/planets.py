@@ -127,6 +127,7 @@ class PlanetRenderer:
             uniforms["u_opacity"] = min(planet.opacity, 1.0)
             set_uniforms(program, uniforms)
             self.textures.get(planet.texture).use(0)
+            self.programs.drawing(key, vao)
             vao.render()
         return len(planets)
 
@@ -150,6 +151,7 @@ class PlanetRenderer:
                 program,
                 {"u_model": model.to_bytes(), "u_opacity": opacity * min(planet.opacity, 1.0)},
             )
+            self.programs.drawing(key, vao)
             vao.render()
         return len(cloudy)
 
@@ -180,6 +182,7 @@ class PlanetRenderer:
                     "u_opacity": min(planet.opacity, 1.0),
                 },
             )
+            self.programs.drawing(key, vao)
             vao.render()
         self.ctx.cull_face = "back"
         return len(lit)

@@ -279,15 +279,19 @@ class ShaderObjectRenderer:
 
     def _render(self, obj: ShaderState, key: str, generation: int, program) -> None:
         if obj.mesh == "fullscreen":
-            self.fullscreen_vao(key, generation, program).render(moderngl.TRIANGLE_STRIP)
+            vao = self.fullscreen_vao(key, generation, program)
+            self.programs.drawing(key, vao, moderngl.TRIANGLE_STRIP)
+            vao.render(moderngl.TRIANGLE_STRIP)
         elif obj.mesh == "points":
-            self._vao(key, generation, program, "points").render(
-                moderngl.POINTS, vertices=obj.count
-            )
+            vao = self._vao(key, generation, program, "points")
+            self.programs.drawing(key, vao, moderngl.POINTS)
+            vao.render(moderngl.POINTS, vertices=obj.count)
         else:
             mesh = self._mesh(obj)
             if mesh is not None:
-                mesh.vao(key, generation, program).render(instances=obj.count)
+                vao = mesh.vao(key, generation, program)
+                self.programs.drawing(key, vao)
+                vao.render(instances=obj.count)
 
     def _mesh(self, obj: ShaderState) -> GpuMesh | None:
         if obj.mesh == "quad":

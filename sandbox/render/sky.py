@@ -63,7 +63,9 @@ class SkyRenderer:
             },
         )
         self.textures.get("sky").use(0)
-        self.dome.vao(key, generation, program).render()
+        vao = self.dome.vao(key, generation, program)
+        self.programs.drawing(key, vao)
+        vao.render()
         return 1
 
     def draw_sun(self, frame: Frame, sun: SunState) -> int:
@@ -86,7 +88,9 @@ class SkyRenderer:
             },
         )
         self.textures.get("sun").use(0)
-        self.quad.vao(key, generation, program).render()
+        vao = self.quad.vao(key, generation, program)
+        self.programs.drawing(key, vao)
+        vao.render()
         return 1
 
     def release(self) -> None:

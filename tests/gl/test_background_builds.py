@@ -11,9 +11,11 @@ import moderngl
 import pytest
 
 from sandbox.gl.background import BackgroundBuilder
+from sandbox.gl.context import release_framebuffer
 from sandbox.render import frame
 from sandbox.render.frame import Programs
 from tests.gl.test_programs import FRAG, LIB_GOOD, VERT, draw
+from tests.gl.test_render import PLANET_FRAG, H, W, copy_project, make, planet, world
 
 pytestmark = pytest.mark.gl
 
@@ -157,3 +159,35 @@ def test_release_stops_the_worker(ctx, quad):
     assert background_threads() == before + 1
     programs.release()
     assert background_threads() == before
+
+
+def test_a_planet_save_draws_the_new_programs_on_the_worker_with_the_views_states(ctx, tmp_path):
+    """The frame after a save records the draws of the last good programs (the planet into
+    a multisampled float target with a depth buffer, its caster into the shadow map); the
+    worker draws the new programs with each of those states without a GL error, and the view's
+    context is left without one."""
+    root = copy_project(tmp_path)
+    renderer = make(ctx, root=root)
+    target = ctx.framebuffer(
+        [ctx.renderbuffer((W, H), 4, samples=4, dtype="f2")],
+        ctx.depth_renderbuffer((W, H), samples=4),
+    )
+    try:
+        render_world(renderer, target, world(planet()))
+        frag = root / PLANET_FRAG
+        frag.write_text(frag.read_text().replace("0.25 * detail", "0.5 * detail"))
+        assert renderer.files_changed({frag})
+        while renderer.programs.queued:
+            render_world(renderer, target, world(planet()))
+        warmed = renderer.programs.warmed
+        assert warmed["planet"] >= 1 and warmed["planet_caster"] >= 1, warmed
+        assert renderer.problems() == []
+    finally:
+        renderer.release()
+        release_framebuffer(ctx, target)
+
+
+def render_world(renderer, target, state) -> None:
+    target.use()
+    target.clear()
+    renderer.render(state, (W, H))
