@@ -100,6 +100,7 @@ def test_the_worker_builds_on_its_own_context_and_sees_a_broken_text(ctx):
         good = builder.submit({"vertex_shader": VERT, "fragment_shader": FRAG.replace(
             '#include "lib/colour.glsl"', LIB_GOOD)})  # fmt: skip
         broken = builder.submit({"vertex_shader": VERT, "fragment_shader": "#version 330\nx"})
+        good.give_states(())  # after its link the worker waits for the view's draw states
         assert good.done.wait(60) and broken.done.wait(60)
         assert builder.failure is None
         assert good.linked and good.seconds > 0 and not broken.linked
