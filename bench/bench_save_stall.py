@@ -4,8 +4,9 @@ frame with no save, in one run.
 Headless (EGL), on a copy of the bundled project, a frame loop at intro time `--at` (the Earth
 scene: the planet, its clouds and their shadow casters are drawn; at 62 s, the default before,
 the planet is off screen). The rebuild modes, in turns in each round: `background` (the
-engine's: built on a worker first, swapped one a frame), `one a frame` (the GL thread's own
-path, the fallback) and `all at once` (before issue 27). Each round draws `--frames`
+engine's: built and drawn once on a worker first, swapped one a frame; the worker at its nice
+value and at 0), `one a frame` (the GL thread's own path, the fallback) and `all at once`
+(before issue 27). Each round draws `--frames`
 frames with nothing changed, then saves shaders/objects/planet.frag with a constant of the
 planet's code changed to a value never compiled before, routes it through the engine at the top
 of the next frame as the window does, and goes on drawing until every program reading the file
@@ -39,6 +40,7 @@ from benchlib import parse_size
 
 from sandbox.core.project import Project, new_project
 from sandbox.engine.engine import Engine
+from sandbox.gl import background
 from sandbox.gl.context import headless_context, renderer_name
 from sandbox.gl.offscreen import Offscreen
 from sandbox.gl.raw import context_loader, gl_function
@@ -50,9 +52,14 @@ EDITED_VALUE = 0.25
 TAIL_FRAMES = 3  # drawn after the swap: the first frames with the new program
 
 
-# The engine's way (built on a worker first, swapped one a frame), the GL thread's own path
-# (one a frame, the fallback), and every reader built in the save's frame (before issue 27).
-MODES = ("background", "one a frame", "all at once")
+# The engine's way (built and drawn once on a worker first, swapped one a frame) with the
+# worker at its nice value and at 0, the GL thread's own path (one a frame, the fallback), and
+# every reader built in the save's frame (before issue 27).
+MODES = (
+    f"background (nice {background.WORKER_NICE})", "background (nice 0)",
+    "one a frame", "all at once",
+)  # fmt: skip
+NICE = {MODES[0]: background.WORKER_NICE, MODES[1]: 0}
 
 
 def measure(rounds: int, frames: int, size: tuple[int, int], at: float) -> dict:
@@ -84,7 +91,8 @@ def measure(rounds: int, frames: int, size: tuple[int, int], at: float) -> dict:
             value = EDITED_VALUE + (time.time_ns() % 999_983) * 1e-10
             shader.write_text(original.replace(EDITED, EDITED.replace("0.25", f"{value:.10f}")))
             before = {n: programs.slots[n].generation for n in readers}
-            programs.background_builds = mode == "background"
+            programs.background_builds = mode in NICE
+            background.WORKER_NICE = NICE.get(mode, 0)
             started = time.perf_counter()
             engine.files_changed({shader})
             while mode == "all at once" and programs.build_next():

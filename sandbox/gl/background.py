@@ -17,6 +17,7 @@ the view stays on the GL thread. A job never fails the build: a broken text fail
 
 from __future__ import annotations
 
+import contextlib
 import ctypes
 import os
 import queue
@@ -39,6 +40,9 @@ _KINDS = {
 }
 _LINK_STATUS, _RENDERER = 0x8B82, 0x1F01
 GL_VERSION = 330
+# The worker's nice value (Linux), set at each job: it gives way to the frame loop, which on a
+# software renderer keeps every core busy; a later swap rather than slower frames meanwhile.
+WORKER_NICE = 10
 # How long the worker waits for the draw states after a link (the GL thread gives them a frame
 # after the save; a frame loop that stopped gives none).
 STATES_WAIT_S = 30.0
@@ -124,6 +128,7 @@ class BackgroundBuilder:
             return
         try:
             while (job := self._jobs.get()) is not None:
+                _set_nice(WORKER_NICE)
                 self._current = job
                 try:
                     gl.build(job, closing=lambda: self._closed)
@@ -156,6 +161,14 @@ class BackgroundBuilder:
                 return
             if job is not None:
                 job.done.set()
+
+
+def _set_nice(value: int) -> None:
+    """This thread's nice value where the system has one per thread; lowering it back needs a
+    privilege a user may lack, and then it stays (only the bench changes it between saves)."""
+    if sys.platform.startswith("linux"):
+        with contextlib.suppress(PermissionError):
+            os.setpriority(os.PRIO_PROCESS, threading.get_native_id(), value)
 
 
 def cache_off_reason() -> str | None:
