@@ -6,9 +6,12 @@ linked elsewhere; it holds the GIL through `ctx.program` (so a moderngl context 
 would stop the frame loop just the same); and glcontext's EGL "share" mode needs a current
 surface, which a headless context has not. Mesa's llvmpipe links on the calling thread even
 with GL_KHR_parallel_shader_compile. What works: the worker builds the program with raw GL calls
-(ctypes lets go of the GIL in each) in a context of its own, on the same driver, and deletes it;
-the driver's shader cache (Mesa's keys on the source text and the linking state) then has the
-compiled program, and `ctx.program` of the same text on the GL thread takes milliseconds.
+(ctypes lets go of the GIL in each) in a context of its own, on the same driver, draws it once
+with each draw state the view drew the slot's last good program with (sandbox.gl.draw_state:
+llvmpipe compiles a shader variant per state at the first draw), and deletes it; the driver's
+shader cache (Mesa's keys on the source text and the linking state, llvmpipe's variants on the
+shader and the state) then has all of it, and `ctx.program` of the same text on the GL thread,
+and its first draws, take milliseconds.
 
 The worker's context shares nothing with the view's, so every GL object and all GL state of
 the view stays on the GL thread. A job never fails the build: a broken text fails again in
