@@ -162,7 +162,9 @@ def test_a_shader_object_added_while_the_window_runs(launch, small_intro, tmp_pa
 
 PLANET = Path("shaders/objects/planet.frag")
 EARTH_AT = 58.0  # the Earth scene: the planet in the middle of the view
-HEAVY_LINES = 600  # of dependent math: about a second of llvmpipe's compile on an idle core
+HEAVY_LINES = 150  # of dependent math: seconds of llvmpipe compile for a niced worker
+# The worker at nice 10 beside a busy loop and llvmpipe's frames gets little of the 2 cores.
+BUILD_DEADLINE_S = 300
 
 
 def heavy_magenta(source: str) -> str:
@@ -196,12 +198,12 @@ def test_a_planet_save_builds_beside_a_busy_loop_while_the_view_draws_on(
         planet = root / PLANET
         planet.write_text(heavy_magenta(planet.read_text()))
         building = app.wait_for(lambda s: "planet" in s["building"], 30, "the planet's build")
-        drawn, deadline = [building["frames"]], time.monotonic() + 120
+        drawn, deadline = [building["frames"]], time.monotonic() + BUILD_DEADLINE_S
         while (status := app.status()).get("building") and time.monotonic() < deadline:
             if "planet" in status["building"]:
                 drawn.append(status["frames"])
             time.sleep(0.05)
-        assert not app.status()["building"], "the background builds did not finish in 120 s"
+        assert not app.status()["building"], f"the builds took over {BUILD_DEADLINE_S} s"
     finally:
         busy.kill()
         busy.wait()
