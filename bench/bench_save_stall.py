@@ -2,7 +2,11 @@
 frame with no save, in one run.
 
 Headless (EGL), on a copy of the bundled project, a frame loop at intro time `--at` (the Earth
-scene: the planet, its clouds and their shadow casters are drawn). Each round draws `--frames`
+scene: the planet, its clouds and their shadow casters are drawn; at 62 s, the default before,
+the planet is off screen). The rebuild modes, in turns in each round: `background` (the
+engine's: built and drawn once on a worker first, swapped one a frame; the worker at its nice
+value and at 0), `one a frame` (the GL thread's own path, the fallback) and `all at once`
+(before issue 27). Each round draws `--frames`
 frames with nothing changed, then saves shaders/objects/planet.frag with a constant of the
 planet's code changed to a value never compiled before, routes it through the engine at the top
 of the next frame as the window does, and goes on drawing until every program reading the file
@@ -10,7 +14,9 @@ has swapped to the new text, and a few frames more. Every frame is timed to `ctx
 
 Reported: the longest quiet frame and the longest frame of each save (medians over the rounds)
 and their ratio; the save frames' cost over the median quiet frame; the frames a save took to
-reach every program; and whether the driver links in the background
+reach every program and the time from the save to the last swap; where the GL thread's cost of
+a new program lies (its `ctx.program`, or the first frame drawing with it: llvmpipe compiles
+the shader variant for the draw's state then); and whether the driver links in the background
 (GL_KHR_parallel_shader_compile: is GL_COMPLETION_STATUS_KHR still false when glLinkProgram
 returns, and how long that call took).
 
@@ -26,6 +32,7 @@ import statistics
 import sys
 import tempfile
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import moderngl
@@ -33,6 +40,7 @@ from benchlib import parse_size
 
 from sandbox.core.project import Project, new_project
 from sandbox.engine.engine import Engine
+from sandbox.gl import background
 from sandbox.gl.context import headless_context, renderer_name
 from sandbox.gl.offscreen import Offscreen
 from sandbox.gl.raw import context_loader, gl_function
@@ -44,7 +52,14 @@ EDITED_VALUE = 0.25
 TAIL_FRAMES = 3  # drawn after the swap: the first frames with the new program
 
 
-MODES = ("one a frame", "all at once")  # the engine's way, and every reader in the save's frame
+# The engine's way (built and drawn once on a worker first, swapped one a frame) with the
+# worker at its nice value and at 0, the GL thread's own path (one a frame, the fallback), and
+# every reader built in the save's frame (before issue 27).
+MODES = (
+    f"background (nice {background.WORKER_NICE})", "background (nice 0)",
+    "one a frame", "all at once",
+)  # fmt: skip
+NICE = {MODES[0]: background.WORKER_NICE, MODES[1]: 0}
 
 
 def measure(rounds: int, frames: int, size: tuple[int, int], at: float) -> dict:
@@ -69,16 +84,18 @@ def measure(rounds: int, frames: int, size: tuple[int, int], at: float) -> dict:
             ctx.finish()
             return (time.perf_counter() - started) * 1000
 
-        def save(all_at_once: bool) -> list[float]:
+        def save(mode: str) -> list[float]:
             # A value never compiled before, in code the planet runs: no driver cache (Mesa's
             # on-disk one keys on the optimised shader, so a comment or an unused constant hits)
             # serves it, and the next first draw compiles the new code, as a real edit does.
             value = EDITED_VALUE + (time.time_ns() % 999_983) * 1e-10
             shader.write_text(original.replace(EDITED, EDITED.replace("0.25", f"{value:.10f}")))
             before = {n: programs.slots[n].generation for n in readers}
+            programs.background_builds = mode in NICE
+            background.WORKER_NICE = NICE.get(mode, 0)
             started = time.perf_counter()
             engine.files_changed({shader})
-            while all_at_once and programs.build_next():
+            while mode == "all at once" and programs.build_next():
                 pass
             engine.render(at, size)
             ctx.finish()
@@ -98,7 +115,8 @@ def measure(rounds: int, frames: int, size: tuple[int, int], at: float) -> dict:
         for _ in range(rounds):  # the modes in turns, so that the machine's load hits both
             for mode in MODES:
                 result[mode]["quiet"].append([frame() for _ in range(frames)])
-                result[mode]["saves"].append(save(mode == "all at once"))
+                result[mode]["saves"].append(save(mode))
+        result["first draw"] = first_draw(engine, shader, original, frame)
         engine.release()
     for mode in MODES:
         figures = result[mode]
@@ -111,7 +129,31 @@ def measure(rounds: int, frames: int, size: tuple[int, int], at: float) -> dict:
         figures["frames_to_swap"] = statistics.median(
             len(s) - TAIL_FRAMES for s in figures["saves"]
         )
+        figures["seconds_to_swap"] = statistics.median(
+            sum(s[:-TAIL_FRAMES]) / 1000 for s in figures["saves"]
+        )
     return result
+
+
+def first_draw(engine: Engine, shader: Path, original: str, frame: Callable[[], float]) -> dict:
+    """Where the GL thread's cost of a new planet program lies: its `ctx.program` (compile and
+    link), or the first draw with it (llvmpipe's JIT of the shader variant); medians of 3."""
+    builds, firsts, afters = [], [], []
+    for _ in range(3):
+        value = EDITED_VALUE + (time.time_ns() % 999_983) * 1e-10
+        shader.write_text(original.replace(EDITED, EDITED.replace("0.25", f"{value:.10f}")))
+        started = time.perf_counter()
+        engine.renderer.programs.reload("planet")
+        builds.append((time.perf_counter() - started) * 1000)
+        firsts.append(frame())
+        afters.append(statistics.median(frame() for _ in range(3)))
+    shader.write_text(original)
+    engine.renderer.programs.reload("planet")
+    return {
+        "build_ms": statistics.median(builds),
+        "first_frame_ms": statistics.median(firsts),
+        "later_frame_ms": statistics.median(afters),
+    }
 
 
 def link_probe(ctx: moderngl.Context, project: Project) -> dict:
@@ -179,15 +221,22 @@ def print_table(result: dict) -> None:
         "\n"
     )
     print("| rebuild | longest frame, no save | longest frame, a save | ratio "
-          "| save over the median frame | frames to the last swap |")  # fmt: skip
-    print("|---|---:|---:|---:|---:|---:|")
+          "| save over the median frame | frames to the last swap "
+          "| save to the last swap |")  # fmt: skip
+    print("|---|---:|---:|---:|---:|---:|---:|")
     for mode in MODES:
         f = result[mode]
         print(
             f"| {mode} | {f['quiet_max_ms']:.1f} ms | {f['save_max_ms']:.1f} ms "
             f"| {f['ratio']:.2f}× | {f['save_over_median_ms']:+.1f} ms "
-            f"| {f['frames_to_swap']:.0f} |"
+            f"| {f['frames_to_swap']:.0f} | {f['seconds_to_swap']:.1f} s |"
         )
+    first = result["first draw"]
+    print(
+        f"\nA new planet program on the GL thread: ctx.program {first['build_ms']:.0f} ms; "
+        f"the first frame drawing with it {first['first_frame_ms']:.0f} ms, the frames after "
+        f"{first['later_frame_ms']:.0f} ms"
+    )
     probe = result["probe"]
     if not probe.get("extension"):
         print("\nGL_KHR_parallel_shader_compile: not offered by this driver")
@@ -205,7 +254,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--rounds", type=int, default=5)
     parser.add_argument("--frames", type=int, default=30)
     parser.add_argument("--size", type=parse_size, default=(640, 360))
-    parser.add_argument("--at", type=float, default=62.0)
+    parser.add_argument("--at", type=float, default=58.0)
     parser.add_argument("--json", action="store_true")
     args = parser.parse_args(argv)
     result = measure(args.rounds, args.frames, args.size, args.at)
