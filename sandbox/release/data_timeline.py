@@ -21,6 +21,7 @@ from sandbox.release.c_literal import c_double, c_string
 from sandbox.release.data_params import param_order
 from sandbox.release.part import DataPart
 from sandbox.release.snapshot import ExportData, ExportEvent, c_identifier
+from sandbox.render.planets import MATERIALS, material_for
 from sandbox.timeline.actions import ACTIONS
 from sandbox.timeline.keys import curve_of
 from sandbox.timeline.kinds import GLOBAL_TARGETS, KINDS, CField
@@ -35,6 +36,12 @@ TARGETS = {"camera": "TARGET_CAMERA", "sun": "TARGET_SUN", "music": "TARGET_MUSI
 _NO_FORMATION = FormationState("grid", 0.0)  # the formation columns of kinds without one
 DOUBLE_BYTES, INT_BYTES = 8, 4
 MAX_OBJECTS = 64  # WorldState's capacity (MAX_OBJECTS in the player's timeline/state.h)
+
+
+def face_name(initializer: str) -> str:
+    """A row's name (a scene's, an object's id) for `--state` alone: data/timeline.h's FACE_NAME
+    keeps it only in the checked build (INTRO_FACES), so the shipped file carries no names."""
+    return f"FACE_NAME({initializer})"
 
 
 def enum(prefix: str, name: str) -> str:
@@ -106,8 +113,8 @@ def timeline_part(data: ExportData, names: Names = Names()) -> DataPart:
             )
         ids = {o.id: i for i, o in enumerate(local)}
         object_index.append({o.id: len(objects) + i for i, o in enumerate(local)})
-        row = f"{{{c_string(scene.name)}, {d(scene.start)}, {d(scene.end)}, {len(objects)}, "
-        scenes.append(row + f"{len(local)}}}")
+        row = f"{{{d(scene.start)}, {d(scene.end)}, {len(objects)}, {len(local)}"
+        scenes.append(row + f" {face_name(c_string(scene.name))}}}")
         for obj in local:
             objects.append(_object_row(obj, ids, seeds, names))
         for obj in scene.objects:
@@ -132,9 +139,9 @@ def timeline_part(data: ExportData, names: Names = Names()) -> DataPart:
         + f"const double timeline_params[] = {{{','.join(d(p) for p in params) or '0'}}};\n"
         + f"const int timeline_seeds[] = {{{','.join(str(s) for s in seeds) or '0'}}};\n"
     )
-    size = (
-        len(scenes) * (3 * DOUBLE_BYTES + 2 * INT_BYTES)
-        + len(objects) * (19 * DOUBLE_BYTES + 9 * INT_BYTES)
+    size = (  # the shipped build's rows: no names (face_name)
+        len(scenes) * (2 * DOUBLE_BYTES + 2 * INT_BYTES)
+        + len(objects) * (18 * DOUBLE_BYTES + 9 * INT_BYTES)
         + (len(sets) + len(defaults)) * (3 * DOUBLE_BYTES + 3 * INT_BYTES)
         + len(events) * (2 * DOUBLE_BYTES + 9 * INT_BYTES)
         + len(keys) * (DOUBLE_BYTES + 4 * INT_BYTES)
@@ -157,7 +164,6 @@ def _object_row(obj: ObjectDecl, ids: dict[str, int], seeds: list[int], names: N
         raise SandboxError(f"object {obj.id}: a scene cannot start mid-way between formations")
     planet = ids[lift.planet] if lift.planet is not None else -1
     fields = [
-        f".id = {c_string(obj.id)}",
         f".type = {enum('OBJECT', obj.type)}",
         f".position = {vec(initial('position'))}",
         f".rotation = {vec(initial('rotation'))}",
@@ -170,8 +176,12 @@ def _object_row(obj: ObjectDecl, ids: dict[str, int], seeds: list[int], names: N
         f".lift_progress = {d(lift.progress)}",
         f".lift_stagger = {d(lift.stagger)}",
     ]
+    if obj.type == "planet":
+        material = material_for(obj.id, obj.props.get("texture"))
+        fields.append(f".material = {MATERIALS.index(material)}")
     props = [_prop(field, obj, seeds, names) for field in KINDS[obj.type].c_row]
-    return "{" + ", ".join(fields) + ", .props = {" + ", ".join(props) + "}}"
+    face = face_name(f".id = {c_string(obj.id)}")
+    return "{" + ", ".join(fields) + ", .props = {" + ", ".join(props) + "} " + face + "}"
 
 
 def _prop(field: CField, obj: ObjectDecl, seeds: list[int], names: Names) -> str:

@@ -82,7 +82,13 @@ _CLOUD_MATERIAL = {"u_ambient": 1.0, "u_diffuse": 1.0, "u_specular": 0.0, "u_shi
 
 def material_of(planet: PlanetState) -> str:
     """Which material group a planet reads: its id, else its texture name, else Mars."""
-    for key in (planet.id, planet.texture):
+    return material_for(planet.id, planet.texture)
+
+
+def material_for(object_id: str, texture: str | None) -> str:
+    """The material group of the planet `object_id` with `texture` (material_of); the release
+    writes its index into the planet's row, so the player carries no object ids."""
+    for key in (object_id, texture):
         if key in MATERIALS:
             return key
     return MATERIALS[0]

@@ -12,22 +12,35 @@
 /* An event's or set's target when it is not one of timeline_objects. */
 enum { TARGET_CAMERA = -1, TARGET_SUN = -2, TARGET_MUSIC = -3 };
 
+/* A scene's name and an object's id, read only by `--state` (a test face): the release writes
+ * them through FACE_NAME, so the shipped build (no INTRO_FACES) carries none. */
+#ifdef INTRO_FACES
+#define FACE_NAME(...) , __VA_ARGS__
+#else
+#define FACE_NAME(...)
+#endif
+
 typedef struct {
-    const char *name;
     double start, end;
     int first_object, object_count; /* into timeline_objects: planets, fleets, skydomes */
+#ifdef INTRO_FACES
+    const char *name;
+#endif
 } TimelineScene;
 
 /* An object at its scene's start: channel values (defaults filled in) and its kind's
  * properties (timeline/kinds.h; the release writes each row with designated initializers). */
 typedef struct {
+#ifdef INTRO_FACES
     const char *id;
+#endif
     ObjectType type;
     double position[3], rotation[3], scale, opacity;
     FormationKind formation;
     double spacing, formation_radius;
     int lift_planet; /* the planet's index among its scene's objects, or -1: flying */
     double lift_progress, lift_stagger;
+    int material; /* planet: its index in planet_materials (render.planets.material_for) */
     ObjectProps props;
 } TimelineObject;
 

@@ -3,7 +3,6 @@
 
 #include <math.h>
 #include <stdio.h>
-#include <string.h>
 
 #include "data/render.h"
 #include "gl/programs.h"
@@ -33,13 +32,10 @@ int planets_init(void) {
     return 0;
 }
 
-/* material_of: the planet's id, else its texture name, else the first material. */
+/* material_of: chosen by the release (the planet's id, else its texture name, else the first
+ * material: sandbox/render/planets.py material_for). */
 static const Material *material_of(const ObjectState *planet) {
-    const char *keys[2] = {planet->id, planet->texture};
-    for (int k = 0; k < 2; ++k)
-        for (int i = 0; i < planet_material_count; ++i)
-            if (keys[k] && !strcmp(keys[k], planet_materials[i].name)) return &planet_materials[i];
-    return &planet_materials[0];
+    return &planet_materials[planet->material];
 }
 
 static void model_of(Mat4 out, const ObjectState *planet) {

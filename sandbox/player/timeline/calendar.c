@@ -139,7 +139,9 @@ static ObjectState object_state(int index, const TimelineScene *scene, double t)
     ChannelValue position = channel_value(channel_of(index, CHANNEL_POSITION), t);
     ChannelValue rotation = channel_value(channel_of(index, CHANNEL_ROTATION), t);
     ObjectState s = {0};
+#ifdef INTRO_FACES
     s.id = o->id;
+#endif
     s.type = o->type;
     copy3(s.position, position.v);
     copy3(s.rotation, rotation.v);
@@ -147,6 +149,7 @@ static ObjectState object_state(int index, const TimelineScene *scene, double t)
     s.opacity = channel_value(channel_of(index, CHANNEL_OPACITY), t).v[0];
     s.visible = s.opacity > 0.0;
     object_props_copy(&s, &o->props);
+    s.material = o->material;
     s.seeds = timeline_seeds + o->props.first_seed;
     s.time = t;
     s.explosion = channel_value(channel_of(index, CHANNEL_EXPLOSION), t).v[0];
@@ -163,7 +166,12 @@ void calendar_evaluate(double t, WorldState *world) {
     int index = scene_index(t);
     const TimelineScene *scene = &timeline_scenes[index];
     world->time = t;
-    world->scene = (SceneRef){index, scene->name, scene->start, scene->end};
+    world->scene.index = index;
+#ifdef INTRO_FACES
+    world->scene.name = scene->name;
+#endif
+    world->scene.start = scene->start;
+    world->scene.end = scene->end;
     CameraState *camera = &world->camera;
     copy3(camera->position, channel_value(channel_of(TARGET_CAMERA, CHANNEL_POSITION), t).v);
     copy3(camera->target, channel_value(channel_of(TARGET_CAMERA, CHANNEL_TARGET), t).v);
@@ -186,6 +194,7 @@ void calendar_evaluate(double t, WorldState *world) {
         world->objects[i] = object_state(scene->first_object + i, scene, t);
 }
 
+#ifdef INTRO_FACES
 static void write3(FILE *out, const char *owner, const char *field, const double *v) {
     fprintf(out, "%s.%s %.17g %.17g %.17g\n", owner, field, v[0], v[1], v[2]);
 }
@@ -264,3 +273,4 @@ void state_write(const WorldState *world, FILE *out) {
         if (o->type == OBJECT_FLEET) write_fleet(o, world, out);
     }
 }
+#endif

@@ -11,7 +11,9 @@ void calendar_evaluate(double t, WorldState *world); /* and the animated paramet
 double calendar_start(void);
 double calendar_end(void);
 
+#ifdef INTRO_FACES
 /* `intro --state T`: camera, sun, music and every object's state (with each ship's model
  * matrix) as text that tests/player parse. */
 void state_write(const WorldState *world, FILE *out);
+#endif
 #endif

@@ -33,9 +33,13 @@ typedef struct {
     double arc;
 } LaunchState;
 
+/* The names (a scene's, an object's id) are read only by `--state` (a test face): the shipped
+ * build, without INTRO_FACES, carries none of them. */
 typedef struct {
     int index;
+#ifdef INTRO_FACES
     const char *name;
+#endif
     double start, end;
 } SceneRef;
 
@@ -53,7 +57,9 @@ typedef struct {
  * (OBJECT_PROPS of timeline/kinds.h, generated from sandbox/timeline/kinds/: texture, radius, count,
  * seed, program, mesh, ... each kind fills its own). */
 typedef struct ObjectState {
+#ifdef INTRO_FACES
     const char *id;
+#endif
     ObjectType type;
     double position[3], rotation[3];
     double scale, opacity;
@@ -63,6 +69,7 @@ typedef struct ObjectState {
     LiftState lift;
     LaunchState launch;
     double time;
+    int material; /* planet: its index in planet_materials */
     const int *seeds; /* fleet: ship i uses seeds[i % seed_count] (into timeline_seeds) */
     OBJECT_PROPS
 } ObjectState;
