@@ -27,6 +27,7 @@ from pathlib import Path
 
 from sandbox.core.errors import SandboxError
 from sandbox.release import elf as elffile
+from sandbox.release import linux_imports
 from sandbox.release.gl_functions import write_header
 from sandbox.release.names import ReleaseNames, rewrite_c
 from sandbox.release.player_tree import PLAYER_DIR, player_files
@@ -95,8 +96,10 @@ CHECKED_FLAGS = (
     "-DINTRO_CHECKED",
     "-DINTRO_FACES",
 )
-# No -lGL: the GL functions come from eglGetProcAddress (gl/gl.c).
-LIBS = ("-lEGL", "-lX11", "-lasound", "-lpthread", "-lm")
+# No -lGL: the GL functions come from eglGetProcAddress (gl/gl.c). EGL, X11 and ALSA are
+# needed though no symbol of theirs is imported: platform/linux.c finds its functions by hash
+# in the loaded libraries (sandbox/release/linux_imports.py).
+LIBS = ("-Wl,--no-as-needed", "-lEGL", "-lX11", "-lasound", "-lpthread", "-lm")
 
 
 # Each target's platform file; the rest of the player is shared by every target.
@@ -252,8 +255,10 @@ def player_code(player_dir: Path, data_objects: Sequence[Path], sources: Sequenc
 
 def player_includes(player_dir: Path, folder: Path) -> list[str]:
     """The `-I` flags the player's sources compile with: the headers generated from them
-    (sandbox/release/gl_functions.py, written into `folder`/generated), then their own."""
+    (sandbox/release/gl_functions.py and linux_imports.py, written into `folder`/generated),
+    then their own."""
     generated = write_header(player_dir, folder / "generated")
+    linux_imports.write_header(player_dir, generated)
     return [f"-I{generated}", f"-I{player_dir}"]
 
 

@@ -66,6 +66,10 @@ def test_every_player_file_is_in_a_layer_folder():
     assert loose == []
 
 
+# Headers generated at build time (sandbox/release/gl_functions.py, linux_imports.py).
+GENERATED = ("gl_functions.h", "linux_imports.h")
+
+
 def test_includes_are_written_from_the_player_root_and_exist():
     missing = [
         f"{name}: {header}"
@@ -77,7 +81,7 @@ def test_includes_are_written_from_the_player_root_and_exist():
         f"{path.relative_to(PLAYER_DIR)}: {inc}"
         for path in player_files(PLAYER_DIR, "*.[ch]")
         for inc in _INCLUDE.findall(path.read_text())
-        if "/" not in inc and inc != "gl_functions.h"  # generated at build time
+        if "/" not in inc and inc not in GENERATED
     ]
     assert missing == [] and bare == []
 

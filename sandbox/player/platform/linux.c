@@ -1,5 +1,6 @@
 /* Linux platform: EGL for every GL context (on an X11 window, or surfaceless for the test
- * faces), X11 for the window and keys, ALSA for sound. */
+ * faces), X11 for the window and keys, ALSA for sound. Their functions are found by a hash of
+ * their names in the loaded libraries (linux_imports.h, sandbox/release/linux_imports.py). */
 #include <EGL/egl.h>
 #include <EGL/eglext.h>
 #include <X11/Xatom.h>
@@ -7,14 +8,64 @@
 #include <X11/Xutil.h>
 #include <X11/keysym.h>
 #include <alsa/asoundlib.h>
+#include <link.h>
 #include <pthread.h>
 #include <stdatomic.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <time.h>
 
 #include "gl/gl.h"
+#include "linux_imports.h"
 #include "platform/platform.h"
+
+/* ---- library functions by hash --------------------------------------------------------- */
+
+extern ElfW(Dyn) _DYNAMIC[]; /* our own dynamic section: ld.so puts its r_debug in DT_DEBUG */
+void *linux_imports[LINUX_IMPORT_COUNT];
+
+/* The address in `lib`'s dynamic entry `tag`, or NULL. ld.so relocates the entries of most
+ * libraries in place; those of a read-only table (the vDSO's) stay relative to its base. */
+static const void *dynamic_entry(const struct link_map *lib, ElfW(Sxword) tag) {
+    for (const ElfW(Dyn) *d = lib->l_ld; d->d_tag; d++)
+        if (d->d_tag == tag)
+            return (const void *)(d->d_un.d_ptr + (d->d_un.d_ptr < lib->l_addr ? lib->l_addr : 0));
+    return NULL;
+}
+
+/* The first default-version definition whose GNU hash is `hash`, in link-map order (the
+ * program, what LD_PRELOAD loaded, then the needed libraries): the definition ld.so itself
+ * would bind a call to, found through each library's GNU hash table. */
+static void *by_hash(const struct link_map *lib, uint32_t hash) {
+    for (; lib; lib = lib->l_next) {
+        const uint32_t *table = dynamic_entry(lib, DT_GNU_HASH);
+        const ElfW(Sym) *symbols = dynamic_entry(lib, DT_SYMTAB);
+        const uint16_t *versions = dynamic_entry(lib, DT_VERSYM);
+        if (!table) continue; /* (a GNU hash table comes with its symbols) */
+        const uint32_t *buckets = table + 4 + table[2] * (sizeof(ElfW(Addr)) / 4);
+        const uint32_t *chain = buckets + table[0] - table[1]; /* indexed by symbol */
+        for (uint32_t i = buckets[hash % table[0]]; i; i++) {
+            /* 0x8000: a hidden (non-default) version, such as an old ABI's */
+            if ((chain[i] | 1) == (hash | 1) && symbols[i].st_shndx &&
+                !(versions && versions[i] & 0x8000))
+                return (void *)(lib->l_addr + symbols[i].st_value);
+            if (chain[i] & 1) break; /* the bucket's last */
+        }
+    }
+    return NULL;
+}
+
+/* Fill linux_imports[] before main runs; a function not found ends the intro (status 1). */
+__attribute__((constructor)) static void load_imports(void) {
+    static const uint32_t hashes[LINUX_IMPORT_COUNT] = {LINUX_IMPORT_HASHES};
+    const ElfW(Dyn) *d = _DYNAMIC;
+    while (d->d_tag != DT_DEBUG) d++; /* the linker always writes one into an executable */
+    const struct link_map *libs = ((const struct r_debug *)d->d_un.d_ptr)->r_map;
+    for (int i = 0; i < LINUX_IMPORT_COUNT; i++)
+        if (!(linux_imports[i] = by_hash(libs, hashes[i])))
+            fprintf(stderr, "intro: function %d of EGL, X11 or ALSA not found\n", i), exit(1);
+}
 
 static EGLDisplay egl_display = EGL_NO_DISPLAY;
 static EGLContext egl_context = EGL_NO_CONTEXT;
