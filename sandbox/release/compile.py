@@ -230,14 +230,18 @@ def player_code(player_dir: Path, data_objects: Sequence[Path], sources: Sequenc
     `data_objects` (any data with the parts' symbols) complete the program that first link
     needs."""
     gcc = find_gcc()
-    files = [*player_files(player_dir, "*.h"), *sources]
     flags = (*WARNINGS, *SIZE_FLAGS, *LTO_FLAGS)
+    # The generated headers count too: their generators may change while the sources do not.
+    build = Path(os.path.commonpath(sources)).parent  # the build folder the copies are in
+    includes = player_includes(player_dir, build)
+    files = [*player_files(player_dir, "*.h"), *sorted((build / "generated").glob("*.h"))]
+    files += sources
     key = content_key([compiler_identity(gcc), " ".join(flags), *files])
 
     def make(path: Path) -> None:
         with tempfile.TemporaryDirectory(prefix="intro-lto-", dir=path.parent) as folder:
             work = Path(folder)
-            command = [gcc, *flags, *player_includes(player_dir, work), *map(str, sources)]
+            command = [gcc, *flags, *includes, *map(str, sources)]
             command += [*map(str, data_objects), "-save-temps", "-o", str(work / "intro")]
             result = subprocess.run(
                 [*command, *LIBS], capture_output=True, text=True, cwd=work, env=_temps_in(work)
@@ -253,13 +257,15 @@ def player_code(player_dir: Path, data_objects: Sequence[Path], sources: Sequenc
     return cached("player-code", key, make)
 
 
-def player_includes(player_dir: Path, folder: Path) -> list[str]:
-    """The `-I` flags the player's sources compile with: the headers generated from them
-    (sandbox/release/gl_functions.py and linux_imports.py, written into `folder`/generated),
-    then their own."""
+def player_includes(player_dir: Path, folder: Path, target: str = "linux") -> list[str]:
+    """The `-I` flags the player's sources compile with for `target`: the headers generated
+    from them (sandbox/release/gl_functions.py and linux_imports.py, written into
+    `folder`/generated), then their own; on Linux, `-include` of linux_libc.h too (libc
+    functions by hash)."""
     generated = write_header(player_dir, folder / "generated")
-    linux_imports.write_header(player_dir, generated)
-    return [f"-I{generated}", f"-I{player_dir}"]
+    libc = linux_imports.write_headers(player_dir, generated)
+    forced = ["-include", str(libc)] if target == "linux" else []
+    return [f"-I{generated}", f"-I{player_dir}", *forced]
 
 
 def _temps_in(folder: Path) -> dict[str, str]:

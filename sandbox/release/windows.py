@@ -82,7 +82,7 @@ def compile_windows(
         *WINDOWS_DEFINES,
         *((FACES_DEFINE,) if faces else ()),
         *WINDOWS_SIZE_FLAGS,
-        *player_includes(player_dir, work),
+        *player_includes(player_dir, work, target="windows"),
         *map(str, code),
         *map(str, data),
         "-s",  # stripped by the linker: strip would stamp the time into the header again

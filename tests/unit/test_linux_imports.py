@@ -1,7 +1,8 @@
-"""linux_imports.h, generated from platform/linux.c: its EGL, X11 and ALSA functions found by
-the GNU hash of their names in the loaded libraries. A probe built from linux.c itself finds
-every one where the dynamic linker binds the name (dlsym), a preloaded library's definition
-first, and names none of them in its dynamic symbols."""
+"""linux_imports.h and linux_libc.h, generated from the player: linux.c's EGL, X11 and ALSA
+functions and the player's plain libc ones, found by the GNU hash of their names in the loaded
+libraries. A probe built from linux.c itself finds every one where the dynamic linker binds
+the name (dlsym), a preloaded library's definition first, and names none of them in its
+dynamic symbols."""
 
 from __future__ import annotations
 
@@ -9,7 +10,16 @@ import os
 import subprocess
 
 from sandbox.release.compile import LIBS, PLAYER_DIR, WARNINGS, find_gcc, player_includes
-from sandbox.release.linux_imports import SOURCE, gnu_hash, header_text, import_calls
+from sandbox.release.linux_imports import (
+    LIBC,
+    SOURCE,
+    gnu_hash,
+    header_text,
+    import_calls,
+    libc_calls,
+    libc_header_text,
+)
+from sandbox.release.player_tree import player_files
 
 PROBE = r"""
 #include <dlfcn.h>
@@ -44,17 +54,26 @@ def test_calls_are_found_outside_comments_strings_and_macros(tmp_path):
     assert import_calls(source) == ["XFree", "XOpenDisplay", "eglSwapBuffers", "snd_pcm_open"]
 
 
-def test_header_gives_each_function_its_slot_and_hash():
-    text = header_text(["XOpenDisplay", "eglSwapBuffers"])
-    assert "#define LINUX_IMPORT_COUNT 2" in text
-    hashes = f"0x{gnu_hash('XOpenDisplay'):08x}u, 0x{gnu_hash('eglSwapBuffers'):08x}u"
+def test_headers_give_each_function_its_slot_and_hash(tmp_path):
+    text = header_text(["XOpenDisplay", "eglSwapBuffers"], ["free"])
+    assert "#define LINUX_IMPORT_COUNT 3" in text
+    hashes = ", ".join(f"0x{gnu_hash(n):08x}u" for n in ("free", "XOpenDisplay", "eglSwapBuffers"))
     assert f"#define LINUX_IMPORT_HASHES {hashes}" in text
-    assert "#define eglSwapBuffers ((__typeof__(&eglSwapBuffers))linux_imports[1])" in text
+    assert "#define eglSwapBuffers ((__typeof__(&eglSwapBuffers))linux_imports[2])" in text
+    libc = libc_header_text(["free"])
+    assert (
+        "#include <stdlib.h>" in libc
+        and "#define free ((__typeof__(&free))linux_imports[0])" in libc
+    )
+    (tmp_path / "a.c").write_text('void f(void *p) { free(p); /* malloc( */ puts("qsort("); }\n')
+    assert libc_calls([tmp_path / "a.c"]) == ["free"]
 
 
 def test_lookup_finds_what_the_dynamic_linker_binds_preloaded_first(tmp_path):
-    names = import_calls(PLAYER_DIR / SOURCE)
-    assert {"XOpenDisplay", "eglSwapBuffers", "snd_pcm_writei"} <= set(names)
+    libc = libc_calls(player_files(PLAYER_DIR, "*.[ch]"))
+    names = [*libc, *import_calls(PLAYER_DIR / SOURCE)]
+    assert {"XOpenDisplay", "eglSwapBuffers", "snd_pcm_writei", "malloc", "free"} <= set(names)
+    assert set(libc) == set(LIBC)  # every one is called
     probe, fake = tmp_path / "probe.c", tmp_path / "fake.c"
     text = PROBE.replace("NAMES", ", ".join(f'"{n}"' for n in names))
     probe.write_text(text.replace("OPEN", str(names.index("XOpenDisplay"))))

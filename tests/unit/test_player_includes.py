@@ -67,7 +67,7 @@ def test_every_player_file_is_in_a_layer_folder():
 
 
 # Headers generated at build time (sandbox/release/gl_functions.py, linux_imports.py).
-GENERATED = ("gl_functions.h", "linux_imports.h")
+GENERATED = ("gl_functions.h", "linux_imports.h")  # (linux_libc.h: by -include)
 
 
 def test_includes_are_written_from_the_player_root_and_exist():

@@ -25,12 +25,12 @@
 extern ElfW(Dyn) _DYNAMIC[]; /* our own dynamic section: ld.so puts its r_debug in DT_DEBUG */
 void *linux_imports[LINUX_IMPORT_COUNT];
 
-/* The address in `lib`'s dynamic entry `tag`, or NULL. ld.so relocates the entries of most
- * libraries in place; those of a read-only table (the vDSO's) stay relative to its base. */
+/* The address in `lib`'s dynamic entry `tag`, or NULL. ld.so relocates the entries of the
+ * objects it binds symbols to in place; the vDSO's read-only table keeps offsets from its base
+ * (below it), and ld.so binds nothing to it (its clock_gettime is libc's business): NULL. */
 static const void *dynamic_entry(const struct link_map *lib, ElfW(Sxword) tag) {
     for (const ElfW(Dyn) *d = lib->l_ld; d->d_tag; d++)
-        if (d->d_tag == tag)
-            return (const void *)(d->d_un.d_ptr + (d->d_un.d_ptr < lib->l_addr ? lib->l_addr : 0));
+        if (d->d_tag == tag) return d->d_un.d_ptr < lib->l_addr ? NULL : (const void *)d->d_un.d_ptr;
     return NULL;
 }
 
