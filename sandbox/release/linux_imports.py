@@ -8,9 +8,10 @@ version entry per function: only the libraries' DT_NEEDED entries (linked with
 
 linux.c includes linux_imports.h (the slots, the hashes, the EGL/X11/ALSA macros) after the
 libraries' headers; every Linux C file is compiled with `-include linux_libc.h` (the libc
-macros, after the C headers that declare them). libm and the rest of libc stay imported by
-name: many of their functions are IFUNCs (the symbol gives a resolver, not the function), gcc
-emits some of their calls itself, and libm's would lose gcc's folding of constant calls.
+macros, after the C headers that declare them). The rest of libc and libm stay imported by
+name: IFUNCs (memmove, strlen, floor, sincos, ...: the symbol gives a resolver, not the
+function), the calls gcc emits itself, and those that gcc handles as builtins to the packed
+total's profit (exp, exp2, pow, fmax, fmin: +63 bytes through pointers, measured).
 
 The hash is the GNU hash table's own (h = h * 33 + c from 5381, 32 bits), so a lookup reads
 only the library's bucket for it. For N functions (sorted by name):
@@ -34,8 +35,9 @@ HEADER = "linux_imports.h"
 LIBC_HEADER = "linux_libc.h"
 SOURCE = "platform/linux.c"  # the one file that calls EGL, X11 and ALSA
 _CALL = re.compile(r"\b(egl[A-Z]\w*|X[A-Z][a-z]\w*|snd_\w+)\s*\(")
-# The shipped intro's libc functions that are plain functions in glibc (no IFUNC), and the C
-# headers declaring them. (The test faces' file functions stay imported by name.)
+# The shipped intro's libc and libm functions that are plain functions in glibc (no IFUNC) and
+# cost less through a pointer, and the C headers declaring them. (The test faces' file
+# functions stay imported by name.)
 LIBC = (
     "calloc",
     "clock_gettime",
@@ -50,8 +52,15 @@ LIBC = (
     "qsort",
     "realloc",
     "snprintf",
+    "asin",  # libm
+    "atan2",
+    "cbrt",
+    "fmod",
+    "hypot",
+    "tanf",
+    "tanh",
 )
-LIBC_INCLUDES = ("pthread.h", "stdio.h", "stdlib.h", "time.h")
+LIBC_INCLUDES = ("math.h", "pthread.h", "stdio.h", "stdlib.h", "time.h")
 
 
 def gnu_hash(name: str) -> int:

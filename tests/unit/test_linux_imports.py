@@ -106,3 +106,22 @@ def test_lookup_finds_what_the_dynamic_linker_binds_preloaded_first(tmp_path):
     rows = [line.split() for line in dynamic.splitlines()]  # Num: Value Size Type ... Name
     symbols = {r[7].split("@")[0] for r in rows if len(r) > 7 and r[0][:-1].isdigit()}
     assert "printf" in symbols and not symbols & set(names)
+
+
+def test_a_function_missing_from_the_libraries_is_said_before_main(tmp_path):
+    """A hash no loaded library has (here the first slot's, replaced): the message, status 1."""
+    includes = player_includes(PLAYER_DIR, tmp_path)
+    header = tmp_path / "generated" / "linux_imports.h"
+    text = header.read_text()
+    first = text.split("#define LINUX_IMPORT_HASHES ")[1].split(",")[0]
+    header.write_text(text.replace(first, "0x00000001u", 1))
+    probe = tmp_path / "probe.c"
+    probe.write_text(
+        '#include "platform/linux.c"\nint main(void) { return puts("main ran"), 0; }\n'
+    )
+    sources = [str(probe), str(PLAYER_DIR / "gl/gl.c")]
+    command = [find_gcc(), *WARNINGS, "-O1", *includes, *sources, "-o", str(tmp_path / "probe")]
+    subprocess.run([*command, *LIBS], check=True)
+    result = subprocess.run([str(tmp_path / "probe")], capture_output=True, text=True)
+    assert result.returncode == 1 and result.stdout == ""
+    assert result.stderr == "intro: a function of EGL, X11, ALSA or libc is missing\n"

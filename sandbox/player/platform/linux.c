@@ -14,6 +14,7 @@
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <sys/syscall.h>
 #include <time.h>
 
 #include "gl/gl.h"
@@ -56,15 +57,21 @@ static void *by_hash(const struct link_map *lib, uint32_t hash) {
     return NULL;
 }
 
-/* Fill linux_imports[] before main runs; a function not found ends the intro (status 1). */
+/* Fill linux_imports[] before main runs; a function not found ends the intro (status 1),
+ * said by system calls of its own: libc's fputs and exit may be what is missing. */
 __attribute__((constructor)) static void load_imports(void) {
     static const uint32_t hashes[LINUX_IMPORT_COUNT] = {LINUX_IMPORT_HASHES};
     const ElfW(Dyn) *d = _DYNAMIC;
     while (d->d_tag != DT_DEBUG) d++; /* the linker always writes one into an executable */
     const struct link_map *libs = ((const struct r_debug *)d->d_un.d_ptr)->r_map;
+    static const char missing[] = "intro: a function of EGL, X11, ALSA or libc is missing\n";
     for (int i = 0; i < LINUX_IMPORT_COUNT; i++)
-        if (!(linux_imports[i] = by_hash(libs, hashes[i])))
-            fprintf(stderr, "intro: function %d of EGL, X11 or ALSA not found\n", i), exit(1);
+        if (!(linux_imports[i] = by_hash(libs, hashes[i]))) {
+            __asm__ volatile("syscall" ::"a"(SYS_write), "D"(2), "S"(missing),
+                             "d"(sizeof missing - 1) : "rcx", "r11", "memory");
+            __asm__ volatile("syscall" ::"a"(SYS_exit_group), "D"(1));
+            __builtin_unreachable();
+        }
 }
 
 static EGLDisplay egl_display = EGL_NO_DISPLAY;
