@@ -2,12 +2,14 @@
 id, so the release carries no id strings.
 
 Read by the player's `core/params.c` (`param("earth.fraction")` hashes the id it is given, with the
-same hash as `id_hash` here, and bisects the sorted hashes). The hashes are 16 bits, salted so
-that no two of this build's ids share one (`salt_for`); the checked build (`-DINTRO_CHECKED`,
-the one the tests run) also carries the ids and checks each lookup found the id it was asked
-for, so an id the data lacks but whose hash it has cannot go unnoticed. Values are doubles, so
-a float parameter is exactly what the sandbox's Python code reads (float64) and an int
-parameter of 32 bits is exact too; bools are 0 or 1; four per parameter, unused ones 0.
+same hash as `id_hash` here, and walks the sorted hashes, stored as the steps between them:
+smaller numbers, which pack to 303 bytes where the hashes took 415). The hashes are 16
+bits, salted so that no two of this build's ids share one (`salt_for`); the checked build
+(`-DINTRO_CHECKED`, the one the tests run) also carries the ids and checks each lookup found
+the id it was asked for, so an id the data lacks but whose hash it has cannot go unnoticed.
+Values are doubles, so a float parameter is exactly what the sandbox's Python code reads
+(float64) and an int parameter of 32 bits is exact too; bools are 0 or 1; four per parameter,
+unused ones 0.
 """
 
 from __future__ import annotations
@@ -48,7 +50,8 @@ def param_order(params: Sequence[ExportParam]) -> tuple[int, list[ExportParam]]:
 
 
 def part(inputs) -> DataPart:
-    """`intro_param_salt`, `intro_param_hashes[]` (sorted), `intro_params[]` in their order
+    """`intro_param_salt`, `intro_param_steps[]` (the sorted hashes, each as its step from the
+    one before, the first from 0), `intro_params[]` in their order
     (writable: the timeline's keys write the animated ones each frame, timeline/keys.c),
     `intro_param_count`, and under INTRO_CHECKED `intro_param_ids[]`."""
     salt, rows = param_order(inputs.export.params)
@@ -58,11 +61,12 @@ def part(inputs) -> DataPart:
         padded = (components + [0.0] * 4)[:4]
         values.append("{{" + ",".join(c_double(v) for v in padded) + "}}")
         size += 2 + 8 * 4
-    hashes = ",".join(str(id_hash(p.spec.id, salt)) for p in rows)
+    hashes = [id_hash(p.spec.id, salt) for p in rows]
+    steps = ",".join(str(h - before) for h, before in zip(hashes, [0, *hashes[:-1]], strict=True))
     ids = ",".join(c_string(p.spec.id) for p in rows)
     source = (
         f"const unsigned intro_param_salt = {salt}u;\n"
-        f"const unsigned short intro_param_hashes[] = {{{hashes}}};\n"
+        f"const unsigned short intro_param_steps[] = {{{steps}}};\n"
         f"ParamValue intro_params[] = {{\n  " + ",\n  ".join(values) + "\n};\n"
         f"const int intro_param_count = {len(rows)};\n"
         f"#ifdef INTRO_CHECKED\nconst char *const intro_param_ids[] = {{{ids}}};\n#endif\n"

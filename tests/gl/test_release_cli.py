@@ -68,7 +68,7 @@ def test_export_writes_the_players_data_and_json(project, tmp_path, capsys):
     assert len(data["events"]) > 10 and data["ship_seeds"]
     source = (out / "intro_data.c").read_text()
     assert source.startswith(f'#line 1 "{out / "intro_data.c"}"\n')
-    for symbol in ("intro_param_hashes[]", "intro_params[]", "intro_param_count"):
+    for symbol in ("intro_param_steps[]", "intro_params[]", "intro_param_count"):
         assert symbol in source  # the parts the player's data/data.h declares
     assert '"u_time"' not in source  # the release's short names are applied
 

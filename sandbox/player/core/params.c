@@ -1,6 +1,7 @@
-/* Parameter lookup by id: the id's hash (data_params.py's id_hash), bisected in the generated,
- * hash-sorted table; the checked build also compares the id itself. The size build calls the
- * _hashed forms for literal ids (sandbox/release/names.py works their hashes out). */
+/* Parameter lookup by id: the id's hash (data_params.py's id_hash), found by walking the
+ * generated table of sorted hashes (stored as steps: a walk, not a bisection, reads them; a
+ * few hundred additions); the checked build also compares the id itself. The size build calls
+ * the _hashed forms for literal ids (sandbox/release/names.py works their hashes out). */
 #include "core/params.h"
 
 #include <stdio.h>
@@ -10,17 +11,14 @@
 #include "data/data.h"
 
 static const double *lookup(unsigned h, const char *id) {
-    int lo = 0, hi = intro_param_count - 1;
-    while (lo <= hi) {
-        int mid = (lo + hi) / 2;
-        if (intro_param_hashes[mid] == h) {
+    unsigned at = 0;
+    for (int i = 0; i < intro_param_count && (at += intro_param_steps[i]) <= h; i++)
+        if (at == h) {
 #ifdef INTRO_CHECKED
-            if (strcmp(intro_param_ids[mid], id)) break; /* another id's hash: not in the data */
+            if (strcmp(intro_param_ids[i], id)) break; /* another id's hash: not in the data */
 #endif
-            return intro_params[mid].v;
+            return intro_params[i].v;
         }
-        if (intro_param_hashes[mid] < h) lo = mid + 1; else hi = mid - 1;
-    }
     if (id) fprintf(stderr, "intro: parameter %s is not in this build\n", id);
     else fprintf(stderr, "intro: parameter #%04x is not in this build\n", h);
     exit(3);

@@ -8,7 +8,8 @@ typedef struct {
 } ParamValue;
 
 extern const unsigned intro_param_salt;
-extern const unsigned short intro_param_hashes[]; /* sorted, no two alike */
+/* The hashes, sorted and no two alike, each as its step from the one before (from 0). */
+extern const unsigned short intro_param_steps[];
 extern ParamValue intro_params[]; /* writable: timeline/keys.c moves the animated ones */
 extern const int intro_param_count;
 #ifdef INTRO_CHECKED
