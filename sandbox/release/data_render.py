@@ -20,6 +20,7 @@ from sandbox.gl.source import expand
 from sandbox.release.c_constants import check_limit
 from sandbox.release.c_literal import c_string
 from sandbox.release.compile import PLAYER_DIR
+from sandbox.release.data_params import param_order
 from sandbox.release.glsl.minify import minify
 from sandbox.release.glsl.rename import NameClash
 from sandbox.release.names import release_names
@@ -43,8 +44,9 @@ FORMATS = {"rgba8": "FORMAT_RGBA8", "rgba16f": "FORMAT_RGBA16F", "rgba32f": "FOR
 class _Writer:
     """C definitions collected in order, with a count of the bytes of data they hold."""
 
-    def __init__(self, root: Path) -> None:
+    def __init__(self, root: Path, params: dict[str, int] | None = None) -> None:
         self.names = release_names(root, PLAYER_DIR)  # short names, one spelling everywhere
+        self.params = params or {}  # parameter id -> its place in intro_params[] (data_params)
         self.lines: list[str] = []
         self.size = 0
         self.items: list[tuple[str, bytes]] = []  # each shader's text, for the size profile
@@ -73,15 +75,20 @@ class _Writer:
         return c_string(text)
 
     def uniforms(self, name: str, pairs: Iterable[tuple[str, str]], registry: Registry) -> str:
-        """A ParamUniform table `name` for (uniform, parameter id) pairs; its initializer."""
+        """A ParamUniform table `name` for (uniform, parameter id) pairs; its initializer. A
+        parameter is written as its place in intro_params[], so the release holds no ids."""
+        pairs = list(pairs)
+        for _, param in pairs:
+            if param not in self.params:
+                raise SandboxError(f"{name}: parameter {param} is not in the release's table")
         rows = [
-            f"{{{c_string(uniform)}, {c_string(param)}, "
+            f"{{{c_string(uniform)}, {self.params[param]}, "
             f"{UNIFORM_TYPES[registry.spec(param).type]}}}"
             for uniform, param in pairs
         ]
         if not rows:
             return "{0, 0}"
-        self.size += sum(len(u) + len(p) + 6 for u, p in pairs)
+        self.size += sum(len(u) + 9 for u, _ in pairs)
         self.lines.append(
             f"static const ParamUniform {name}[] = {{\n  " + ",\n  ".join(rows) + "\n};"
         )
@@ -138,7 +145,8 @@ def part(inputs) -> DataPart:
     engine = inputs.engine
     registry = engine.registry
     root = engine.project.root
-    out = _Writer(root)
+    _, order = param_order(inputs.export.params)
+    out = _Writer(root, {p.spec.id: i for i, p in enumerate(order)})
 
     programs = []
     objects = engine.renderer.programs

@@ -7,10 +7,10 @@
 /* How a parameter's components reach its uniform: glUniform1f, 1i, 2f, 3f or 4f. */
 typedef enum { UNIFORM_FLOAT, UNIFORM_INT, UNIFORM_VEC2, UNIFORM_VEC3, UNIFORM_VEC4 } UniformType;
 
-/* A parameter with a uniform: its value (core/params.h, by id) goes to `uniform` as `type`. */
+/* A parameter with a uniform: its value goes to `uniform` as `type`. */
 typedef struct {
     const char *uniform;
-    const char *param;
+    int param; /* its place in intro_params[] (data/params.h): no ids in the release */
     UniformType type;
 } ParamUniform;
 

@@ -5,7 +5,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "core/params.h"
+#include "data/params.h"
 
 static GLuint compile_stage(const char *name, GLenum type, const char *text) {
     GLuint shader = glCreateShader(type);
@@ -112,7 +112,7 @@ void uniform_mat4(GLuint program, const char *name, const float m[16]) {
 void uniform_params(GLuint program, ParamUniforms table) {
     for (int i = 0; i < table.count; ++i) {
         const ParamUniform *u = &table.items[i];
-        const double *v = param_values(u->param);
+        const double *v = intro_params[u->param].v;
         GLint where = at(program, u->uniform);
         switch (u->type) {
         case UNIFORM_INT: glUniform1i(where, (int)v[0]); break;
