@@ -77,12 +77,8 @@ class _Writer:
     def uniforms(self, name: str, pairs: Iterable[tuple[str, str]], registry: Registry) -> str:
         """A ParamUniform table `name` for (uniform, parameter id) pairs; its initializer. A
         parameter is written as its place in intro_params[], so the release holds no ids."""
-        pairs = list(pairs)
-        for _, param in pairs:
-            if param not in self.params:
-                raise SandboxError(f"{name}: parameter {param} is not in the release's table")
         rows = [
-            f"{{{c_string(uniform)}, {self.params[param]}, "
+            f"{{{c_string(uniform)}, {self.param(param, name)}, "
             f"{UNIFORM_TYPES[registry.spec(param).type]}}}"
             for uniform, param in pairs
         ]
@@ -93,6 +89,12 @@ class _Writer:
             f"static const ParamUniform {name}[] = {{\n  " + ",\n  ".join(rows) + "\n};"
         )
         return f"{{{name}, {len(rows)}}}"
+
+    def param(self, param: str, where: str) -> int:
+        """The place of the parameter `param` in intro_params[] (SandboxError naming `where`)."""
+        if param not in self.params:
+            raise SandboxError(f"{where}: parameter {param} is not in the release's table")
+        return self.params[param]
 
     def strings(self, name: str, items: list[str]) -> str:
         if not items:
@@ -170,22 +172,23 @@ def part(inputs) -> DataPart:
         levels = sorted(info.levels.items())
         fragment = out.shader(info.path, root)
         bake_fragments.append((name, out.last))
+        resolution = out.param(f"{name}.resolution", f"bake pass {name}")
         passes.append(
             f"  {{{c_string(name)},\n{fragment},\n"
-            f"  {info.size[0]}, {info.size[1]}, {FORMATS[info.format]}, {uniforms},\n"
+            f"  {info.size[0]}, {info.size[1]}, {resolution}, {FORMATS[info.format]}, {uniforms},\n"
             f"  {out.strings(f'bake_samplers_{name}', [s for s, _ in samplers])}, "
             f"{out.ints(f'bake_inputs_{name}', [order.index(p) for _, p in samplers])}, "
             f"{len(samplers)},\n"
             f"  {out.strings(f'bake_levels_{name}', [u for u, _ in levels])}, "
-            f"{out.strings(f'bake_shares_{name}', [p for _, p in levels])}, {len(levels)}}}"
+            f"{out.ints(f'bake_shares_{name}', [out.param(p, name) for _, p in levels])}, "
+            f"{len(levels)}}}"
         )
 
     materials = []
     for name in planets.MATERIALS:
         pairs = [(s.uniform, s.id) for s in planets.PLANET_PARAMS if s.group == name and s.uniform]
-        materials.append(
-            f"  {{{c_string(name)}, {out.uniforms(f'material_{name}', pairs, registry)}}}"
-        )
+        atmosphere = out.param(f"{name}.atmosphere", f"material {name}")
+        materials.append(f"  {{{atmosphere}, {out.uniforms(f'material_{name}', pairs, registry)}}}")
     vertex = out.shader(engine.bakes.vertex, root)
     out.programs += [(f"bake {name}", out.last, stage) for name, stage in bake_fragments]
     for name, vertex_stage, fragment_stage in out.programs:

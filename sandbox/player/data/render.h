@@ -39,6 +39,7 @@ typedef struct {
     const char *name;
     const char *fragment;
     int width, height; /* the @texture size: the height follows the width at this aspect */
+    int resolution;    /* its PASS.resolution parameter's place in intro_params[] */
     TextureFormat format;
     ParamUniforms uniforms;
     /* @input samplers sorted by uniform name (texture unit = position), each naming the
@@ -48,7 +49,7 @@ typedef struct {
     int input_count;
     /* @level uniforms and the share parameter each one follows (sorted by uniform name). */
     const char *const *level_uniforms;
-    const char *const *level_params;
+    const int *level_params; /* places in intro_params[] */
     int level_count;
 } BakePass;
 
@@ -59,7 +60,7 @@ extern const int bake_pass_count;
 /* Planet materials (sandbox/render/planets.py MATERIALS, in order: the first is the
  * fallback) and the uniforms of each; the ships' uniforms (sandbox/render/fleets.py). */
 typedef struct {
-    const char *name;
+    int atmosphere; /* its MATERIAL.atmosphere parameter's place in intro_params[] */
     ParamUniforms uniforms;
 } Material;
 

@@ -11,7 +11,7 @@
 #include "data/render.h"
 #include "gl/programs.h"
 #include "gl/textures.h"
-#include "core/params.h"
+#include "data/params.h"
 
 
 static BakeTarget targets[MAX_PASSES];
@@ -119,9 +119,7 @@ static void pass_uniforms(const BakePass *pass, GLuint program, int width, int h
 
 static int bake_pass(int index) {
     const BakePass *pass = &bake_passes[index];
-    char id[96];
-    snprintf(id, sizeof id, "%s.resolution", pass->name);
-    int width = (int)param(id);
+    int width = (int)intro_params[pass->resolution].v[0];
     double aspect = (double)pass->height / pass->width;
     int height = (int)nearbyint(width * aspect); /* Python's round: half to even */
     if (height < 1) height = 1;
@@ -155,7 +153,7 @@ static int bake_pass(int index) {
         target_render(&measure, quads[index], inputs, pass->input_count);
         float *field = read_field(&measure);
         for (int i = 0; i < pass->level_count; ++i) {
-            double share = param(pass->level_params[i]);
+            double share = intro_params[pass->level_params[i]].v[0];
             double level = level_of(field, k->measure_width, k->measure_height, share);
             uniform_1f(program, pass->level_uniforms[i], level);
         }

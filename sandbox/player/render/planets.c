@@ -2,11 +2,11 @@
 #include "render/planets.h"
 
 #include <math.h>
-#include <stdio.h>
 
 #include "data/render.h"
 #include "gl/programs.h"
 #include "core/params.h"
+#include "data/params.h"
 #include "procgen/sphere.h"
 #include "render/meshes.h"
 
@@ -109,9 +109,7 @@ int planets_draw_atmospheres(const Frame *frame, const ObjectState *const *plane
     const double *colours[MAX_OBJECTS];
     int n = 0;
     for (int i = 0; i < count; ++i) {
-        char id[64];
-        snprintf(id, sizeof id, "%s.atmosphere", material_of(planets[i])->name);
-        const double *c = param_values(id);
+        const double *c = intro_params[material_of(planets[i])->atmosphere].v;
         if (fmax(c[0], fmax(c[1], c[2])) > 0.0) {
             colours[n] = c;
             lit[n++] = planets[i];
