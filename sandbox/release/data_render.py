@@ -27,7 +27,7 @@ from sandbox.release.names import release_names
 from sandbox.release.part import DataPart
 from sandbox.release.shader_check import Stage, check_program
 from sandbox.render import bake, frame, planets
-from sandbox.render.shader_objects import GL_SAMPLER_2D
+from sandbox.render.shader_objects import CASTER, GL_SAMPLER_2D
 
 UNIFORM_TYPES = {
     "float": "UNIFORM_FLOAT",
@@ -152,11 +152,15 @@ def part(inputs) -> DataPart:
 
     programs = []
     objects = engine.renderer.programs
+    slots = list(objects.slots)
     for index, (name, slot) in enumerate(objects.slots.items()):
         vertex, fragment = _object_program(out, name, slot, root)
         pairs = [(s.uniform, s.id) for s in objects.params.specs(name) if s.uniform]
         params = out.uniforms(f"program_params_{index}", pairs, registry)
-        programs.append(f"  {{{c_string(name)},\n{vertex},\n{fragment},\n  {params}}}")
+        caster = name + CASTER  # a shader object's shadow-map program, if it casts
+        caster_index = slots.index(caster) if caster in slots else -1
+        row = f"  {{{c_string(name)},\n{vertex},\n{fragment},\n  {params}, {caster_index}}}"
+        programs.append(row)
 
     order = engine.bakes.names
     check_limit("MAX_PASSES", len(order), "bake passes")

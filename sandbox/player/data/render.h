@@ -26,6 +26,7 @@ typedef struct {
     const char *vertex;
     const char *fragment;
     ParamUniforms params;
+    int caster; /* the index of NAME:caster, its shadow-map program, or -1 */
 } ProgramSource;
 
 extern const ProgramSource render_programs[];

@@ -51,25 +51,22 @@ GLuint program_build(const char *name, const char *vertex, const char *fragment)
 
 static GLuint *built; /* render_program_count of them, 0 until built */
 
-int program_index(const char *name) {
-    for (int i = 0; i < render_program_count; ++i)
-        if (!strcmp(render_programs[i].name, name)) return i;
-    return -1;
+GLuint program_at(int index) {
+    if (!built && !(built = calloc((size_t)render_program_count, sizeof *built))) return 0;
+    const ProgramSource *source = &render_programs[index];
+    if (!built[index]) {
+        built[index] = program_build(source->name, source->vertex, source->fragment);
+        if (built[index]) { /* its @param values (programs_set_params: each frame) */
+            glUseProgram(built[index]);
+            uniform_params(built[index], source->params);
+        }
+    }
+    return built[index];
 }
 
 GLuint program_named(const char *name) {
-    if (!built && !(built = calloc((size_t)render_program_count, sizeof *built))) return 0;
-    for (int i = 0; i < render_program_count; ++i) {
-        if (strcmp(render_programs[i].name, name)) continue;
-        if (!built[i]) {
-            built[i] = program_build(name, render_programs[i].vertex, render_programs[i].fragment);
-            if (built[i]) { /* its @param values (programs_set_params: each frame) */
-                glUseProgram(built[i]);
-                uniform_params(built[i], render_programs[i].params);
-            }
-        }
-        return built[i];
-    }
+    for (int i = 0; i < render_program_count; ++i)
+        if (!strcmp(render_programs[i].name, name)) return program_at(i);
     fprintf(stderr, "intro: the release has no program %s\n", name);
     return 0;
 }

@@ -10,8 +10,8 @@
 GLuint program_build(const char *name, const char *vertex, const char *fragment);
 /* The object program `name` of data/render.h's render_programs, built once (0: failed). */
 GLuint program_named(const char *name);
-/* Its index in render_programs, or -1 (no message: for optional programs). */
-int program_index(const char *name);
+/* The program at `index` of render_programs, built once (0: failed). */
+GLuint program_at(int index);
 /* Every built program's @param uniforms again: animated parameters (timeline/keys.c) move
  * them, so they are set each frame, after calendar_evaluate, not only when built. */
 void programs_set_params(void);

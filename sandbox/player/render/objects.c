@@ -1,10 +1,9 @@
 /* Shader objects: programs built once per render_programs entry a shader object names (the
- * release writes each object's program index; the shadow caster is "<name>:caster"), meshes
+ * release writes each object's program index, and the index of its shadow caster), meshes
  * made on first use, the GL state by blend mode and mesh as shader_objects.py sets it. */
 #include "render/objects.h"
 
 #include <math.h>
-#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -40,11 +39,9 @@ int objects_init(void) {
         const TimelineObject *o = &timeline_objects[i];
         if (o->type != OBJECT_SHADER) continue;
         int p = o->props.program;
-        if (!programs[p] && !(programs[p] = program_named(render_programs[p].name))) return 1;
-        char name[256];
-        snprintf(name, sizeof name, "%s:caster", render_programs[p].name);
-        if (!casters[p] && program_index(name) >= 0 && !(casters[p] = program_named(name)))
-            return 1;
+        int caster = render_programs[p].caster;
+        if (!programs[p] && !(programs[p] = program_at(p))) return 1;
+        if (!casters[p] && caster >= 0 && !(casters[p] = program_at(caster))) return 1;
     }
     Mesh mesh = {0};
     if (unit_quad(&mesh)) return 1;
