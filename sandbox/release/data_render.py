@@ -20,13 +20,14 @@ from sandbox.gl.source import expand
 from sandbox.release.c_constants import check_limit
 from sandbox.release.c_literal import c_string
 from sandbox.release.compile import PLAYER_DIR
+from sandbox.release.data_params import param_order
 from sandbox.release.glsl.minify import minify
 from sandbox.release.glsl.rename import NameClash
 from sandbox.release.names import release_names
 from sandbox.release.part import DataPart
 from sandbox.release.shader_check import Stage, check_program
 from sandbox.render import bake, frame, planets
-from sandbox.render.shader_objects import GL_SAMPLER_2D
+from sandbox.render.shader_objects import CASTER, GL_SAMPLER_2D
 
 UNIFORM_TYPES = {
     "float": "UNIFORM_FLOAT",
@@ -43,8 +44,9 @@ FORMATS = {"rgba8": "FORMAT_RGBA8", "rgba16f": "FORMAT_RGBA16F", "rgba32f": "FOR
 class _Writer:
     """C definitions collected in order, with a count of the bytes of data they hold."""
 
-    def __init__(self, root: Path) -> None:
+    def __init__(self, root: Path, params: dict[str, int] | None = None) -> None:
         self.names = release_names(root, PLAYER_DIR)  # short names, one spelling everywhere
+        self.params = params or {}  # parameter id -> its place in intro_params[] (data_params)
         self.lines: list[str] = []
         self.size = 0
         self.items: list[tuple[str, bytes]] = []  # each shader's text, for the size profile
@@ -73,19 +75,26 @@ class _Writer:
         return c_string(text)
 
     def uniforms(self, name: str, pairs: Iterable[tuple[str, str]], registry: Registry) -> str:
-        """A ParamUniform table `name` for (uniform, parameter id) pairs; its initializer."""
+        """A ParamUniform table `name` for (uniform, parameter id) pairs; its initializer. A
+        parameter is written as its place in intro_params[], so the release holds no ids."""
         rows = [
-            f"{{{c_string(uniform)}, {c_string(param)}, "
+            f"{{{c_string(uniform)}, {self.param(param, name)}, "
             f"{UNIFORM_TYPES[registry.spec(param).type]}}}"
             for uniform, param in pairs
         ]
         if not rows:
             return "{0, 0}"
-        self.size += sum(len(u) + len(p) + 6 for u, p in pairs)
+        self.size += sum(len(u) + 9 for u, _ in pairs)
         self.lines.append(
             f"static const ParamUniform {name}[] = {{\n  " + ",\n  ".join(rows) + "\n};"
         )
         return f"{{{name}, {len(rows)}}}"
+
+    def param(self, param: str, where: str) -> int:
+        """The place of the parameter `param` in intro_params[] (SandboxError naming `where`)."""
+        if param not in self.params:
+            raise SandboxError(f"{where}: parameter {param} is not in the release's table")
+        return self.params[param]
 
     def strings(self, name: str, items: list[str]) -> str:
         if not items:
@@ -138,15 +147,20 @@ def part(inputs) -> DataPart:
     engine = inputs.engine
     registry = engine.registry
     root = engine.project.root
-    out = _Writer(root)
+    _, order = param_order(inputs.export.params)
+    out = _Writer(root, {p.spec.id: i for i, p in enumerate(order)})
 
     programs = []
     objects = engine.renderer.programs
+    slots = list(objects.slots)
     for index, (name, slot) in enumerate(objects.slots.items()):
         vertex, fragment = _object_program(out, name, slot, root)
         pairs = [(s.uniform, s.id) for s in objects.params.specs(name) if s.uniform]
         params = out.uniforms(f"program_params_{index}", pairs, registry)
-        programs.append(f"  {{{c_string(name)},\n{vertex},\n{fragment},\n  {params}}}")
+        caster = name + CASTER  # a shader object's shadow-map program, if it casts
+        caster_index = slots.index(caster) if caster in slots else -1
+        row = f"  {{{c_string(name)},\n{vertex},\n{fragment},\n  {params}, {caster_index}}}"
+        programs.append(row)
 
     order = engine.bakes.names
     check_limit("MAX_PASSES", len(order), "bake passes")
@@ -162,22 +176,23 @@ def part(inputs) -> DataPart:
         levels = sorted(info.levels.items())
         fragment = out.shader(info.path, root)
         bake_fragments.append((name, out.last))
+        resolution = out.param(f"{name}.resolution", f"bake pass {name}")
         passes.append(
             f"  {{{c_string(name)},\n{fragment},\n"
-            f"  {info.size[0]}, {info.size[1]}, {FORMATS[info.format]}, {uniforms},\n"
+            f"  {info.size[0]}, {info.size[1]}, {resolution}, {FORMATS[info.format]}, {uniforms},\n"
             f"  {out.strings(f'bake_samplers_{name}', [s for s, _ in samplers])}, "
             f"{out.ints(f'bake_inputs_{name}', [order.index(p) for _, p in samplers])}, "
             f"{len(samplers)},\n"
             f"  {out.strings(f'bake_levels_{name}', [u for u, _ in levels])}, "
-            f"{out.strings(f'bake_shares_{name}', [p for _, p in levels])}, {len(levels)}}}"
+            f"{out.ints(f'bake_shares_{name}', [out.param(p, name) for _, p in levels])}, "
+            f"{len(levels)}}}"
         )
 
     materials = []
     for name in planets.MATERIALS:
         pairs = [(s.uniform, s.id) for s in planets.PLANET_PARAMS if s.group == name and s.uniform]
-        materials.append(
-            f"  {{{c_string(name)}, {out.uniforms(f'material_{name}', pairs, registry)}}}"
-        )
+        atmosphere = out.param(f"{name}.atmosphere", f"material {name}")
+        materials.append(f"  {{{atmosphere}, {out.uniforms(f'material_{name}', pairs, registry)}}}")
     vertex = out.shader(engine.bakes.vertex, root)
     out.programs += [(f"bake {name}", out.last, stage) for name, stage in bake_fragments]
     for name, vertex_stage, fragment_stage in out.programs:

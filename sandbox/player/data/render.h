@@ -7,10 +7,10 @@
 /* How a parameter's components reach its uniform: glUniform1f, 1i, 2f, 3f or 4f. */
 typedef enum { UNIFORM_FLOAT, UNIFORM_INT, UNIFORM_VEC2, UNIFORM_VEC3, UNIFORM_VEC4 } UniformType;
 
-/* A parameter with a uniform: its value (core/params.h, by id) goes to `uniform` as `type`. */
+/* A parameter with a uniform: its value goes to `uniform` as `type`. */
 typedef struct {
     const char *uniform;
-    const char *param;
+    int param; /* its place in intro_params[] (data/params.h): no ids in the release */
     UniformType type;
 } ParamUniform;
 
@@ -26,6 +26,7 @@ typedef struct {
     const char *vertex;
     const char *fragment;
     ParamUniforms params;
+    int caster; /* the index of NAME:caster, its shadow-map program, or -1 */
 } ProgramSource;
 
 extern const ProgramSource render_programs[];
@@ -39,6 +40,7 @@ typedef struct {
     const char *name;
     const char *fragment;
     int width, height; /* the @texture size: the height follows the width at this aspect */
+    int resolution;    /* its PASS.resolution parameter's place in intro_params[] */
     TextureFormat format;
     ParamUniforms uniforms;
     /* @input samplers sorted by uniform name (texture unit = position), each naming the
@@ -48,7 +50,7 @@ typedef struct {
     int input_count;
     /* @level uniforms and the share parameter each one follows (sorted by uniform name). */
     const char *const *level_uniforms;
-    const char *const *level_params;
+    const int *level_params; /* places in intro_params[] */
     int level_count;
 } BakePass;
 
@@ -59,7 +61,7 @@ extern const int bake_pass_count;
 /* Planet materials (sandbox/render/planets.py MATERIALS, in order: the first is the
  * fallback) and the uniforms of each; the ships' uniforms (sandbox/render/fleets.py). */
 typedef struct {
-    const char *name;
+    int atmosphere; /* its MATERIAL.atmosphere parameter's place in intro_params[] */
     ParamUniforms uniforms;
 } Material;
 

@@ -5,7 +5,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "core/params.h"
+#include "data/params.h"
 
 static GLuint compile_stage(const char *name, GLenum type, const char *text) {
     GLuint shader = glCreateShader(type);
@@ -51,25 +51,22 @@ GLuint program_build(const char *name, const char *vertex, const char *fragment)
 
 static GLuint *built; /* render_program_count of them, 0 until built */
 
-int program_index(const char *name) {
-    for (int i = 0; i < render_program_count; ++i)
-        if (!strcmp(render_programs[i].name, name)) return i;
-    return -1;
+GLuint program_at(int index) {
+    if (!built && !(built = calloc((size_t)render_program_count, sizeof *built))) return 0;
+    const ProgramSource *source = &render_programs[index];
+    if (!built[index]) {
+        built[index] = program_build(source->name, source->vertex, source->fragment);
+        if (built[index]) { /* its @param values (programs_set_params: each frame) */
+            glUseProgram(built[index]);
+            uniform_params(built[index], source->params);
+        }
+    }
+    return built[index];
 }
 
 GLuint program_named(const char *name) {
-    if (!built && !(built = calloc((size_t)render_program_count, sizeof *built))) return 0;
-    for (int i = 0; i < render_program_count; ++i) {
-        if (strcmp(render_programs[i].name, name)) continue;
-        if (!built[i]) {
-            built[i] = program_build(name, render_programs[i].vertex, render_programs[i].fragment);
-            if (built[i]) { /* its @param values (programs_set_params: each frame) */
-                glUseProgram(built[i]);
-                uniform_params(built[i], render_programs[i].params);
-            }
-        }
-        return built[i];
-    }
+    for (int i = 0; i < render_program_count; ++i)
+        if (!strcmp(render_programs[i].name, name)) return program_at(i);
     fprintf(stderr, "intro: the release has no program %s\n", name);
     return 0;
 }
@@ -112,7 +109,7 @@ void uniform_mat4(GLuint program, const char *name, const float m[16]) {
 void uniform_params(GLuint program, ParamUniforms table) {
     for (int i = 0; i < table.count; ++i) {
         const ParamUniform *u = &table.items[i];
-        const double *v = param_values(u->param);
+        const double *v = intro_params[u->param].v;
         GLint where = at(program, u->uniform);
         switch (u->type) {
         case UNIFORM_INT: glUniform1i(where, (int)v[0]); break;

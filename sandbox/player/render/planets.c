@@ -2,12 +2,11 @@
 #include "render/planets.h"
 
 #include <math.h>
-#include <stdio.h>
-#include <string.h>
 
 #include "data/render.h"
 #include "gl/programs.h"
 #include "core/params.h"
+#include "data/params.h"
 #include "procgen/sphere.h"
 #include "render/meshes.h"
 
@@ -33,13 +32,10 @@ int planets_init(void) {
     return 0;
 }
 
-/* material_of: the planet's id, else its texture name, else the first material. */
+/* material_of: chosen by the release (the planet's id, else its texture name, else the first
+ * material: sandbox/render/planets.py material_for). */
 static const Material *material_of(const ObjectState *planet) {
-    const char *keys[2] = {planet->id, planet->texture};
-    for (int k = 0; k < 2; ++k)
-        for (int i = 0; i < planet_material_count; ++i)
-            if (keys[k] && !strcmp(keys[k], planet_materials[i].name)) return &planet_materials[i];
-    return &planet_materials[0];
+    return &planet_materials[planet->material];
 }
 
 static void model_of(Mat4 out, const ObjectState *planet) {
@@ -113,9 +109,7 @@ int planets_draw_atmospheres(const Frame *frame, const ObjectState *const *plane
     const double *colours[MAX_OBJECTS];
     int n = 0;
     for (int i = 0; i < count; ++i) {
-        char id[64];
-        snprintf(id, sizeof id, "%s.atmosphere", material_of(planets[i])->name);
-        const double *c = param_values(id);
+        const double *c = intro_params[material_of(planets[i])->atmosphere].v;
         if (fmax(c[0], fmax(c[1], c[2])) > 0.0) {
             colours[n] = c;
             lit[n++] = planets[i];
