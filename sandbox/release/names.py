@@ -3,7 +3,8 @@ name the C player and the shaders share, so neither carries the long spelling:
 
 - the shaders' interface (uniforms, attributes, varyings, outputs), renamed in the minified
   shaders (sandbox/release/glsl/minify.py, `interface`) and, in the player's C sources and the
-  generated data alike, wherever a string literal spells one of them exactly (`rewrite_c`:
+  generated data alike, wherever a string literal spells one of them exactly (but a
+  scene's name or an object's id, which only spells it by chance; `rewrite_c`:
   `uniform_1f(p, "u_opacity", v)` in any C file, old or new, is covered with no edit). A name
   the player may build at run time (matched by the format of an `snprintf` or `sprintf` in
   its sources, such as `"u_%s"`) keeps its spelling, so nothing it looks up goes missing;
@@ -35,6 +36,9 @@ _FORMAT = re.compile(r"%[-+ #0]*\d*(?:\.\d+)?[hlLqjzt]*[diouxXeEfgGcsp]")
 _PARAM_CALL = re.compile(r'\b(param|param_values)\s*\(\s*"([^"\\\n]*)"\s*\)')
 _C_COMMENT = re.compile(r"/\*.*?\*/|//[^\n]*", re.S)
 _BUILDS_STRING = re.compile(r'\bs(?:n)?printf\s*\([^;"]*"((?:\\.|[^"\\\n])*)"')
+# A scene's name or an object's id in the generated data (data/timeline.h's FACE_NAME): what a
+# person typed, which may happen to spell a uniform's name, and must reach --state as typed.
+_FACE_NAME = re.compile(r"FACE_NAME\(\s*(?:\.id\s*=\s*)?$")
 
 
 @dataclass(frozen=True)
@@ -91,8 +95,9 @@ def rewrite_c(
     text: str, path: Path, interface: Mapping[str, str], param_salt: int | None = None
 ) -> str:
     """C source `text` (from `path`) with every string literal that spells an interface name
-    replaced by its new name and, with `param_salt`, every literal `param("id")` call by its
-    call by hash; led by a `#line` for `path`."""
+    replaced by its new name (a scene name or object id written through FACE_NAME aside) and,
+    with `param_salt`, every literal `param("id")` call by its call by hash; led by a `#line`
+    for `path`."""
 
     def call(match: re.Match[str]) -> str:
         kind, parameter = match.groups()
@@ -100,7 +105,9 @@ def rewrite_c(
 
     def literal(match: re.Match[str]) -> str:
         new = interface.get(match.group(1))
-        return match.group() if new is None else f'"{new}"'
+        if new is None or _FACE_NAME.search(text, max(0, match.start() - 32), match.start()):
+            return match.group()
+        return f'"{new}"'
 
     if param_salt is not None:
         text = _PARAM_CALL.sub(call, text)

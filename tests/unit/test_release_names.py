@@ -91,3 +91,18 @@ def test_runtime_patterns_are_what_a_format_can_make():
     (pattern,) = runtime_patterns(["%s.resolution"])
     assert pattern.fullmatch("earth.resolution") and not pattern.fullmatch("u_resolution")
     assert runtime_patterns(["plain"]) == []
+
+
+def test_scene_names_and_object_ids_keep_their_spelling(project):
+    """A name a person typed (written through FACE_NAME) may spell a uniform: --state must
+    show it as typed, while the uniform's own literals are renamed."""
+    root, player = project
+    names = release_names(root, player)
+    data = (
+        'const TimelineScene s[] = {{0, 1, 0, 1 FACE_NAME("u_opacity")}};\n'
+        'const TimelineObject o[] = {{.type = 0 FACE_NAME(.id = "u_tint")}};\n'
+        'const char *uniform = "u_opacity";\n'
+    )
+    out = rewrite_c(data, player / "data.c", names.interface)
+    assert 'FACE_NAME("u_opacity")' in out and 'FACE_NAME(.id = "u_tint")' in out
+    assert f'uniform = "{names.interface["u_opacity"]}";' in out
