@@ -10,6 +10,7 @@ are reported in bench/README.md ("Sound through PulseAudio").
 
 from __future__ import annotations
 
+import contextlib
 import itertools
 import json
 import subprocess
@@ -28,7 +29,9 @@ from sandbox.audio.synth import render_cached
 from sandbox.audio.wav import read_wav
 
 if TYPE_CHECKING:
-    from conftest import App, Recording
+    from collections.abc import Iterator
+
+    from conftest import App, Recorder, Recording
 
 pytestmark = pytest.mark.e2e
 
@@ -399,9 +402,25 @@ def rms_at(pcm: np.ndarray, seconds: float) -> float:
     return rms(pcm[start : start + round(WINDOW_S * 44100)])
 
 
-def busy_loops(count: int) -> list[subprocess.Popen[bytes]]:
-    """`count` processes that spin a core each (the machine a person plays the intro on is busy)."""
-    return [subprocess.Popen([sys.executable, "-c", "while True: pass"]) for _ in range(count)]
+@contextlib.contextmanager
+def busy_loops(count: int) -> Iterator[None]:
+    """`count` processes that spin a core each for the block (the machine a person plays the
+    intro on is busy)."""
+    busy = [subprocess.Popen([sys.executable, "-c", "while True: pass"]) for _ in range(count)]
+    try:
+        yield
+    finally:
+        for process in busy:
+            process.kill()
+            process.wait()
+
+
+def stop_recording(app: App, recorder: Recorder) -> Recording:
+    """End the app, then the recording (a moment later, for the last of its sound)."""
+    app.process.terminate()
+    app.process.wait(timeout=30)
+    time.sleep(0.3)
+    return recorder.stop()
 
 
 @pytest.mark.slow
@@ -414,22 +433,14 @@ def test_play_on_a_fresh_project_under_load_is_heard_from_its_first_note(
     there yet only if it comes to that, so the first note is heard at its time, in step."""
     first_note = load_midi(small_intro / "music" / "theme.mid").first_note_s
     assert not (small_intro / ".sandbox").exists(), "the project must start with no cache"
-    busy = busy_loops(3)
-    try:
+    with busy_loops(3):
         recorder = sound_server.record()
         app = launch(
             small_intro, "--size", "320x180", command="play",
             env={**sound_server.env, "SANDBOX_AUDIO": "1"},
         )  # fmt: skip
         statuses = collect(app, lambda s: s.get("time", 0.0) >= first_note + 6.0, timeout=480)
-        app.process.terminate()
-        app.process.wait(timeout=30)
-        time.sleep(0.3)
-        recording = recorder.stop()
-    finally:
-        for process in busy:
-            process.kill()
-            process.wait()
+        recording = stop_recording(app, recorder)
     keep(tmp_path, recording, statuses)
     log = app.log.read_text()
     drawn = [s for s in statuses if s.get("frames", 0) > 0]
@@ -477,10 +488,7 @@ def test_play_from_the_middle_of_a_fresh_project_is_heard_from_there(
         env={**sound_server.env, "SANDBOX_AUDIO": "1", "SANDBOX_TIME": "40.0"},
     )  # fmt: skip
     statuses = collect(app, lambda s: s.get("time", 0.0) >= 44.0, timeout=240)
-    app.process.terminate()
-    app.process.wait(timeout=30)
-    time.sleep(0.3)
-    recording = recorder.stop()
+    recording = stop_recording(app, recorder)
     keep(tmp_path, recording, statuses)
     drawn = [s for s in statuses if s.get("frames", 0) > 0]
     assert drawn[0]["playing"] and drawn[0]["time"] >= 40.0, drawn[0]
@@ -511,8 +519,7 @@ def test_a_seek_in_live_on_a_fresh_project_is_heard_from_there(
     few frames a second, so this holds even without asking for the playhead's block first:
     that order is tested in tests/unit/test_music_loader.py.)"""
     assert not (small_intro / ".sandbox").exists(), "the project must start with no cache"
-    busy = busy_loops(3)
-    try:
+    with busy_loops(3):
         recorder = sound_server.record()
         app = launch(small_intro, env={**sound_server.env, "SANDBOX_AUDIO": "1"})
         early = app.wait_for(lambda s: s.get("frames", 0) > 0, 240, "the first frame")
@@ -520,14 +527,7 @@ def test_a_seek_in_live_on_a_fresh_project_is_heard_from_there(
         seeked = app.wait_for(lambda s: s.get("time", 0.0) >= 40.0, 60, "the seek")
         until = seeked["time"] + 5.0
         statuses = collect(app, lambda s: s.get("time", 0.0) >= until, timeout=240)
-        app.process.terminate()
-        app.process.wait(timeout=30)
-        time.sleep(0.3)
-        recording = recorder.stop()
-    finally:
-        for process in busy:
-            process.kill()
-            process.wait()
+        recording = stop_recording(app, recorder)
     keep(tmp_path, recording, statuses)
     pcm = reference_pcm(small_intro, tmp_path)
     music = [w for w in windows(recording, statuses, pcm) if w.expected is not None and w.loud]
