@@ -42,6 +42,18 @@ def paint_sky(source: str, colour: str) -> str:
     return f"{source[:end]}    {output} = vec4({colour}, 1.0);\n}}\n"
 
 
+def open_view_without_magenta(launch, root: Path, at: float, size: str, tmp_path: Path):
+    """The window on `root` held at `at`, its panel hidden (F1), showing no magenta yet."""
+    env = {"SANDBOX_TIME": f"{at:.3f}", "XDG_CONFIG_HOME": str(tmp_path / "config")}
+    app = launch(root, "--size", size, env=env)
+    app.wait_for(lambda s: s["frames"] >= 3, 90, "the first frames")
+    app.key("F1")
+    app.wait_for(lambda s: not s["panel"], 10, "F1 to hide the panel")
+    app.frames_later()
+    assert magenta_share(app.screenshot(tmp_path / "before.png")) < 0.01
+    return app
+
+
 def test_edit_break_and_fix_a_shader_in_the_running_window(launch, small_intro, tmp_path):
     root = small_intro
     tempo = load_midi(root / "music" / MUSIC_FILE).tempo_map  # scenes may use bar:beat
@@ -129,13 +141,7 @@ def test_a_shader_object_added_while_the_window_runs(launch, small_intro, tmp_pa
     deep_space = timeline.scenes[len(timeline.scenes) // 2]
     start = (deep_space.start + deep_space.end) / 2
     scene = Path(deep_space.path)
-    env = {"SANDBOX_TIME": f"{start:.3f}", "XDG_CONFIG_HOME": str(tmp_path / "config")}
-    app = launch(root, "--size", "640x360", env=env)
-    app.wait_for(lambda s: s["frames"] >= 3, 90, "the first frames")
-    app.key("F1")
-    app.wait_for(lambda s: not s["panel"], 10, "F1 to hide the panel")
-    app.frames_later()
-    assert magenta_share(app.screenshot(tmp_path / "before.png")) < 0.01
+    app = open_view_without_magenta(launch, root, start, "640x360", tmp_path)
 
     (root / "shaders" / "objects" / "glow.frag").write_text(GLOW.format(id="glow.colour"))
     scene.write_text(scene.read_text() + BACKGROUND)
@@ -186,13 +192,7 @@ def test_a_planet_save_builds_beside_a_busy_loop_while_the_view_draws_on(
     drawing (with the last good programs) while they are built in the background, then shows
     the new planet, and the console has no line saying the view builds on the frame."""
     root = small_intro
-    env = {"SANDBOX_TIME": f"{EARTH_AT}", "XDG_CONFIG_HOME": str(tmp_path / "config")}
-    app = launch(root, "--size", "480x270", env=env)
-    app.wait_for(lambda s: s["frames"] >= 3, 90, "the first frames")
-    app.key("F1")
-    app.wait_for(lambda s: not s["panel"], 10, "F1 to hide the panel")
-    app.frames_later()
-    assert magenta_share(app.screenshot(tmp_path / "before.png")) < 0.01
+    app = open_view_without_magenta(launch, root, EARTH_AT, "480x270", tmp_path)
     busy = subprocess.Popen([sys.executable, "-c", "while True: pass"])
     try:
         planet = root / PLANET
